@@ -1,0 +1,6 @@
+//! Input files: strict TOML reading ([`reader`]) and the pair case format ([`pair_case`]).
+
+pub mod pair_case;
+pub mod reader;
+
+pub use pair_case::PairCase;

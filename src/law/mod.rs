@@ -1,0 +1,414 @@
+//! The lubricated soft contact of Chèvremont, Bodiguel & Chareyre (2020), as YADE 2023.02a
+//! implements it in `pkg/dem/Lubrication.cpp`:
+//!
+//! * [`PairParams::from_materials`] — `Ip2_FrictMat_FrictMat_LubricationPhys::go`: stiffnesses,
+//!   friction, mean radius and the normal lubrication coefficient of one pair;
+//! * [`LubricationLaw::apply`] — `Law2_ScGeom_ImplicitLubricationPhys::go`: the gap ODE of the
+//!   normal direction solved by one of four `resolution` methods ([`normal`]), the visco-elastic
+//!   tangential force with Coulomb slip and the roll and twist lubrication torques
+//!   ([`tangential`]).
+//!
+//! Units are those of the input (SI in YADE's docs): lengths m, forces N, viscosity Pa·s.
+//! The state of one pair between steps is [`LubricationState`] (YADE's `LubricationPhys`).
+//!
+//! Floating-point expressions are written in the order YADE evaluates them, so that results agree
+//! to the last bits; where an operation looks odd, it is because YADE does it that way.
+
+pub mod normal;
+pub mod tangential;
+
+use crate::error::LawError;
+use crate::geometry::ScGeom;
+use crate::vec3::{dot, Vec3};
+
+/// A `FrictMat` material: the properties a sphere carries.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Material {
+    /// Young's modulus E [Pa].
+    pub young: f64,
+    /// Poisson ratio ν [-]; in this law it scales the tangential stiffness, ks = ν kn.
+    pub poisson: f64,
+    /// Density ρ [kg/m³].
+    pub density: f64,
+    /// Friction angle [rad]; the pair uses μ = tan(min angle).
+    pub friction_angle: f64,
+}
+
+impl Default for Material {
+    /// YADE's `FrictMat` defaults.
+    fn default() -> Self {
+        Self {
+            young: 1e9,
+            poisson: 0.25,
+            density: 1000.0,
+            friction_angle: 0.5,
+        }
+    }
+}
+
+/// Attributes of `Ip2_FrictMat_FrictMat_LubricationPhys`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluidParams {
+    /// Fluid viscosity η₀ [Pa·s]; 0 makes a dry contact.
+    pub eta: f64,
+    /// Roughness ε: asperity height as a fraction of the mean radius [-].
+    pub eps: f64,
+    /// Asperity stiffness as a multiple of kn [-] (used by resolution 0 only).
+    pub keps: f64,
+}
+
+impl Default for FluidParams {
+    fn default() -> Self {
+        Self {
+            eta: 1.0,
+            eps: 1e-3,
+            keps: 1.0,
+        }
+    }
+}
+
+/// Parameters of one pair, fixed when its interaction is created.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairParams {
+    /// Normal stiffness kn = 2 E₁R₁E₂R₂/(E₁R₁ + E₂R₂) [N/m].
+    pub kn: f64,
+    /// Tangential stiffness ks = 2 E₁R₁ν₁E₂R₂ν₂/(E₁R₁ν₁ + E₂R₂ν₂) [N/m].
+    pub ks: f64,
+    /// Asperity stiffness keps·kn [N/m].
+    pub keps: f64,
+    /// Hertz coefficient 4/3 E* √R* [N/m^1.5] (exposed by YADE, unused by the law).
+    pub kno: f64,
+    /// Friction coefficient μ = tan(min(friction angles)) [-].
+    pub mum: f64,
+    /// Mean radius a = (R₁ + R₂)/2 [m].
+    pub a: f64,
+    /// Normal lubrication coefficient ν_n = π η a² [N·s]; the force is 3/2 ν_n u̇/u.
+    pub nun: f64,
+    /// Viscosity η [Pa·s].
+    pub eta: f64,
+    /// Roughness ε [-].
+    pub eps: f64,
+}
+
+impl PairParams {
+    /// Mirrors `Ip2_FrictMat_FrictMat_LubricationPhys::go` (YADE `pkg/dem/Lubrication.cpp`).
+    pub fn from_materials(
+        m1: &Material,
+        r1: f64,
+        m2: &Material,
+        r2: f64,
+        fluid: &FluidParams,
+    ) -> Self {
+        let (ea, eb, va, vb) = (m1.young, m2.young, m1.poisson, m2.poisson);
+        let (da, db) = (r1, r2);
+        let e_star = ea * eb / ((1. - va.powi(2)) * eb + (1. - vb.powi(2)) * ea);
+        let r_star = da * db / (da + db);
+        let kno = 4. / 3. * e_star * r_star.sqrt();
+        let kn = 2. * ea * da * eb * db / (ea * da + eb * db);
+        let ks = 2. * ea * da * va * eb * db * vb / (ea * da * va + eb * db * vb);
+        let a = (da + db) / 2.;
+        Self {
+            kn,
+            ks,
+            keps: kn * fluid.keps,
+            kno,
+            mum: m1.friction_angle.min(m2.friction_angle).tan(),
+            a,
+            nun: std::f64::consts::PI * fluid.eta * a * a,
+            eta: fluid.eta,
+            eps: fluid.eps,
+        }
+    }
+}
+
+/// How the gap equation of the normal direction is integrated (`Law2::resolution`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resolution {
+    /// 0: exact θ-method on u, with sub-stepping, backward-Euler fallback and contact switching.
+    Exact = 0,
+    /// 1: Newton–Raphson on δ = ln(u/a), dimensionless.
+    NewtonRaphson = 1,
+    /// 2: dichotomy on δ = ln(u/a), dimensionless.
+    Dichotomy = 2,
+    /// 3: exact dimensionless solution with contact prediction.
+    ExactAdim = 3,
+}
+
+impl Resolution {
+    /// The method with YADE's number, if it exists.
+    pub fn from_index(i: i64) -> Option<Self> {
+        match i {
+            0 => Some(Self::Exact),
+            1 => Some(Self::NewtonRaphson),
+            2 => Some(Self::Dichotomy),
+            3 => Some(Self::ExactAdim),
+            _ => None,
+        }
+    }
+    /// Whether the shear force and torques use the δ = ln(u/a) formulas.
+    pub fn uses_log_gap(self) -> bool {
+        matches!(self, Self::NewtonRaphson | Self::Dichotomy)
+    }
+}
+
+/// Attributes of `Law2_ScGeom_ImplicitLubricationPhys`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LubricationLaw {
+    /// Normal resolution method.
+    pub resolution: Resolution,
+    /// θ of the θ-method (1 backward Euler, 0.5 trapezoidal).
+    pub theta: f64,
+    /// Largest sub-stepping depth: the smallest sub-step is dt/2^max_sub_steps.
+    pub max_sub_steps: i32,
+    /// Residual tolerance of resolutions 1 and 2.
+    pub solution_tol: f64,
+    /// Iteration cap of resolutions 1 and 2.
+    pub max_iter: i32,
+    /// Gap beyond which (in units of a) an interaction ends, unless it is still elastically loaded.
+    pub max_dist: f64,
+    /// `activateTangencialLubrication`: compute the tangential force at all.
+    pub tangential: bool,
+    /// `activateTwistLubrication`.
+    pub twist: bool,
+    /// `activateRollLubrication`.
+    pub roll: bool,
+}
+
+impl Default for LubricationLaw {
+    fn default() -> Self {
+        Self {
+            resolution: Resolution::Exact,
+            theta: 0.55,
+            max_sub_steps: 4,
+            solution_tol: 1e-8,
+            max_iter: 30,
+            max_dist: 2.0,
+            tangential: true,
+            twist: true,
+            roll: true,
+        }
+    }
+}
+
+/// Counts of the situations in which YADE prints a warning or an error, per interaction.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LawEvents {
+    /// Resolution 0 fell back to backward Euler ("minimal sub-step reached").
+    pub min_sub_step: u64,
+    /// Resolution 0 kept the second root ("root 1 was used").
+    pub second_root: u64,
+    /// Resolution 0 found a zero gap ("nul gap found").
+    pub null_gap: u64,
+    /// Resolution 1 returned at its deepest sub-step ("Max Substepping reach").
+    pub max_substepping: u64,
+    /// Resolution 2 ended at its iteration cap.
+    pub max_iter: u64,
+    /// Resolutions 1–2 started with a negative gap ("phys->u < 0 at starting point").
+    pub negative_start: u64,
+    /// Resolutions 1–3 with keps ≠ 1 ("keps!=1 not implemented for resolution>0").
+    pub keps_ignored: u64,
+    /// Shear force and torques skipped because u ≤ 0 with a fluid ("Gap is negative or null").
+    pub negative_gap: u64,
+}
+
+impl LawEvents {
+    /// Add another set of counts.
+    pub fn add(&mut self, o: &LawEvents) {
+        self.min_sub_step += o.min_sub_step;
+        self.second_root += o.second_root;
+        self.null_gap += o.null_gap;
+        self.max_substepping += o.max_substepping;
+        self.max_iter += o.max_iter;
+        self.negative_start += o.negative_start;
+        self.keps_ignored += o.keps_ignored;
+        self.negative_gap += o.negative_gap;
+    }
+
+    /// One line per non-zero count, with YADE's wording.
+    pub fn report(&self) -> Vec<String> {
+        let items = [
+            (
+                self.min_sub_step,
+                "minimal sub-step reached (backward Euler used)",
+            ),
+            (self.second_root, "root 1 was used"),
+            (self.null_gap, "nul gap found"),
+            (self.max_substepping, "Max Substepping reach (resolution 1)"),
+            (self.max_iter, "Max iteration reach (resolution 2)"),
+            (self.negative_start, "phys->u < 0 at starting point"),
+            (
+                self.keps_ignored,
+                "keps!=1 not implemented for resolution>0",
+            ),
+            (
+                self.negative_gap,
+                "gap is negative or null: shear force and torques skipped",
+            ),
+        ];
+        items
+            .iter()
+            .filter(|(n, _)| *n > 0)
+            .map(|(n, what)| format!("{what}: {n} time(s)"))
+            .collect()
+    }
+}
+
+/// Per-pair state carried from step to step (YADE's `LubricationPhys`), plus this step's outputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LubricationState {
+    /// Gap u between the (undeformed-minus-deflection) surfaces at the end of the step [m];
+    /// −1 marks an interaction that has not been integrated yet.
+    pub u: f64,
+    /// Surface deflection ue = un − u [m].
+    pub ue: f64,
+    /// Undeformed gap un of the previous step [m] (resolution 0).
+    pub prev_un: f64,
+    /// Resolution-dependent memory of u̇ for the θ-method.
+    pub prev_dot_u: f64,
+    /// δ = ln(u/a) (resolutions 1 and 2).
+    pub delta: f64,
+    /// The surfaces touch through their asperities: u < 2εa.
+    pub contact: bool,
+    /// The tangential contact force is at the Coulomb limit.
+    pub slip: bool,
+    /// Normal force on body 1 [N].
+    pub normal_force: Vec3,
+    /// Its asperity-contact part [N].
+    pub normal_contact_force: Vec3,
+    /// Its lubrication part [N].
+    pub normal_lubrication_force: Vec3,
+    /// Tangential force on body 1 [N].
+    pub shear_force: Vec3,
+    /// Its contact part [N].
+    pub shear_contact_force: Vec3,
+    /// Its lubrication part [N].
+    pub shear_lubrication_force: Vec3,
+    /// Normal damping coefficient 3/2 ν_n/u [N·s/m] (output only).
+    pub cn: f64,
+    /// Tangential damping coefficient ν_t [N·s/m] (output only).
+    pub cs: f64,
+}
+
+impl LubricationState {
+    /// The state of a freshly created interaction (`u = -1`, `prevDotU = 0`).
+    pub fn new() -> Self {
+        Self {
+            u: -1.0,
+            ue: 0.0,
+            prev_un: 0.0,
+            prev_dot_u: 0.0,
+            delta: 0.0,
+            contact: false,
+            slip: false,
+            normal_force: Vec3::zeros(),
+            normal_contact_force: Vec3::zeros(),
+            normal_lubrication_force: Vec3::zeros(),
+            shear_force: Vec3::zeros(),
+            shear_contact_force: Vec3::zeros(),
+            shear_lubrication_force: Vec3::zeros(),
+            cn: 0.0,
+            cs: 0.0,
+        }
+    }
+}
+
+impl Default for LubricationState {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Kinematics of the two bodies that the law reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyMotion {
+    /// Position of body 1 [m].
+    pub pos1: Vec3,
+    /// Position of body 2, before the periodic shift [m].
+    pub pos2: Vec3,
+    /// Velocity of body 1 [m/s].
+    pub vel1: Vec3,
+    /// Velocity of body 2 [m/s].
+    pub vel2: Vec3,
+    /// Angular velocity of body 1 [rad/s].
+    pub ang_vel1: Vec3,
+    /// Angular velocity of body 2 [rad/s].
+    pub ang_vel2: Vec3,
+}
+
+/// What one application of the law produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LawOutcome {
+    /// Forces and torques on both bodies (force on body 2 is `-force1`).
+    Applied {
+        /// Total force on body 1 [N].
+        force1: Vec3,
+        /// Torque on body 1 [N·m].
+        torque1: Vec3,
+        /// Torque on body 2 [N·m].
+        torque2: Vec3,
+    },
+    /// The interaction ends (gap beyond `max_dist·a` and not elastically held); nothing applied.
+    Ended,
+}
+
+impl LubricationLaw {
+    /// Mirrors `Law2_ScGeom_ImplicitLubricationPhys::go`: one step of one pair.
+    ///
+    /// `shift2` is the periodic image shift of body 2 (`hSize·cellDist`), `shift_vel` its
+    /// velocity as Law2 computes it (`velGrad·hSize·cellDist`); both zero when not periodic.
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply(
+        &self,
+        params: &PairParams,
+        state: &mut LubricationState,
+        geom: &ScGeom,
+        motion: &BodyMotion,
+        shift2: &Vec3,
+        shift_vel: &Vec3,
+        dt: f64,
+        events: &mut LawEvents,
+    ) -> Result<LawOutcome, LawError> {
+        let a = (geom.radius1 + geom.radius2) / 2.;
+        let rel_v = geom.incident_velocity_at_contact(motion, shift2, shift_vel);
+        let undot = dot(&rel_v, &geom.normal);
+        let gap = -geom.penetration_depth;
+
+        // An interaction ends beyond MaxDist unless it is still elastically held (u > 0.99 un).
+        if gap > self.max_dist * a && state.u > -0.99 * geom.penetration_depth {
+            return Ok(LawOutcome::Ended);
+        }
+        let mut is_new = false;
+        if state.u == -1. {
+            state.u = gap;
+            is_new = true;
+        }
+        state.normal_force = Vec3::zeros();
+        state.normal_contact_force = Vec3::zeros();
+        state.normal_lubrication_force = Vec3::zeros();
+
+        if params.keps != params.kn && self.resolution != Resolution::Exact {
+            events.keps_ignored += 1;
+        }
+        match self.resolution {
+            Resolution::Exact => {
+                self.normal_force_exact(params, state, geom, undot, is_new, dt, events)?
+            }
+            Resolution::NewtonRaphson | Resolution::Dichotomy => {
+                self.normal_force_log_gap(params, state, geom, undot, is_new, dt, events)?
+            }
+            Resolution::ExactAdim => {
+                self.normal_force_exact_adim(params, state, geom, undot, is_new, dt, events)?
+            }
+        }
+        let (torque1, torque2) = if self.resolution.uses_log_gap() {
+            self.shear_force_and_torques_log(params, state, geom, motion, dt)
+        } else {
+            self.shear_force_and_torques(params, state, geom, motion, dt, events)
+        };
+        Ok(LawOutcome::Applied {
+            force1: state.normal_force + state.shear_force,
+            torque1,
+            torque2,
+        })
+    }
+}

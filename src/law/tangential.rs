@@ -1,0 +1,174 @@
+//! The tangential direction and the torques.
+//!
+//! The tangential force is a Maxwell element: the contact spring ks in series with the tangential
+//! lubrication dashpot ν_t = (π η / 2) [−2a + (2a + u) ln((2a + u)/u)], integrated by backward
+//! Euler over the shear increment of the step. In asperity contact the spring acts alone up to
+//! the Coulomb limit μ |F_n,contact|; beyond it the contact force is capped and the capped value
+//! relaxes through the dashpot. Roll and twist lubrication torques are linear in the relative
+//! angular velocity with logarithmic gap dependence:
+//!
+//! ```text
+//!   C_roll  = ν_n (3a/2 + 63u/500) ln(a/u) (ω₂ − ω₁)_⊥
+//!   C_twist = ν_n u ln(a/u) (ω₂ − ω₁)_∥
+//! ```
+//!
+//! Ported from `Law2_ScGeom_VirtualLubricationPhys::shearForce_firstOrder`,
+//! `shearForce_firstOrder_log`, `computeShearForceAndTorques` and
+//! `computeShearForceAndTorques_log` (YADE `pkg/dem/Lubrication.cpp`).
+
+use super::{BodyMotion, LawEvents, LubricationLaw, LubricationState, PairParams};
+use crate::geometry::ScGeom;
+use crate::vec3::{cross, dot, norm, Vec3};
+use std::f64::consts::PI;
+
+impl LubricationLaw {
+    /// The Maxwell tangential force, given ν_t; shared by both gap variables.
+    ///
+    /// `log_variant` selects the algebraically equal but differently rounded slip update of
+    /// `shearForce_firstOrder_log`.
+    fn maxwell_shear_force(
+        &self,
+        p: &PairParams,
+        s: &mut LubricationState,
+        geom: &ScGeom,
+        nut: f64,
+        dt: f64,
+        log_variant: bool,
+    ) {
+        let ft_prev = geom.rotate(&s.shear_force);
+        let dus = geom.shear_inc;
+        let kt = p.ks;
+        s.shear_force = Vec3::zeros();
+        s.shear_lubrication_force = Vec3::zeros();
+        s.shear_contact_force = Vec3::zeros();
+        s.cs = nut;
+        s.slip = false;
+        let ft = if s.contact {
+            let mut ft = ft_prev + dus * kt; // trial elastic force
+            s.shear_contact_force = ft;
+            let limit = norm(&s.normal_contact_force) * p.mum.max(0.);
+            if norm(&ft) > limit {
+                ft *= limit / norm(&ft);
+                s.shear_contact_force = ft;
+                ft = if log_variant {
+                    (ft * kt * dt + ft_prev * nut + dus * kt * nut) / (kt * dt + nut)
+                } else {
+                    ((ft * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut)
+                };
+                s.slip = true;
+                s.shear_lubrication_force = dus * nut / dt;
+            }
+            ft
+        } else {
+            let ft = (ft_prev + dus * kt) * nut / (nut + kt * dt);
+            s.shear_lubrication_force = ft;
+            ft
+        };
+        s.shear_force = ft;
+    }
+
+    /// Zero tangential force when tangential lubrication is switched off.
+    fn no_shear_force(s: &mut LubricationState) {
+        s.shear_force = Vec3::zeros();
+        s.shear_contact_force = Vec3::zeros();
+        s.shear_lubrication_force = Vec3::zeros();
+    }
+
+    /// Torques from the tangential force acting at the contact point plus the lubrication torques.
+    fn total_torques(geom: &ScGeom, shear_force: &Vec3, roll: Vec3, twist: Vec3) -> (Vec3, Vec3) {
+        let arm = cross(shear_force, &geom.normal);
+        let c1 = arm * (-(geom.radius1 - geom.penetration_depth / 2.)) + roll + twist;
+        let c2 = arm * (-(geom.radius2 - geom.penetration_depth / 2.)) - roll - twist;
+        (c1, c2)
+    }
+
+    /// Relative angular velocity split into its roll (tangent) and twist (normal) parts.
+    fn roll_and_twist_velocity(geom: &ScGeom, m: &BodyMotion) -> (Vec3, Vec3) {
+        let rel = m.ang_vel2 - m.ang_vel1;
+        let twist = geom.normal * dot(&rel, &geom.normal);
+        (rel - twist, twist)
+    }
+
+    /// Resolutions 0 and 3: mirrors `computeShearForceAndTorques`. Returns the torques on
+    /// bodies 1 and 2. With a fluid and u ≤ 0 YADE skips the whole computation, leaving the
+    /// previous tangential force in place (and applied) and no torque.
+    pub(super) fn shear_force_and_torques(
+        &self,
+        p: &PairParams,
+        s: &mut LubricationState,
+        geom: &ScGeom,
+        m: &BodyMotion,
+        dt: f64,
+        events: &mut LawEvents,
+    ) -> (Vec3, Vec3) {
+        let a = (geom.radius1 + geom.radius2) / 2.;
+        if !(p.eta <= 0. || s.u > 0.) {
+            events.negative_gap += 1;
+            return (Vec3::zeros(), Vec3::zeros());
+        }
+        if self.tangential {
+            let nut = if p.eta > 0. {
+                PI * p.eta / 2. * (-2. * a + (2. * a + s.u) * ((2. * a + s.u).ln() - s.u.ln()))
+            } else {
+                0.
+            };
+            self.maxwell_shear_force(p, s, geom, nut, dt, false);
+        } else {
+            Self::no_shear_force(s);
+        }
+        if p.nun > 0. {
+            s.cn = 3. / 2. * p.nun / s.u;
+        }
+        let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
+        let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
+        if a > s.u {
+            let log_ratio = a.ln() - s.u.ln();
+            if self.roll && p.eta > 0. {
+                cr = roll_vel * (p.nun * (3. / 2. * a + 63. / 500. * s.u) * log_ratio);
+            }
+            if self.twist && p.eta > 0. {
+                ct = twist_vel * (p.nun * s.u * log_ratio);
+            }
+        }
+        Self::total_torques(geom, &s.shear_force, cr, ct)
+    }
+
+    /// Resolutions 1 and 2: mirrors `computeShearForceAndTorques_log`, with ln(u/a) = δ. The
+    /// torques vanish unless δ > 0, i.e. whenever u < a (YADE's behaviour, kept).
+    pub(super) fn shear_force_and_torques_log(
+        &self,
+        p: &PairParams,
+        s: &mut LubricationState,
+        geom: &ScGeom,
+        m: &BodyMotion,
+        dt: f64,
+    ) -> (Vec3, Vec3) {
+        let a = (geom.radius1 + geom.radius2) / 2.;
+        if self.tangential {
+            let nut = if p.eta > 0. {
+                let ed = s.delta.exp();
+                PI * p.eta / 2. * a * (-2. + (2. + ed) * ((2. + ed).ln() - s.delta))
+            } else {
+                0.
+            };
+            self.maxwell_shear_force(p, s, geom, nut, dt, true);
+        } else {
+            Self::no_shear_force(s);
+        }
+        if p.nun > 0. {
+            s.cn = 3. / 2. * p.nun / s.u;
+        }
+        let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
+        let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
+        if s.delta > 0. {
+            if self.roll && p.eta > 0. {
+                cr =
+                    roll_vel * (-p.nun * a * 3. / 2. * (21. / 250. * s.delta.exp() + 1.) * s.delta);
+            }
+            if self.twist && p.eta > 0. {
+                ct = twist_vel * (-p.nun * a * s.delta.exp() * s.delta);
+            }
+        }
+        Self::total_torques(geom, &s.shear_force, cr, ct)
+    }
+}

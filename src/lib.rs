@@ -1,0 +1,38 @@
+//! # rheodem
+//!
+//! Rheology of dense non-Brownian suspensions of soft spheres: YADE-DEM's lubricated soft
+//! contact (Chèvremont, Bodiguel & Chareyre 2020) in Rust, number for number.
+//!
+//! ## Where things are
+//! | module | holds | YADE counterpart |
+//! |---|---|---|
+//! | [`vec3`] | 3-vectors and 3×3 matrices with Eigen's rounding | Eigen |
+//! | [`cell`] | the periodic cell under a velocity gradient | `Cell` |
+//! | [`geometry`] | sphere–sphere contact geometry | `ScGeom`, `Ig2_Sphere_Sphere_ScGeom` |
+//! | [`law`] | pair parameters, normal resolutions, tangential force, torques | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
+//! | [`pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
+//! | [`config`] | input files, strictly validated | — |
+//! | [`compare`] | per-column comparison against references | — |
+//!
+//! ## Order of one step (YADE's)
+//! cell update → (neighbours) → geometry → pair law → integration → observables.
+//!
+//! ## Glossary
+//! `u` gap between the deformed surfaces, `un` undeformed gap (= −penetration depth),
+//! `ue = un − u` elastic deflection, `a` mean radius, `eps` roughness ε (asperities of height
+//! 2εa), `keps` asperity stiffness factor, `nun` = π η a², `h` = YADE `hSize`,
+//! `vel_grad` = YADE `velGrad`, `cell_dist` = YADE `Interaction::cellDist`.
+//!
+//! Units: whatever consistent system the input uses (YADE documents SI).
+
+pub mod cell;
+pub mod compare;
+pub mod config;
+pub mod error;
+pub mod geometry;
+pub mod law;
+pub mod pair;
+pub mod vec3;
+
+/// The version of rheodem, as recorded in outputs.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
