@@ -114,6 +114,22 @@ fn m3(rows: [[f64; 3]; 3]) -> Mat3 {
     Mat3::from_fn(|i, j| rows[i][j])
 }
 
+/// Keys of the `[law]` table.
+pub const LAW_KEYS: &[&str] = &[
+    "eta",
+    "eps",
+    "keps",
+    "resolution",
+    "theta",
+    "max_sub_steps",
+    "solution_tol",
+    "max_iter",
+    "max_dist",
+    "tangential",
+    "twist",
+    "roll",
+];
+
 /// Read the `[law]` table: Ip2's fluid parameters and Law2's settings.
 pub fn read_law(t: &mut TableReader) -> Result<(FluidParams, LubricationLaw), ConfigError> {
     let d = LubricationLaw::default();
@@ -205,9 +221,12 @@ impl PairCase {
     /// Parse and validate a pair case from TOML text.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let root = parse_toml(text)?;
-        let mut r = TableReader::new("", &root);
+        let r = TableReader::new("", &root);
 
-        let mut c = r.table_req("case")?;
+        let mut r = r.allow_only(&["case", "law", "sphere", "motion", "cell"])?;
+        let mut c =
+            r.table_req("case")?
+                .allow_only(&["dt", "steps", "detection_factor", "rtol"])?;
         let dt = positive(c.field("dt"), c.f64_req("dt")?)?;
         let steps_i = c.i64_req("steps")?;
         if steps_i < 1 {
@@ -233,7 +252,8 @@ impl PairCase {
         c.finish()?;
 
         let (fluid, law) = match r.table_opt("law")? {
-            Some(mut t) => {
+            Some(t) => {
+                let mut t = t.allow_only(LAW_KEYS)?;
                 let v = read_law(&mut t)?;
                 t.finish()?;
                 v
@@ -250,7 +270,15 @@ impl PairCase {
             ));
         }
         let mut spheres = Vec::with_capacity(2);
-        for mut t in sphere_tables {
+        for t in sphere_tables {
+            let mut t = t.allow_only(&[
+                "radius",
+                "position",
+                "young",
+                "poisson",
+                "density",
+                "friction_angle",
+            ])?;
             let radius = positive(t.field("radius"), t.f64_req("radius")?)?;
             let material = read_material(&mut t)?;
             let position = v3(t.vec3_req("position")?);
@@ -273,7 +301,8 @@ impl PairCase {
         }
         let mut motion = Vec::new();
         let mut total = 0u64;
-        for mut t in motion_tables {
+        for t in motion_tables {
+            let mut t = t.allow_only(&["steps", "velocity", "angular_velocity"])?;
             let s = t.i64_req("steps")?;
             if s < 1 {
                 return Err(ConfigError::new(
@@ -304,7 +333,8 @@ impl PairCase {
         }
 
         let cell = match r.table_opt("cell")? {
-            Some(mut t) => {
+            Some(t) => {
+                let mut t = t.allow_only(&["h", "vel_grad"])?;
                 let h = m3(t
                     .mat3_opt("h")?
                     .ok_or_else(|| ConfigError::new(t.field("h"), "<missing>", "is required"))?);

@@ -41,6 +41,21 @@ impl<'a> TableReader<'a> {
         }
     }
 
+    /// Reject, before anything else is read, every key outside `allowed`: a misspelt key is
+    /// then reported as such rather than as the required key it was meant to be.
+    pub fn allow_only(self, allowed: &[&str]) -> Result<Self, ConfigError> {
+        for (k, v) in self.table {
+            if !allowed.contains(&k.as_str()) {
+                return Err(ConfigError::new(
+                    self.field(k),
+                    show(v),
+                    format!("is not a known key (known: {})", allowed.join(", ")),
+                ));
+            }
+        }
+        Ok(self)
+    }
+
     /// The dotted path of `key` in this table.
     pub fn field(&self, key: &str) -> String {
         join(&self.path, key)

@@ -209,6 +209,8 @@ pub struct LawEvents {
     pub keps_ignored: u64,
     /// Shear force and torques skipped because u ≤ 0 with a fluid ("Gap is negative or null").
     pub negative_gap: u64,
+    /// The normal resolution ended on u = 0 exactly ("NULL GAP ON id1 id2").
+    pub zero_gap: u64,
 }
 
 impl LawEvents {
@@ -222,6 +224,7 @@ impl LawEvents {
         self.negative_start += o.negative_start;
         self.keps_ignored += o.keps_ignored;
         self.negative_gap += o.negative_gap;
+        self.zero_gap += o.zero_gap;
     }
 
     /// One line per non-zero count, with YADE's wording.
@@ -243,6 +246,10 @@ impl LawEvents {
             (
                 self.negative_gap,
                 "gap is negative or null: shear force and torques skipped",
+            ),
+            (
+                self.zero_gap,
+                "NULL GAP (u = 0 after the normal resolution)",
             ),
         ];
         items
@@ -399,6 +406,9 @@ impl LubricationLaw {
             Resolution::ExactAdim => {
                 self.normal_force_exact_adim(params, state, geom, undot, is_new, dt, events)?
             }
+        }
+        if state.u == 0. {
+            events.zero_gap += 1;
         }
         let (torque1, torque2) = if self.resolution.uses_log_gap() {
             self.shear_force_and_torques_log(params, state, geom, motion, dt)

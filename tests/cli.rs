@@ -1,0 +1,162 @@
+//! The `rheodem` binary as a user meets it: bad input gives one line naming the field and value
+//! with exit code 2 and no panic; good input writes the agreed CSV; `compare` exits 1 on a
+//! difference.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn rheodem() -> Command {
+    Command::cargo_bin("rheodem").expect("binary built")
+}
+
+fn manifest(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// Every file in `tests/bad_cases/` starts with `# expect: MESSAGE`; running it must fail with
+/// exit code 2 and a single stderr line containing MESSAGE.
+#[test]
+fn bad_cases_fail_with_one_line_naming_field_and_value() {
+    let dir = manifest("tests/bad_cases");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(files.len() >= 10, "bad cases present");
+    let out = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{} lacks a first line '# expect: …'", f.display()))
+            .to_string();
+        let o = rheodem()
+            .args(["pair", f.to_str().unwrap(), "--out"])
+            .arg(out.path().join("x.csv"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr).to_string();
+        let lines: Vec<_> = stderr.lines().collect();
+        let ok = o.status.code() == Some(2)
+            && lines.len() == 1
+            && lines[0].contains(&expect)
+            && !stderr.contains("panicked");
+        if !ok {
+            failures.push(format!(
+                "{}: exit {:?}, stderr {:?}, expected {:?}",
+                f.display(),
+                o.status.code(),
+                stderr,
+                expect
+            ));
+        }
+        assert!(
+            !out.path().join("x.csv").exists(),
+            "{}: no output on bad input",
+            f.display()
+        );
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn missing_case_file_is_exit_2() {
+    rheodem()
+        .args(["pair", "/nonexistent/case.toml", "--out", "/tmp/never.csv"])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("/nonexistent/case.toml"));
+}
+
+#[test]
+fn pair_writes_the_shared_columns() {
+    let out = tempfile::tempdir().unwrap();
+    let csv = out.path().join("o.csv");
+    rheodem()
+        .args([
+            "pair",
+            manifest("reference/pair/approach_slow_res0.toml")
+                .to_str()
+                .unwrap(),
+            "--out",
+        ])
+        .arg(&csv)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with("step,time,u,ue,contact,slip,normal_force_x,normal_force_y,normal_force_z,normal_contact_force_x"));
+    assert!(header.ends_with("torque2_x,torque2_y,torque2_z"));
+    assert_eq!(header.split(',').count(), 30);
+    assert_eq!(text.lines().count(), 1201);
+}
+
+#[test]
+fn compare_passes_on_identical_and_fails_on_perturbed() {
+    let reference = manifest("reference/pair/approach_slow_res0.yade.csv");
+    rheodem()
+        .arg("compare")
+        .arg(&reference)
+        .arg(&reference)
+        .assert()
+        .success();
+
+    let text = std::fs::read_to_string(&reference).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // Perturb u (column 2) of one row by one part in 1e6.
+    let mut f: Vec<String> = lines[500].split(',').map(String::from).collect();
+    let u: f64 = f[2].parse().unwrap();
+    f[2] = format!("{:?}", u * (1. + 1e-6));
+    lines[500] = f.join(",");
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("perturbed.csv");
+    std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    rheodem()
+        .arg("compare")
+        .arg(&reference)
+        .arg(&p)
+        .assert()
+        .code(1)
+        .stdout(predicates::str::contains("out of tolerance").and(predicates::str::contains("u")));
+    rheodem()
+        .arg("compare")
+        .arg(&reference)
+        .arg(&p)
+        .args(["--rtol", "1e-5"])
+        .assert()
+        .success();
+}
+
+/// Where YADE recurses without end (an interaction that starts with a negative gap), rheodem
+/// stops at once with a diagnostic and exit code 1.
+#[test]
+fn initial_overlap_stops_with_a_diagnostic_instead_of_looping() {
+    let text = std::fs::read_to_string(manifest("reference/pair/periodic_shear_y_res0.toml"))
+        .unwrap()
+        .replace(
+            "position = [5.0, 8.495, 5.0]",
+            "position = [5.0, 8.505, 5.0]",
+        );
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("overlap.toml");
+    std::fs::write(&case, text).unwrap();
+    rheodem()
+        .arg("pair")
+        .arg(&case)
+        .arg("--out")
+        .arg(dir.path().join("o.csv"))
+        .timeout(std::time::Duration::from_secs(20))
+        .assert()
+        .code(1)
+        .stderr(
+            predicates::str::contains("step 0")
+                .and(predicates::str::contains("no positive gap root")),
+        );
+}
+
+use predicates::prelude::PredicateBooleanExt;
