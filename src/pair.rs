@@ -159,55 +159,56 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
             ang_vel2: seg.angular_velocity[1],
         };
 
-        // Collider + Ig2: create the interaction when within detection range.
-        if inter.is_none() {
-            let cell_dist = cell
-                .as_ref()
-                .map_or([0; 3], |c| c.nearest_image(&pos[0], &pos[1]));
-            let shift2 = cell
-                .as_ref()
-                .map_or(Vec3::zeros(), |c| c.shift_pos(&cell_dist));
-            if within_detection(
-                &pos[0],
-                &(pos[1] + shift2),
-                s1.radius,
-                s2.radius,
-                case.detection_factor,
-            ) {
-                created += 1;
-                let params = PairParams::from_materials(
-                    &s1.material,
+        // Collider + Ig2: create the interaction when within detection range, else update it.
+        match inter.as_mut() {
+            Some(i) => {
+                i.geom = geometry(
+                    Some(&i.geom),
+                    &motion,
                     s1.radius,
-                    &s2.material,
                     s2.radius,
-                    &case.fluid,
+                    cell.as_ref(),
+                    &i.cell_dist,
+                    dt,
                 );
-                inter = Some(PairInteraction {
-                    params,
-                    state: LubricationState::new(),
-                    geom: geometry(
-                        None,
-                        &motion,
-                        s1.radius,
-                        s2.radius,
-                        cell.as_ref(),
-                        &cell_dist,
-                        dt,
-                    ),
-                    cell_dist,
-                });
             }
-        } else {
-            let i = inter.as_mut().expect("checked");
-            i.geom = geometry(
-                Some(&i.geom),
-                &motion,
-                s1.radius,
-                s2.radius,
-                cell.as_ref(),
-                &i.cell_dist,
-                dt,
-            );
+            None => {
+                let cell_dist = cell
+                    .as_ref()
+                    .map_or([0; 3], |c| c.nearest_image(&pos[0], &pos[1]));
+                let shift2 = cell
+                    .as_ref()
+                    .map_or(Vec3::zeros(), |c| c.shift_pos(&cell_dist));
+                if within_detection(
+                    &pos[0],
+                    &(pos[1] + shift2),
+                    s1.radius,
+                    s2.radius,
+                    case.detection_factor,
+                ) {
+                    created += 1;
+                    inter = Some(PairInteraction {
+                        params: PairParams::from_materials(
+                            &s1.material,
+                            s1.radius,
+                            &s2.material,
+                            s2.radius,
+                            &case.fluid,
+                        ),
+                        state: LubricationState::new(),
+                        geom: geometry(
+                            None,
+                            &motion,
+                            s1.radius,
+                            s2.radius,
+                            cell.as_ref(),
+                            &cell_dist,
+                            dt,
+                        ),
+                        cell_dist,
+                    });
+                }
+            }
         }
 
         let mut row = PairRow::empty(k, time);

@@ -340,7 +340,7 @@ impl PairCase {
                     .ok_or_else(|| ConfigError::new(t.field("h"), "<missing>", "is required"))?);
                 let vel_grad = m3(t.mat3_opt("vel_grad")?.unwrap_or([[0.0; 3]; 3]));
                 let vol = crate::vec3::det(&h);
-                if !(vol > 0.) {
+                if vol.is_nan() || vol <= 0. {
                     return Err(ConfigError::new(
                         t.field("h"),
                         format!("det = {vol}"),

@@ -398,6 +398,7 @@ impl LubricationLaw {
     }
 
     /// The residual of the θ-method in δ (YADE's `ObjF`).
+    #[allow(clippy::too_many_arguments)]
     fn log_gap_residual(
         &self,
         un: f64,

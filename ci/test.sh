@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The test command (README, .ci/run): build, run every test, then the live YADE cross-check.
+#
+# The live part installs Debian's yade when it is missing (apt-get; root or sudo), regenerates
+# every pair case with YADE into a scratch directory, runs the parity test against those fresh
+# outputs, and checks that the live YADE outputs still equal the committed references bit for
+# bit (a changed yade package would show here first). RHEODEM_SKIP_YADE=1 skips the live part.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+start=$(date +%s)
+
+cargo build --release --locked
+cargo test --release --locked
+
+if [ "${RHEODEM_SKIP_YADE:-0}" = 1 ]; then
+  echo "live YADE cross-check skipped (RHEODEM_SKIP_YADE=1)"
+  exit 0
+fi
+if ! command -v yade >/dev/null 2>&1; then
+  sudo=""; [ "$(id -u)" = 0 ] || sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq yade >/dev/null
+fi
+yade --version | head -n1
+
+live=$(mktemp -d)
+trap 'rm -rf "$live"' EXIT
+echo "== live YADE: regenerating every pair case into $live"
+ci/regen_references.sh "$live" | awk '{print} $1!="ok"{bad=1} END{exit bad}'
+echo "== parity of rheodem with the live YADE outputs"
+RHEODEM_PAIR_REFERENCE_DIR="$live" cargo test --release --locked --test pair_references
+echo "== live YADE outputs against the committed references"
+drift=0
+for ref in reference/pair/*.yade.csv; do
+  name=$(basename "$ref")
+  if ! ./target/release/rheodem compare "$ref" "$live/$name" --rtol 0 >/dev/null; then
+    echo "drift: $name differs from the committed reference"
+    drift=1
+  fi
+done
+[ $drift = 0 ] && echo "live YADE reproduces every committed pair reference bit for bit"
+echo "ci/test.sh: $(( $(date +%s) - start )) s"
+exit $drift
