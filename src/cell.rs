@@ -83,6 +83,41 @@ impl PeriodicCell {
         mat_vec(&mat_mat(&self.vel_grad, &self.h), &int_to_real(cell_dist))
     }
 
+    /// Flip the cell to its most compact equivalent shape (`Cell::flipCell`): each cell vector
+    /// gets integer multiples of the other two subtracted so that its coordinates along them lie
+    /// in [−½, ½]. Returns the integer flip matrix F (h ← h F) when the shape changed; the
+    /// images of interactions then become `F⁻¹ · cellDist` ([`inverse_flip`]).
+    pub fn flip(&mut self) -> Option<[[i32; 3]; 3]> {
+        let mut h_temp = self.h;
+        let mut flip = [[1i32, 0, 0], [0, 1, 0], [0, 0, 1]];
+        for i in 0..3 {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let normal = crate::vec3::cross(&h_temp.column(j).into(), &h_temp.column(k).into());
+            let mut base = h_temp;
+            base.set_column(i, &normal);
+            let coords = base.try_inverse().expect("cell is degenerate") * h_temp.column(i);
+            let mut step = [[0i32; 3]; 3];
+            step[j][i] = -((coords[j] + 0.5).floor() as i32);
+            step[k][i] = -((coords[k] + 0.5).floor() as i32);
+            let step_real = Mat3::from_fn(|r, c| step[r][c] as f64);
+            h_temp += mat_mat(&h_temp, &step_real);
+            let mut next = flip;
+            for (r, row) in next.iter_mut().enumerate() {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v += (0..3).map(|m| flip[r][m] * step[m][c]).sum::<i32>();
+                }
+            }
+            flip = next;
+        }
+        if flip == [[1, 0, 0], [0, 1, 0], [0, 0, 1]] {
+            return None;
+        }
+        self.h = h_temp;
+        // YADE's postLoad: integrateAndUpdate(0), which also resets prevHSize.
+        self.integrate_and_update(0.0);
+        Some(flip)
+    }
+
     /// Cell volume det(h) [m³] (`Cell::getVolume`).
     pub fn volume(&self) -> f64 {
         det(&self.h)
@@ -104,9 +139,50 @@ impl PeriodicCell {
     }
 }
 
+/// The inverse of a unimodular flip matrix (its adjugate), as YADE applies it to `cellDist`.
+pub fn inverse_flip(f: &[[i32; 3]; 3]) -> [[i32; 3]; 3] {
+    let m = |r: usize, c: usize| f[r][c];
+    [
+        [
+            m(1, 1) * m(2, 2) - m(2, 1) * m(1, 2),
+            m(2, 1) * m(0, 2) - m(2, 2) * m(0, 1),
+            m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1),
+        ],
+        [
+            m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2),
+            m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0),
+            m(0, 2) * m(1, 0) - m(1, 2) * m(0, 0),
+        ],
+        [
+            m(1, 0) * m(2, 1) - m(2, 0) * m(1, 1),
+            m(2, 0) * m(0, 1) - m(2, 1) * m(0, 0),
+            m(0, 0) * m(1, 1) - m(1, 0) * m(0, 1),
+        ],
+    ]
+}
+
+/// `m · v` for integer matrices and vectors.
+pub fn int_mat_vec(m: &[[i32; 3]; 3], v: &[i32; 3]) -> [i32; 3] {
+    [0, 1, 2].map(|r| (0..3).map(|c| m[r][c] * v[c]).sum())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn flip_of_a_cell_sheared_past_half() {
+        let mut c = PeriodicCell::new(
+            Mat3::new(10., 6., 0., 0., 10., 0., 0., 0., 10.),
+            Mat3::zeros(),
+        );
+        let f = c.flip().expect("h_xy / h_yy = 0.6 flips");
+        assert!((c.h[(0, 1)] + 4.0).abs() < 1e-12);
+        assert_eq!(f[0][1], -1);
+        let inv = inverse_flip(&f);
+        assert_eq!(int_mat_vec(&inv, &int_mat_vec(&f, &[1, 2, 3])), [1, 2, 3]);
+        assert!(c.flip().is_none(), "already compact");
+    }
 
     #[test]
     fn vel_grad_takes_effect_after_commit() {

@@ -11,6 +11,14 @@
 //! | [`geometry`] | sphere–sphere contact geometry | `ScGeom`, `Ig2_Sphere_Sphere_ScGeom` |
 //! | [`law`] | pair parameters, normal resolutions, tangential force, torques | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
 //! | [`pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
+//! | [`particles`] | spheres as struct-of-arrays | `Body`, `State` |
+//! | [`neighbors`] | Verlet candidate pairs from cell lists in a sheared cell | `InsertionSortCollider` |
+//! | [`interactions`] | per-pair history, sorted contiguous storage | `Interaction`, `InteractionContainer` |
+//! | [`integrator`] | leapfrog with the homothetic terms | `NewtonIntegrator` |
+//! | [`timestep`] | fixed dt or the stiffness rule | `GlobalStiffnessTimeStepper` |
+//! | [`stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
+//! | [`sim`] | one time step of a scene | `Scene::moveToNextTimeStep` |
+//! | [`run`], [`output`] | running a scene file, its CSV outputs | `yade_scripts/run.py` |
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
 //!
@@ -30,8 +38,17 @@ pub mod compare;
 pub mod config;
 pub mod error;
 pub mod geometry;
+pub mod integrator;
+pub mod interactions;
 pub mod law;
+pub mod neighbors;
+pub mod output;
 pub mod pair;
+pub mod particles;
+pub mod run;
+pub mod sim;
+pub mod stress;
+pub mod timestep;
 pub mod vec3;
 
 /// The version of rheodem, as recorded in outputs.

@@ -28,6 +28,15 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Run a scene (many spheres in a periodic cell) and write timeseries.csv, trajectory.csv
+    /// and run.json into the output directory.
+    Run {
+        /// The scene file (TOML, see docs/scene-format.md).
+        scene: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Compare a result CSV with a reference CSV, column by column; exit 1 when any is out of
     /// tolerance.
     Compare {
@@ -66,6 +75,20 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             for line in run.events.report() {
                 eprintln!("warning (as YADE): {line}");
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Run { scene, out } => {
+            let sc = rheodem::config::scene::Scene::from_file(&scene)?;
+            let report = rheodem::run::run_scene(&sc, &out)?;
+            println!(
+                "rheodem run: {} steps of {} spheres in {:.2} s ({:.3} ms/step), {} interactions at the end; outputs in {}",
+                report.steps,
+                sc.spheres.len(),
+                report.wall_seconds,
+                1e3 * report.wall_seconds / report.steps.max(1) as f64,
+                report.interactions,
+                out.display()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare {

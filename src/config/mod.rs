@@ -2,5 +2,6 @@
 
 pub mod pair_case;
 pub mod reader;
+pub mod scene;
 
 pub use pair_case::PairCase;

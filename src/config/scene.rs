@@ -1,0 +1,381 @@
+//! Scene files for many-body runs (`docs/scene-format.md`): cell, material, law, particles, run.
+
+use std::path::{Path, PathBuf};
+
+use super::pair_case::{read_law, read_material, LAW_KEYS};
+use super::reader::{parse_toml, TableReader};
+use crate::error::{ConfigError, Error};
+use crate::law::{FluidParams, LubricationLaw, Material};
+use crate::vec3::{det, Mat3, Vec3};
+
+/// The `[cell]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellSpec {
+    /// Cell vectors as columns [m] (rows of the TOML matrix are rows of YADE `hSize`).
+    pub h: Mat3,
+    /// Velocity gradient [1/s].
+    pub vel_grad: Mat3,
+    /// YADE `Cell.homoDeform` (0, 1 or 2).
+    pub homo_deform: u8,
+    /// YADE `Cell.flipFlippable`.
+    pub flip: bool,
+}
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TimeStep {
+    /// A fixed step [s].
+    Fixed(f64),
+    /// YADE's `GlobalStiffnessTimeStepper`.
+    Stiffness {
+        /// `timestepSafetyCoefficient`.
+        safety: f64,
+        /// `viscEl`: include the viscous damping coefficients.
+        visc_el: bool,
+        /// `timeStepUpdateInterval` [steps].
+        every: u64,
+    },
+}
+
+/// The `[run]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSpec {
+    /// Time step rule.
+    pub time_step: TimeStep,
+    /// Steps to run.
+    pub steps: u64,
+    /// A timeseries row every this many steps, from step 0.
+    pub record_every: u64,
+    /// A trajectory frame every this many steps (0: none).
+    pub trajectory_every: u64,
+}
+
+/// One sphere of the particle file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereRow {
+    /// Position [m].
+    pub pos: Vec3,
+    /// Radius [m].
+    pub radius: f64,
+    /// Initial velocity [m/s].
+    pub vel: Vec3,
+    /// Initial angular velocity [rad/s].
+    pub ang_vel: Vec3,
+}
+
+/// A whole scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// The periodic cell.
+    pub cell: CellSpec,
+    /// The one material of all spheres.
+    pub material: Material,
+    /// Fluid parameters (Ip2).
+    pub fluid: FluidParams,
+    /// Law2 settings.
+    pub law: LubricationLaw,
+    /// Collider enlargement = Ig2 detection factor.
+    pub detection_factor: f64,
+    /// The spheres.
+    pub spheres: Vec<SphereRow>,
+    /// The particle file, as resolved.
+    pub particle_file: PathBuf,
+    /// Run control.
+    pub run: RunSpec,
+}
+
+fn m3(rows: [[f64; 3]; 3]) -> Mat3 {
+    Mat3::from_fn(|i, j| rows[i][j])
+}
+
+fn positive_int(
+    t: &mut TableReader,
+    key: &str,
+    default: i64,
+    min: i64,
+) -> Result<u64, ConfigError> {
+    let v = t.i64_or(key, default)?;
+    if v < min {
+        return Err(ConfigError::new(
+            t.field(key),
+            v.to_string(),
+            format!("must be >= {min}"),
+        ));
+    }
+    Ok(v as u64)
+}
+
+impl Scene {
+    /// Read and validate a scene file; the particle file is resolved relative to it.
+    pub fn from_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let config = |source| Error::Config {
+            path: path.display().to_string(),
+            source,
+        };
+        let (mut scene, file) = Self::from_toml(&text).map_err(config)?;
+        let particle_path = base.join(&file);
+        scene.spheres = read_particles(&particle_path)?;
+        scene.particle_file = particle_path;
+        scene.validate_spheres().map_err(config)?;
+        Ok(scene)
+    }
+
+    /// Parse the TOML part; returns the scene (without spheres) and the particle file name.
+    pub fn from_toml(text: &str) -> Result<(Self, String), ConfigError> {
+        let root = parse_toml(text)?;
+        let mut r = TableReader::new("", &root).allow_only(&[
+            "cell",
+            "material",
+            "law",
+            "particles",
+            "run",
+        ])?;
+
+        let mut c = r
+            .table_req("cell")?
+            .allow_only(&["h", "vel_grad", "homo_deform", "flip"])?;
+        let h = m3(c
+            .mat3_opt("h")?
+            .ok_or_else(|| ConfigError::new(c.field("h"), "<missing>", "is required"))?);
+        let vol = det(&h);
+        if vol.is_nan() || vol <= 0. {
+            return Err(ConfigError::new(
+                c.field("h"),
+                format!("det = {vol}"),
+                "must have a positive volume",
+            ));
+        }
+        let vel_grad = m3(c.mat3_opt("vel_grad")?.unwrap_or([[0.0; 3]; 3]));
+        let homo_deform = c.i64_or("homo_deform", 2)?;
+        if !(0..=2).contains(&homo_deform) {
+            return Err(ConfigError::new(
+                c.field("homo_deform"),
+                homo_deform.to_string(),
+                "must be 0, 1 or 2",
+            ));
+        }
+        let flip = c.bool_or("flip", false)?;
+        c.finish()?;
+        let cell = CellSpec {
+            h,
+            vel_grad,
+            homo_deform: homo_deform as u8,
+            flip,
+        };
+
+        let material = match r.table_opt("material")? {
+            Some(t) => {
+                let mut t = t.allow_only(&["young", "poisson", "density", "friction_angle"])?;
+                let m = read_material(&mut t)?;
+                t.finish()?;
+                m
+            }
+            None => Material::default(),
+        };
+
+        let (fluid, law, detection_factor) = match r.table_opt("law")? {
+            Some(t) => {
+                let mut keys: Vec<&str> = LAW_KEYS.to_vec();
+                keys.push("detection_factor");
+                let mut t = t.allow_only(&keys)?;
+                let (f, l) = read_law(&mut t)?;
+                let d = t.f64_or("detection_factor", 1.0)?;
+                if d < 1. {
+                    return Err(ConfigError::new(
+                        t.field("detection_factor"),
+                        d.to_string(),
+                        "must be >= 1",
+                    ));
+                }
+                t.finish()?;
+                (f, l, d)
+            }
+            None => (FluidParams::default(), LubricationLaw::default(), 1.0),
+        };
+
+        let mut p = r.table_req("particles")?.allow_only(&["file"])?;
+        let file = p
+            .str_opt("file")?
+            .ok_or_else(|| ConfigError::new(p.field("file"), "<missing>", "is required"))?;
+        p.finish()?;
+
+        let mut t = r.table_req("run")?.allow_only(&[
+            "dt",
+            "timestepper",
+            "steps",
+            "record_every",
+            "trajectory_every",
+        ])?;
+        let dt = t.f64_opt("dt")?;
+        let stepper = t.table_opt("timestepper")?;
+        let time_step = match (dt, stepper) {
+            (Some(_), Some(_)) => {
+                return Err(ConfigError::new(
+                    t.field("dt"),
+                    "given with [run.timestepper]",
+                    "give one of them",
+                ))
+            }
+            (None, None) => {
+                return Err(ConfigError::new(
+                    t.field("dt"),
+                    "<missing>",
+                    "give dt or a [run.timestepper] table",
+                ))
+            }
+            (Some(dt), None) => {
+                if dt <= 0. {
+                    return Err(ConfigError::new(
+                        t.field("dt"),
+                        dt.to_string(),
+                        "must be > 0",
+                    ));
+                }
+                TimeStep::Fixed(dt)
+            }
+            (None, Some(s)) => {
+                let mut s = s.allow_only(&["safety", "visc_el", "every"])?;
+                let safety = s.f64_or("safety", 0.8)?;
+                if !(safety > 0. && safety <= 1.) {
+                    return Err(ConfigError::new(
+                        s.field("safety"),
+                        safety.to_string(),
+                        "must be in (0, 1]",
+                    ));
+                }
+                let visc_el = s.bool_or("visc_el", false)?;
+                let every = positive_int(&mut s, "every", 1, 1)?;
+                s.finish()?;
+                TimeStep::Stiffness {
+                    safety,
+                    visc_el,
+                    every,
+                }
+            }
+        };
+        let steps = positive_int(&mut t, "steps", 0, 1).map_err(|e| {
+            if e.value == "0" {
+                ConfigError::new(e.field, "<missing>", "is required (>= 1)")
+            } else {
+                e
+            }
+        })?;
+        let record_every = positive_int(&mut t, "record_every", 1, 1)?;
+        let trajectory_every = positive_int(&mut t, "trajectory_every", 0, 0)?;
+        t.finish()?;
+        r.finish()?;
+
+        Ok((
+            Scene {
+                cell,
+                material,
+                fluid,
+                law,
+                detection_factor,
+                spheres: Vec::new(),
+                particle_file: PathBuf::new(),
+                run: RunSpec {
+                    time_step,
+                    steps,
+                    record_every,
+                    trajectory_every,
+                },
+            },
+            file,
+        ))
+    }
+
+    /// Checks that need the spheres: at least one, no overlap beyond a radius, the cell larger
+    /// than the interaction range.
+    pub fn validate_spheres(&self) -> Result<(), ConfigError> {
+        if self.spheres.is_empty() {
+            return Err(ConfigError::new(
+                "particles.file",
+                self.particle_file.display().to_string(),
+                "has no spheres",
+            ));
+        }
+        let rmax = self.spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
+        let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);
+        let widths = crate::neighbors::perpendicular_widths(&self.cell.h);
+        let wmin = widths.iter().cloned().fold(f64::INFINITY, f64::min);
+        if wmin < 2. * reach {
+            return Err(ConfigError::new(
+                "cell.h",
+                format!("smallest width {wmin}"),
+                format!("must exceed twice the interaction range 2*{reach} (one image per pair)"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`; ids must be 0, 1, 2, … in order.
+pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
+    let table = crate::compare::read_table(path)?;
+    let p = path.display().to_string();
+    let col = |name: &str| table.header.iter().position(|h| h == name);
+    let bad = |message: String| Error::Config {
+        path: p.clone(),
+        source: ConfigError::new("particles.file", p.clone(), message),
+    };
+    let need = ["id", "x", "y", "z", "radius"];
+    let idx: Vec<usize> = need
+        .iter()
+        .map(|n| col(n).ok_or_else(|| bad(format!("has no column `{n}` (needs id,x,y,z,radius)"))))
+        .collect::<Result<_, _>>()?;
+    let vel_cols: Option<Vec<usize>> = ["vx", "vy", "vz", "wx", "wy", "wz"]
+        .iter()
+        .map(|n| col(n))
+        .collect();
+    for h in &table.header {
+        if ![
+            "id", "x", "y", "z", "radius", "vx", "vy", "vz", "wx", "wy", "wz",
+        ]
+        .contains(&h.as_str())
+        {
+            return Err(bad(format!("unknown column `{h}`")));
+        }
+    }
+    let mut out = Vec::with_capacity(table.rows.len());
+    for (k, row) in table.rows.iter().enumerate() {
+        let line = k + 2;
+        let id = row[idx[0]];
+        if id != k as f64 {
+            return Err(bad(format!(
+                "line {line}: id = {id}, expected {k} (ids are 0, 1, 2, … in order)"
+            )));
+        }
+        let radius = row[idx[4]];
+        if !(radius > 0. && radius.is_finite()) {
+            return Err(bad(format!("line {line}: radius = {radius} must be > 0")));
+        }
+        let pos = Vec3::new(row[idx[1]], row[idx[2]], row[idx[3]]);
+        let (vel, ang_vel) = match &vel_cols {
+            Some(v) => (
+                Vec3::new(row[v[0]], row[v[1]], row[v[2]]),
+                Vec3::new(row[v[3]], row[v[4]], row[v[5]]),
+            ),
+            None => (Vec3::zeros(), Vec3::zeros()),
+        };
+        let values = [pos, vel, ang_vel];
+        let names = ["x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"];
+        for (n, x) in names.iter().zip(values.iter().flat_map(|v| v.iter())) {
+            if !x.is_finite() {
+                return Err(bad(format!("line {line}: {n} = {x} must be finite")));
+            }
+        }
+        out.push(SphereRow {
+            pos,
+            radius,
+            vel,
+            ang_vel,
+        });
+    }
+    Ok(out)
+}

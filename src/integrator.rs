@@ -1,0 +1,81 @@
+//! Newton's equations for free spheres: YADE's `NewtonIntegrator` (`pkg/dem/NewtonIntegrator.cpp`)
+//! with no damping, no gravity and no blocked degrees of freedom.
+//!
+//! Leapfrog: v ← v + dt (F/m + L_prev v) (the convective term only for homoDeform = 2),
+//! ω ← ω + dt T/I, then — the homothetic part — v ← v + ΔL x when the velocity gradient L
+//! changed since the last step (homoDeform ≥ 1), and finally x ← x + dt v; the spheres also
+//! take up the spin of that change, ω ← ω + (−R₁₂, R₀₂, −R₀₁) with R = ½(ΔL − ΔLᵀ)
+//! (`leapfrogSphericalRotate`), so a simple shear switched on at step 0 sets every sphere
+//! spinning at −γ̇/2 about z.
+//! A velocity gradient set by the user takes effect at the start of this stage.
+
+use rayon::prelude::*;
+
+use crate::cell::PeriodicCell;
+use crate::particles::Particles;
+use crate::vec3::{mat_vec, Mat3};
+
+/// The integrator's memory: the velocity gradient of the previous step (YADE `prevVelGrad`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Newton {
+    /// YADE `Cell.homoDeform` (0, 1 or 2).
+    pub homo_deform: u8,
+    /// L of the previous step [1/s].
+    pub prev_vel_grad: Mat3,
+}
+
+impl Newton {
+    /// A fresh integrator (`prevVelGrad` = 0).
+    pub fn new(homo_deform: u8) -> Self {
+        Self {
+            homo_deform,
+            prev_vel_grad: Mat3::zeros(),
+        }
+    }
+
+    /// Integrate every sphere over `dt` with the forces and torques of the step.
+    pub fn step(&mut self, cell: &mut PeriodicCell, p: &mut Particles, dt: f64) {
+        cell.commit_vel_grad();
+        let d_vel_grad = cell.vel_grad - self.prev_vel_grad;
+        let changed = d_vel_grad != Mat3::zeros();
+        let convective = self.homo_deform > 1;
+        let homothetic = self.homo_deform > 0;
+        let prev = self.prev_vel_grad;
+        let r = (d_vel_grad - d_vel_grad.transpose()) * 0.5;
+        let d_spin = crate::vec3::Vec3::new(-r[(1, 2)], r[(0, 2)], -r[(0, 1)]);
+        let Particles {
+            mass,
+            inertia,
+            pos,
+            vel,
+            ang_vel,
+            force,
+            torque,
+            ..
+        } = p;
+        pos.par_iter_mut()
+            .zip(vel.par_iter_mut())
+            .zip(ang_vel.par_iter_mut())
+            .enumerate()
+            .for_each(|(b, ((x, v), w))| {
+                let m = mass[b];
+                let f = force[b];
+                let mut accel = crate::vec3::Vec3::new(f.x / m, f.y / m, f.z / m);
+                if convective {
+                    accel += mat_vec(&prev, v);
+                }
+                *v += accel * dt;
+                let t = torque[b];
+                let i = inertia[b];
+                *w += crate::vec3::Vec3::new(t.x / i, t.y / i, t.z / i) * dt;
+                if homothetic && changed {
+                    *v += mat_vec(&d_vel_grad, x);
+                }
+                *x += *v * dt;
+                if homothetic && changed {
+                    *w += d_spin;
+                }
+            });
+        self.prev_vel_grad = cell.vel_grad;
+    }
+}

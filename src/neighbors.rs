@@ -1,0 +1,269 @@
+//! Broad phase: which pairs of spheres may interact soon.
+//!
+//! A Verlet list of candidate pairs `(i, j, cellDist)` within `detection_factor·(rᵢ + rⱼ) + skin`
+//! is built with cell lists in reduced (sheared) coordinates s = h⁻¹x: the cell is cut into
+//! `nₖ = ⌊wₖ / range⌋` slabs along each reduced axis, wₖ being the perpendicular width of the
+//! cell across axis k, so every pair within range lies in the same or an adjacent bin, whatever
+//! the shear. Bins wrap periodically and the wrap gives the image of the partner. The list is
+//! rebuilt when particles or the cell have moved enough to bring an unlisted pair within range.
+//!
+//! The narrow phase (`Ig2_Sphere_Sphere_ScGeom`'s distance test) runs every step over the
+//! candidates; [`brute_force_candidates`] is the O(N²) reference the tests compare against.
+//! YADE's counterpart is `InsertionSortCollider` (sweep and prune with a Verlet distance);
+//! what matters for parity is that both find every pair within the detection distance.
+
+use rayon::prelude::*;
+
+use crate::vec3::{cross, det, norm, Mat3, Vec3};
+
+/// A pair that may interact: body `i < j`, the image `cell_dist` of `j` (its position shifted by
+/// `h·cell_dist`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Candidate {
+    /// First body.
+    pub i: u32,
+    /// Second body (> i).
+    pub j: u32,
+    /// Image of `j` as integer cell coordinates (YADE `Interaction::cellDist`).
+    pub cell_dist: [i32; 3],
+}
+
+/// Perpendicular widths of the cell across each pair of cell vectors: V / |hⱼ × hₖ|.
+pub fn perpendicular_widths(h: &Mat3) -> [f64; 3] {
+    let v = det(h).abs();
+    let c = |a: usize, b: usize| norm(&cross(&h.column(a).into(), &h.column(b).into()));
+    [v / c(1, 2), v / c(2, 0), v / c(0, 1)]
+}
+
+/// Reduced coordinates split into the integer period and the fraction in [0, 1).
+fn reduce(hinv: &Mat3, x: &Vec3) -> ([i32; 3], Vec3) {
+    let s = hinv * x;
+    let p = [s.x.floor(), s.y.floor(), s.z.floor()];
+    let mut w = Vec3::new(s.x - p[0], s.y - p[1], s.z - p[2]);
+    for k in 0..3 {
+        if w[k] >= 1.0 {
+            w[k] = 0.0; // rounding of s − ⌊s⌋ for s just below an integer
+        }
+    }
+    ([p[0] as i32, p[1] as i32, p[2] as i32], w)
+}
+
+fn add(a: [i32; 3], b: [i32; 3]) -> [i32; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn sub(a: [i32; 3], b: [i32; 3]) -> [i32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// All pairs closer than `factor·(rᵢ + rⱼ) + skin` through their nearest image, by checking every
+/// pair against the 27 neighbouring images. O(N²): the reference for tests and tiny systems.
+pub fn brute_force_candidates(
+    h: &Mat3,
+    pos: &[Vec3],
+    radius: &[f64],
+    factor: f64,
+    skin: f64,
+) -> Vec<Candidate> {
+    let hinv = h.try_inverse().expect("cell has positive volume");
+    let red: Vec<_> = pos.iter().map(|x| reduce(&hinv, x)).collect();
+    let mut out = Vec::new();
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let range = factor * (radius[i] + radius[j]) + skin;
+            let mut best: Option<(f64, [i32; 3])> = None;
+            for ox in -1..=1 {
+                for oy in -1..=1 {
+                    for oz in -1..=1 {
+                        let o = [ox, oy, oz];
+                        let ds = red[j].1 - red[i].1 + Vec3::new(ox as f64, oy as f64, oz as f64);
+                        let d = (h * ds).norm();
+                        if d < range && best.is_none_or(|(bd, _)| d < bd) {
+                            best = Some((d, o));
+                        }
+                    }
+                }
+            }
+            if let Some((_, o)) = best {
+                out.push(Candidate {
+                    i: i as u32,
+                    j: j as u32,
+                    cell_dist: add(o, sub(red[i].0, red[j].0)),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The same set as [`brute_force_candidates`], in O(N) with cell lists; sorted by `(i, j)`.
+pub fn cell_list_candidates(
+    h: &Mat3,
+    pos: &[Vec3],
+    radius: &[f64],
+    factor: f64,
+    skin: f64,
+) -> Vec<Candidate> {
+    let n = pos.len();
+    let rmax = radius.iter().cloned().fold(0.0, f64::max);
+    let range = 2. * rmax * factor + skin;
+    let widths = perpendicular_widths(h);
+    let nb: [usize; 3] = [0, 1, 2].map(|k| ((widths[k] / range).floor() as usize).max(1));
+    if nb.iter().any(|&b| b < 3) || n < 32 {
+        return brute_force_candidates(h, pos, radius, factor, skin);
+    }
+    let hinv = h.try_inverse().expect("cell has positive volume");
+    let red: Vec<_> = pos.iter().map(|x| reduce(&hinv, x)).collect();
+    let bin_of = |w: &Vec3| -> [usize; 3] {
+        [0, 1, 2].map(|k| ((w[k] * nb[k] as f64) as usize).min(nb[k] - 1))
+    };
+    let flat = |b: [usize; 3]| (b[0] * nb[1] + b[1]) * nb[2] + b[2];
+    let nbins = nb[0] * nb[1] * nb[2];
+    // Counting sort of bodies into bins (bodies keep increasing id order within a bin).
+    let bins: Vec<usize> = red.iter().map(|(_, w)| flat(bin_of(w))).collect();
+    let mut start = vec![0usize; nbins + 1];
+    for &b in &bins {
+        start[b + 1] += 1;
+    }
+    for b in 0..nbins {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut members = vec![0u32; n];
+    for (i, &b) in bins.iter().enumerate() {
+        members[fill[b]] = i as u32;
+        fill[b] += 1;
+    }
+    let per_body: Vec<Vec<Candidate>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let (pi, wi) = red[i];
+            let bi = bin_of(&wi);
+            let mut found = Vec::new();
+            for dx in -1i64..=1 {
+                for dy in -1i64..=1 {
+                    for dz in -1i64..=1 {
+                        let mut o = [0i32; 3];
+                        let mut b = [0usize; 3];
+                        for (k, d) in [dx, dy, dz].into_iter().enumerate() {
+                            let mut v = bi[k] as i64 + d;
+                            if v < 0 {
+                                v += nb[k] as i64;
+                                o[k] = -1;
+                            } else if v >= nb[k] as i64 {
+                                v -= nb[k] as i64;
+                                o[k] = 1;
+                            }
+                            b[k] = v as usize;
+                        }
+                        let f = flat(b);
+                        for &j in &members[start[f]..start[f + 1]] {
+                            let j = j as usize;
+                            if j <= i {
+                                continue;
+                            }
+                            let (pj, wj) = red[j];
+                            let ds = wj - wi + Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64);
+                            let d = (h * ds).norm();
+                            if d < factor * (radius[i] + radius[j]) + skin {
+                                found.push(Candidate {
+                                    i: i as u32,
+                                    j: j as u32,
+                                    cell_dist: add(o, sub(pi, pj)),
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+            found.sort_unstable();
+            found
+        })
+        .collect();
+    per_body.into_iter().flatten().collect()
+}
+
+/// A Verlet list of candidates with the state needed to decide when to rebuild it.
+#[derive(Debug, Clone)]
+pub struct NeighborList {
+    /// Candidate pairs, sorted by `(i, j)`.
+    pub candidates: Vec<Candidate>,
+    /// Verlet skin [m].
+    pub skin: f64,
+    /// Detection factor.
+    pub factor: f64,
+    ref_red: Vec<Vec3>,
+    ref_h: Mat3,
+    ref_hinv_norm: f64,
+    range: f64,
+    /// How many times the list was built.
+    pub builds: u64,
+}
+
+impl NeighborList {
+    /// An empty list with the given skin; built on the first [`NeighborList::update`].
+    pub fn new(factor: f64, skin: f64) -> Self {
+        Self {
+            candidates: Vec::new(),
+            skin,
+            factor,
+            ref_red: Vec::new(),
+            ref_h: Mat3::zeros(),
+            ref_hinv_norm: 0.0,
+            range: 0.0,
+            builds: 0,
+        }
+    }
+
+    /// Rebuild now.
+    pub fn build(&mut self, h: &Mat3, pos: &[Vec3], radius: &[f64]) {
+        self.candidates = cell_list_candidates(h, pos, radius, self.factor, self.skin);
+        let hinv = h.try_inverse().expect("cell has positive volume");
+        self.ref_red = pos.iter().map(|x| hinv * x).collect();
+        self.ref_h = *h;
+        self.ref_hinv_norm = hinv.norm();
+        self.range = 2. * radius.iter().cloned().fold(0.0, f64::max) * self.factor + self.skin;
+        self.builds += 1;
+    }
+
+    /// Largest possible change of any pair's branch vector since the last build: particle
+    /// motion in reduced coordinates mapped by the current cell, plus the cell's own
+    /// deformation acting on a branch of at most the list's range.
+    fn max_branch_change(&self, h: &Mat3, pos: &[Vec3]) -> f64 {
+        let hinv = h.try_inverse().expect("cell has positive volume");
+        let max_ds = pos
+            .par_iter()
+            .zip(self.ref_red.par_iter())
+            .map(|(x, s0)| (hinv * x - s0).norm())
+            .reduce(|| 0.0, f64::max);
+        2. * h.norm() * max_ds + 2. * (h - self.ref_h).norm() * self.ref_hinv_norm * self.range
+    }
+
+    /// Rebuild if an unlisted pair could have come within range; returns whether it did.
+    pub fn update(&mut self, h: &Mat3, pos: &[Vec3], radius: &[f64]) -> bool {
+        if self.builds == 0
+            || self.ref_red.len() != pos.len()
+            || self.max_branch_change(h, pos) > self.skin
+        {
+            self.build(h, pos, radius);
+            true
+        } else {
+            false
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn widths_of_a_sheared_cell() {
+        let h = Mat3::new(10., 5., 0., 0., 10., 0., 0., 0., 10.);
+        let w = perpendicular_widths(&h);
+        assert!((w[1] - 10.).abs() < 1e-12, "y width unchanged by xy shear");
+        assert!(
+            (w[0] - 10. / (1.25f64).sqrt()).abs() < 1e-12,
+            "x width shrinks"
+        );
+    }
+}

@@ -1,0 +1,122 @@
+//! Stresses of a periodic packing: the decomposition of
+//! `Law2_ScGeom_VirtualLubricationPhys::getTotalStresses` (normal contact, shear contact, normal
+//! lubrication, shear lubrication) and `Shop::getTotalDynamicStress` (kinetic), and the volume
+//! fractions.
+//!
+//! YADE sums, per body, F ⊗ (contact point − body centre) weighted by 3/(4πr³), then multiplies
+//! each body's sum by 4πr³/3 and divides by the cell volume. The contact point cancels between the
+//! two bodies, leaving σ = (1/V) Σ F₁ ⊗ (x₂ + h·cellDist − x₁) over interactions, with F₁ the
+//! force part on body 1 of this step and the positions as they are when the stress is sampled
+//! (after integration, as YADE's recorder sees them). Kinetic: σ_kin = (1/V) Σ m v′ v′ᵀ with
+//! v′ = v − L x the fluctuating velocity.
+
+use rayon::prelude::*;
+
+use crate::cell::PeriodicCell;
+use crate::interactions::Interaction;
+use crate::particles::Particles;
+use crate::vec3::{mat_vec, Mat3, Vec3};
+use std::f64::consts::PI;
+
+/// The stress parts [Pa].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StressParts {
+    /// Normal asperity-contact stress.
+    pub normal_contact: Mat3,
+    /// Tangential contact stress.
+    pub shear_contact: Mat3,
+    /// Normal lubrication stress.
+    pub normal_lubrication: Mat3,
+    /// Tangential lubrication stress.
+    pub shear_lubrication: Mat3,
+    /// Kinetic stress Σ m v′v′ᵀ / V.
+    pub kinetic: Mat3,
+}
+
+impl StressParts {
+    /// The parts in output order, with their column prefixes.
+    pub fn named(&self) -> [(&'static str, &Mat3); 5] {
+        [
+            ("nc", &self.normal_contact),
+            ("sc", &self.shear_contact),
+            ("nl", &self.normal_lubrication),
+            ("sl", &self.shear_lubrication),
+            ("kin", &self.kinetic),
+        ]
+    }
+
+    /// Sum of the contact and lubrication parts (no kinetic part).
+    pub fn total_interparticle(&self) -> Mat3 {
+        self.normal_contact + self.shear_contact + self.normal_lubrication + self.shear_lubrication
+    }
+}
+
+/// Interactions per chunk of the deterministic reduction (fixed, so sums do not depend on the
+/// number of threads).
+const CHUNK: usize = 512;
+
+fn outer(a: &Vec3, b: &Vec3) -> Mat3 {
+    a * b.transpose()
+}
+
+/// All stress parts at the current state.
+pub fn stresses(cell: &PeriodicCell, p: &Particles, inter: &[Interaction]) -> StressParts {
+    let v = cell.volume();
+    let partial: Vec<[Mat3; 4]> = inter
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut s = [Mat3::zeros(); 4];
+            for it in chunk {
+                let branch =
+                    p.pos[it.j as usize] + cell.shift_pos(&it.cell_dist) - p.pos[it.i as usize];
+                let st = &it.state;
+                s[0] += outer(&st.normal_contact_force, &branch);
+                s[1] += outer(&st.shear_contact_force, &branch);
+                s[2] += outer(&st.normal_lubrication_force, &branch);
+                s[3] += outer(&st.shear_lubrication_force, &branch);
+            }
+            s
+        })
+        .collect();
+    let mut s = [Mat3::zeros(); 4];
+    for c in &partial {
+        for k in 0..4 {
+            s[k] += c[k];
+        }
+    }
+    let kin_partial: Vec<Mat3> = (0..p.len())
+        .collect::<Vec<_>>()
+        .par_chunks(CHUNK)
+        .map(|idx| {
+            let mut k = Mat3::zeros();
+            for &b in idx {
+                let fluct = p.vel[b] - mat_vec(&cell.vel_grad, &p.pos[b]);
+                k += outer(&fluct, &fluct) * p.mass[b];
+            }
+            k
+        })
+        .collect();
+    let kinetic = kin_partial.iter().fold(Mat3::zeros(), |a, b| a + b);
+    StressParts {
+        normal_contact: s[0] / v,
+        shear_contact: s[1] / v,
+        normal_lubrication: s[2] / v,
+        shear_lubrication: s[3] / v,
+        kinetic: kinetic / v,
+    }
+}
+
+/// Volume fraction counting the roughness layer: 4π/(3V) Σ (rᵢ(1+ε))³.
+pub fn phi(cell: &PeriodicCell, p: &Particles, eps: f64) -> f64 {
+    4. * PI / (3. * cell.volume())
+        * p.radius
+            .iter()
+            .map(|r| (r * (1. + eps)).powi(3))
+            .sum::<f64>()
+}
+
+/// YADE's `utils.porosity()`: (V − Σ 4/3 π r³)/V with bare radii.
+pub fn porosity(cell: &PeriodicCell, p: &Particles) -> f64 {
+    let v = cell.volume();
+    (v - p.spheres_volume()) / v
+}
