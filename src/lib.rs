@@ -32,6 +32,7 @@ pub mod error;
 pub mod geometry;
 pub mod law;
 pub mod pair;
+pub mod stats;
 pub mod vec3;
 
 /// The version of rheodem, as recorded in outputs.
