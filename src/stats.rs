@@ -46,6 +46,34 @@
 //! [`combine_replicas`] takes the larger of the within-run and between-replica errors and says
 //! which one it took.
 //!
+//! ## Example
+//! ```
+//! use rheodem::stats::{after_strain, compare_estimators, rheology_series, Tensor};
+//!
+//! // A stand-in for the recorded stress: σxy = σyx fluctuating around 2, tr σ around −9.
+//! let (shear_rate, eta0, strain_per_sample) = (1e-3, 1.0, 0.05);
+//! let mut noise = 0.0;
+//! let mut seed: u64 = 1;
+//! let mut stress: Vec<Tensor> = Vec::new();
+//! let mut strain = Vec::new();
+//! for step in 0..20_000 {
+//!     seed ^= seed << 13;
+//!     seed ^= seed >> 7;
+//!     seed ^= seed << 17;
+//!     noise = 0.8 * noise + (seed as f64 / u64::MAX as f64 - 0.5);
+//!     let s = 2e-3 * (1.0 + 0.1 * noise);
+//!     stress.push([-3e-3, s, 0.0, s, -3e-3, 0.0, 0.0, 0.0, -3e-3]);
+//!     strain.push(step as f64 * strain_per_sample);
+//! }
+//! let r = rheology_series(&stress, shear_rate, eta0).unwrap();
+//! let steady = after_strain(&r.eta_tau, &strain, 100.0).unwrap(); // drop the transient
+//! let check = compare_estimators(steady).unwrap();
+//! let a = check.autocorrelation;
+//! assert!((a.mean - 2.0).abs() < 5.0 * a.sem);
+//! assert!(check.reliable, "{check:?}");
+//! println!("η_τ = {:.4} ± {:.4} (τ_int {:.1}, n_eff {:.0})", a.mean, a.sem, a.tau_int, a.n_eff);
+//! ```
+//!
 //! ## Allocation
 //! The estimators on `&[f64]` allocate nothing, except [`blocking_levels`] (one copy of the
 //! series, halved in place, plus one entry per level) and the `*_series` helpers, which return
