@@ -19,6 +19,7 @@
 //! | [`stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
 //! | [`sim`] | one time step of a scene | `Scene::moveToNextTimeStep` |
 //! | [`run`], [`output`] | running a scene file, its CSV outputs | `yade_scripts/run.py` |
+//! | [`stats`] | steady-state means, autocorrelation and blocking errors, replicas | — |
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
 //!
@@ -47,6 +48,7 @@ pub mod pair;
 pub mod particles;
 pub mod run;
 pub mod sim;
+pub mod stats;
 pub mod stress;
 pub mod timestep;
 pub mod vec3;
