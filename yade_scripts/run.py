@@ -1,0 +1,520 @@
+# rheodem — YADE side of the many-body runs.
+# SPDX-License-Identifier: GPL-2.0-or-later
+#
+# Usage (Debian's yade 2023.02a):  yade -n -x yade_scripts/run.py SCENE.toml DIR
+#
+# Reads a scene file (docs/scene-format.md, the spec this script implements) and writes
+# DIR/timeseries.csv, DIR/trajectory.csv (when run.trajectory_every > 0) and DIR/run.json with the
+# same columns as `rheodem run SCENE.toml --out DIR`.  Always run it through ci/yade_guard.py: a
+# pair that starts with a negative gap makes YADE recurse forever and flood stderr.
+#
+# Engines, in order (docs/scene-format.md):
+#   ForceResetter, InsertionSortCollider([Bo1_Sphere_Aabb]), InteractionLoop(Ig2_Sphere_Sphere_ScGeom,
+#   Ip2_FrictMat_FrictMat_LubricationPhys, Law2_ScGeom_ImplicitLubricationPhys),
+#   NewtonIntegrator(damping=0, gravity=0), [GlobalStiffnessTimeStepper], recorder, [trajectory].
+# Only when [run.timestepper] is given, a one-line PyRunner sits between the NewtonIntegrator and
+# the timestepper: the timestepper overwrites O.dt at the end of the step with the NEXT step's dt,
+# so the dt column ("the step's dt") has to be read before it runs.  It changes no state.
+#
+# Everything is written with repr() of doubles, so values round-trip exactly; every row is
+# flushed, so a YADE that dies or is killed by the guard leaves every completed row on disk.
+# stderr is passed through a pipe read by a thread that counts YADE's warnings (for run.json)
+# and forwards every line unchanged, so the guard still sees (and caps) a flood.
+import csv
+import hashlib
+import json
+import math
+import os
+import sys
+import threading
+import time
+import tomllib
+
+HERE = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] else __file__))
+sys.path.insert(0, os.path.join(HERE, "..", "ci"))
+from yade_guard import normalise  # noqa: E402  (the guard's own warning normalisation)
+
+
+stderr_counter = None
+
+
+def die(msg, code=2):
+    """Print one clear message and exit with `code` (2: bad input, 1: YADE failed)."""
+    sys.stderr.write(f"run.py: ERROR: {msg}\n")
+    sys.stderr.flush()
+    if stderr_counter is not None:
+        stderr_counter.drain()
+    sys.stdout.flush()
+    os._exit(code)
+
+
+# --------------------------------------------------------------------------- stderr counting
+class StderrCounter:
+    """Redirect fd 2 through a pipe; count warning-like lines; forward everything unchanged."""
+
+    PATTERN = ("WARN", "ERROR", "FATAL", "Traceback", "Error")
+    SENTINEL = b"\x00run.py-stderr-drained\x00\n"
+
+    def __init__(self):
+        import collections
+
+        self.counts = collections.Counter()
+        self.lines = 0
+        self.orig = os.dup(2)
+        r, w = os.pipe()
+        os.dup2(w, 2)
+        os.close(w)
+        self.r = r
+        self.done = threading.Event()
+        self.t = threading.Thread(target=self._pump, daemon=True)
+        self.t.start()
+
+    def _pump(self):
+        buf = b""
+        while True:
+            chunk = os.read(self.r, 65536)
+            if not chunk:
+                break
+            buf += chunk
+            while b"\n" in buf:
+                line, buf = buf.split(b"\n", 1)
+                if line + b"\n" == self.SENTINEL:
+                    self.done.set()
+                    continue
+                self.lines += 1
+                text = line.decode("utf-8", "replace")
+                if any(p in text for p in self.PATTERN):
+                    self.counts[normalise(text)] += 1
+                os.write(self.orig, line + b"\n")
+
+    def drain(self, timeout=10.0):
+        """Wait until everything written to fd 2 so far has been counted and forwarded."""
+        sys.stderr.flush()
+        self.done.clear()
+        os.write(2, self.SENTINEL)
+        self.done.wait(timeout)
+
+    def summary(self):
+        return {"stderr_lines": self.lines, "total": sum(self.counts.values()), "by_message": dict(self.counts.most_common())}
+
+
+# --------------------------------------------------------------------------- scene reading
+def check_keys(table, allowed, where):
+    if not isinstance(table, dict):
+        die(f"{where} must be a table")
+    for k in table:
+        if k not in allowed:
+            name = f"{where}.{k}" if where else k
+            die(f"unknown key '{name}' in the scene file (allowed in [{where or 'top level'}]: {', '.join(allowed)})")
+
+
+def number(t, key, where, default=None, required=False):
+    if key not in t:
+        if required:
+            die(f"missing required key '{where}.{key}'")
+        return default
+    v = t[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+        die(f"'{where}.{key}' must be a finite number, got {v!r}")
+    return float(v)
+
+
+def integer(t, key, where, default=None, required=False, minimum=None):
+    if key not in t:
+        if required:
+            die(f"missing required key '{where}.{key}'")
+        return default
+    v = t[key]
+    if isinstance(v, bool) or not isinstance(v, int):
+        die(f"'{where}.{key}' must be an integer, got {v!r}")
+    if minimum is not None and v < minimum:
+        die(f"'{where}.{key}' must be >= {minimum}, got {v}")
+    return v
+
+
+def boolean(t, key, where, default):
+    if key not in t:
+        return default
+    v = t[key]
+    if not isinstance(v, bool):
+        die(f"'{where}.{key}' must be true or false, got {v!r}")
+    return v
+
+
+def matrix(t, key, where, default=None, required=False):
+    if key not in t:
+        if required:
+            die(f"missing required key '{where}.{key}'")
+        return default
+    m = t[key]
+    ok = isinstance(m, list) and len(m) == 3 and all(isinstance(r, list) and len(r) == 3 for r in m)
+    ok = ok and all((not isinstance(x, bool)) and isinstance(x, (int, float)) and math.isfinite(float(x)) for r in m for x in r)
+    if not ok:
+        die(f"'{where}.{key}' must be a 3x3 array of finite numbers (rows), got {m!r}")
+    return [[float(x) for x in r] for r in m]
+
+
+TOP_KEYS = ["cell", "material", "law", "particles", "run"]
+CELL_KEYS = ["h", "vel_grad", "homo_deform", "flip"]
+MATERIAL_KEYS = ["young", "poisson", "density", "friction_angle"]
+LAW_KEYS = [
+    "detection_factor",
+    "eta",
+    "eps",
+    "keps",
+    "resolution",
+    "theta",
+    "max_sub_steps",
+    "solution_tol",
+    "max_iter",
+    "max_dist",
+    "tangential",
+    "twist",
+    "roll",
+]
+PARTICLE_KEYS = ["file"]
+RUN_KEYS = ["dt", "steps", "record_every", "trajectory_every", "timestepper"]
+TIMESTEPPER_KEYS = ["safety", "visc_el", "every"]
+BASE_COLUMNS = ["id", "x", "y", "z", "radius"]
+VEL_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]
+
+
+def read_scene(path):
+    try:
+        with open(path, "rb") as f:
+            raw = tomllib.load(f)
+    except OSError as e:
+        die(f"cannot read scene file {path}: {e}")
+    except tomllib.TOMLDecodeError as e:
+        die(f"{path} is not valid TOML: {e}")
+    check_keys(raw, TOP_KEYS, "")
+    for sect in ["cell", "particles", "run"]:
+        if sect not in raw:
+            die(f"missing required table [{sect}]")
+    cell_t, mat_t, law_t = raw["cell"], raw.get("material", {}), raw.get("law", {})
+    part_t, run_t = raw["particles"], raw["run"]
+    check_keys(cell_t, CELL_KEYS, "cell")
+    check_keys(mat_t, MATERIAL_KEYS, "material")
+    check_keys(law_t, LAW_KEYS, "law")
+    check_keys(part_t, PARTICLE_KEYS, "particles")
+    check_keys(run_t, RUN_KEYS, "run")
+    s = {}
+    # Defaults are YADE's own (Cell, FrictMat, Ip2/Law2 attributes) unless docs/scene-format.md says otherwise.
+    s["cell"] = {
+        "h": matrix(cell_t, "h", "cell", required=True),
+        "vel_grad": matrix(cell_t, "vel_grad", "cell", default=[[0.0] * 3 for _ in range(3)]),
+        "homo_deform": integer(cell_t, "homo_deform", "cell", default=2),
+        "flip": boolean(cell_t, "flip", "cell", False),
+    }
+    if s["cell"]["homo_deform"] not in (0, 1, 2, 3):
+        die(f"'cell.homo_deform' must be 0, 1, 2 or 3, got {s['cell']['homo_deform']}")
+    h = s["cell"]["h"]
+    det = (
+        h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1])
+        - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
+        + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0])
+    )
+    if not det > 0:
+        die(f"'cell.h' must have a positive determinant (volume), got {det!r}")
+    s["material"] = {
+        "young": number(mat_t, "young", "material", 1e9),
+        "poisson": number(mat_t, "poisson", "material", 0.25),
+        "density": number(mat_t, "density", "material", 1000.0),
+        "friction_angle": number(mat_t, "friction_angle", "material", 0.5),
+    }
+    for k in ["young", "density"]:
+        if not s["material"][k] > 0:
+            die(f"'material.{k}' must be > 0, got {s['material'][k]!r}")
+    s["law"] = {
+        "detection_factor": number(law_t, "detection_factor", "law", 1.0),
+        "eta": number(law_t, "eta", "law", 1.0),
+        "eps": number(law_t, "eps", "law", 0.001),
+        "keps": number(law_t, "keps", "law", 1.0),
+        "resolution": integer(law_t, "resolution", "law", 0),
+        "theta": number(law_t, "theta", "law", 0.55),
+        "max_sub_steps": integer(law_t, "max_sub_steps", "law", 4, minimum=0),
+        "solution_tol": number(law_t, "solution_tol", "law", 1e-8),
+        "max_iter": integer(law_t, "max_iter", "law", 30, minimum=1),
+        "max_dist": number(law_t, "max_dist", "law", 2.0),
+        "tangential": boolean(law_t, "tangential", "law", True),
+        "twist": boolean(law_t, "twist", "law", True),
+        "roll": boolean(law_t, "roll", "law", True),
+    }
+    L = s["law"]
+    if L["detection_factor"] < 1.0:
+        die(f"'law.detection_factor' must be >= 1, got {L['detection_factor']!r}")
+    if L["resolution"] not in (0, 1, 2, 3):
+        die(f"'law.resolution' must be 0, 1, 2 or 3, got {L['resolution']}")
+    for k in ["eps", "keps", "solution_tol", "max_dist"]:
+        if not L[k] > 0:
+            die(f"'law.{k}' must be > 0, got {L[k]!r}")
+    if not L["eta"] >= 0:
+        die(f"'law.eta' must be >= 0, got {L['eta']!r}")
+    if not 0 < L["theta"] <= 1:
+        die(f"'law.theta' must be in (0, 1], got {L['theta']!r}")
+    if "file" not in part_t or not isinstance(part_t["file"], str):
+        die("missing required key 'particles.file' (a path relative to the scene file)")
+    s["particles"] = {"file": part_t["file"]}
+    r = {
+        "steps": integer(run_t, "steps", "run", required=True, minimum=1),
+        "record_every": integer(run_t, "record_every", "run", 1, minimum=1),
+        "trajectory_every": integer(run_t, "trajectory_every", "run", 0, minimum=0),
+    }
+    if ("dt" in run_t) == ("timestepper" in run_t):
+        die("give exactly one of 'run.dt' (fixed time step) and the table [run.timestepper]")
+    if "dt" in run_t:
+        r["dt"] = number(run_t, "dt", "run")
+        if not r["dt"] > 0:
+            die(f"'run.dt' must be > 0, got {r['dt']!r}")
+    else:
+        ts = run_t["timestepper"]
+        check_keys(ts, TIMESTEPPER_KEYS, "run.timestepper")
+        # GlobalStiffnessTimeStepper's defaults.
+        r["timestepper"] = {
+            "safety": number(ts, "safety", "run.timestepper", 0.8),
+            "visc_el": boolean(ts, "visc_el", "run.timestepper", False),
+            "every": integer(ts, "every", "run.timestepper", 1, minimum=1),
+        }
+        if not r["timestepper"]["safety"] > 0:
+            die(f"'run.timestepper.safety' must be > 0, got {r['timestepper']['safety']!r}")
+    s["run"] = r
+    return raw, s
+
+
+def read_particles(path):
+    try:
+        f = open(path, newline="")
+    except OSError as e:
+        die(f"cannot read particle file {path}: {e}")
+    with f:
+        rows = list(csv.reader(f))
+    if not rows:
+        die(f"{path}: empty particle file")
+    header = [c.strip() for c in rows[0]]
+    if header not in (BASE_COLUMNS, BASE_COLUMNS + VEL_COLUMNS):
+        die(f"{path}: header must be '{','.join(BASE_COLUMNS)}' optionally followed by '{','.join(VEL_COLUMNS)}', got '{','.join(header)}'")
+    out = []
+    for n, row in enumerate(rows[1:]):
+        line = n + 2
+        if len(row) != len(header):
+            die(f"{path}:{line}: expected {len(header)} columns, got {len(row)}")
+        try:
+            pid = int(row[0])
+            vals = [float(x) for x in row[1:]]
+        except ValueError as e:
+            die(f"{path}:{line}: {e}")
+        if pid != n:
+            die(f"{path}:{line}: id must be {n} (ids are 0, 1, 2, ... in order), got {pid}")
+        if not all(math.isfinite(v) for v in vals):
+            die(f"{path}:{line}: non-finite value")
+        if not vals[3] > 0:
+            die(f"{path}:{line}: radius must be > 0, got {vals[3]!r}")
+        p = {"pos": vals[0:3], "radius": vals[3]}
+        if len(vals) > 4:
+            p["vel"] = vals[4:7]
+            p["ang_vel"] = vals[7:10]
+        out.append(p)
+    if not out:
+        die(f"{path}: no particles")
+    return out
+
+
+def sha256(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+# --------------------------------------------------------------------------- main
+if len(sys.argv) != 3:
+    die("usage: yade -n -x yade_scripts/run.py SCENE.toml DIR")
+scene_path, out_dir = sys.argv[1], sys.argv[2]
+stderr_counter = StderrCounter()
+raw, S = read_scene(scene_path)
+particle_path = os.path.join(os.path.dirname(scene_path), S["particles"]["file"])
+particles = read_particles(particle_path)
+os.makedirs(out_dir, exist_ok=True)
+
+C, M, L, R = S["cell"], S["material"], S["law"], S["run"]
+
+
+def mat3(rows):
+    return Matrix3(*[rows[i][j] for i in range(3) for j in range(3)])
+
+
+O.reset()
+mat = FrictMat(young=M["young"], poisson=M["poisson"], density=M["density"], frictionAngle=M["friction_angle"])
+O.materials.append(mat)
+for k, p in enumerate(particles):
+    b = sphere(tuple(p["pos"]), p["radius"], material=mat)
+    bid = O.bodies.append(b)
+    assert bid == k
+    if "vel" in p:
+        b.state.vel = Vector3(*p["vel"])
+        b.state.angVel = Vector3(*p["ang_vel"])
+
+O.periodic = True
+O.cell.hSize = mat3(C["h"])
+O.cell.homoDeform = C["homo_deform"]
+O.cell.flipFlippable = C["flip"]
+# Set before the run: YADE defers it to the NewtonIntegrator of step 0 (after step 0's forces),
+# which also adds velGrad*pos to every body's velocity.
+O.cell.velGrad = mat3(C["vel_grad"])
+
+f = L["detection_factor"]
+law = Law2_ScGeom_ImplicitLubricationPhys(
+    resolution=L["resolution"],
+    theta=L["theta"],
+    maxSubSteps=L["max_sub_steps"],
+    SolutionTol=L["solution_tol"],
+    MaxIter=L["max_iter"],
+    MaxDist=L["max_dist"],
+    activateTangencialLubrication=L["tangential"],
+    activateTwistLubrication=L["twist"],
+    activateRollLubrication=L["roll"],
+)
+
+eps = L["eps"]
+# Solid volume counting the roughness layer, summed in body-id order (rheodem sums the same way).
+solid = 0.0
+for p in particles:
+    solid += (p["radius"] * (1.0 + eps)) ** 3
+
+AXES = ["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"]
+header = ["step", "time", "dt"]
+header += [f"trsf_{a}" for a in AXES] + [f"h_{a}" for a in AXES]
+header += ["volume", "phi", "porosity", "interactions", "contacts"]
+for comp in ["nc", "sc", "nl", "sl", "kin"]:
+    header += [f"{comp}_{a}" for a in AXES]
+
+ts_file = open(os.path.join(out_dir, "timeseries.csv"), "w")
+ts_file.write(",".join(header) + "\n")
+ts_file.flush()
+traj_file = None
+if R["trajectory_every"] > 0:
+    traj_file = open(os.path.join(out_dir, "trajectory.csv"), "w")
+    traj_file.write("step,id,x,y,z,vx,vy,vz,wx,wy,wz\n")
+    traj_file.flush()
+
+
+def m9(m):
+    return [repr(float(m[i, j])) for i in range(3) for j in range(3)]
+
+
+step_dt = {"value": None}
+
+
+def probe_dt():
+    step_dt["value"] = O.dt
+
+
+def record():
+    dt = step_dt["value"] if "timestepper" in R else O.dt
+    volume = O.cell.volume
+    phi = 4.0 * math.pi / (3.0 * volume) * solid
+    n_real = 0
+    n_contact = 0
+    for i in O.interactions:
+        if i.isReal:
+            n_real += 1
+            if i.phys.contact:
+                n_contact += 1
+    nc, sc, nl, sl, _np = Law2_ScGeom_ImplicitLubricationPhys.getTotalStresses()
+    kin = utils.getTotalDynamicStress()
+    row = [str(O.iter), repr(float(O.time)), repr(float(dt))]
+    row += m9(O.cell.trsf) + m9(O.cell.hSize)
+    row += [repr(float(volume)), repr(float(phi)), repr(float(utils.porosity())), str(n_real), str(n_contact)]
+    for m in (nc, sc, nl, sl, kin):
+        row += m9(m)
+    ts_file.write(",".join(row) + "\n")
+    ts_file.flush()
+
+
+def record_trajectory():
+    k = str(O.iter)
+    lines = []
+    for b in O.bodies:
+        st = b.state
+        v = [st.pos[0], st.pos[1], st.pos[2], st.vel[0], st.vel[1], st.vel[2], st.angVel[0], st.angVel[1], st.angVel[2]]
+        lines.append(",".join([k, str(b.id)] + [repr(float(x)) for x in v]))
+    traj_file.write("\n".join(lines) + "\n")
+    traj_file.flush()
+
+
+engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=f)]),
+    InteractionLoop(
+        [Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=f)],
+        [Ip2_FrictMat_FrictMat_LubricationPhys(eta=L["eta"], eps=L["eps"], keps=L["keps"])],
+        [law],
+    ),
+    NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+]
+if "timestepper" in R:
+    T = R["timestepper"]
+    engines += [
+        PyRunner(command="probe_dt()", iterPeriod=1, initRun=True),
+        GlobalStiffnessTimeStepper(
+            timestepSafetyCoefficient=T["safety"], viscEl=T["visc_el"], timeStepUpdateInterval=T["every"]
+        ),
+    ]
+else:
+    O.dt = R["dt"]
+# With a timestepper O.dt is left at YADE's default (Scene.dt = 1e-8) for step 0: the timestepper
+# runs after step 0's integration and sets the dt of step 1 onwards.
+engines.append(PyRunner(command="record()", iterPeriod=R["record_every"], initRun=True))
+if traj_file is not None:
+    engines.append(PyRunner(command="record_trajectory()", iterPeriod=R["trajectory_every"], initRun=True))
+O.engines = engines
+
+info = {
+    "engine": f"Yade {version}",
+    "arguments": sys.argv[1:],
+    "scene_file": scene_path,
+    "scene_sha256": sha256(scene_path),
+    "particle_file": particle_path,
+    "particle_sha256": sha256(particle_path),
+    "particles": len(particles),
+    "inputs": raw,
+    "resolved": S,
+    "threads": O.numThreads,
+    "completed": False,
+}
+
+
+def write_info():
+    tmp = os.path.join(out_dir, "run.json.tmp")
+    with open(tmp, "w") as fh:
+        json.dump(info, fh, indent=1, sort_keys=True)
+        fh.write("\n")
+    os.replace(tmp, os.path.join(out_dir, "run.json"))
+
+
+write_info()
+t0 = time.time()
+error = None
+try:
+    O.run(R["steps"], True)
+except Exception as e:  # a YADE exception inside the loop: keep what was written, say so
+    error = f"{type(e).__name__}: {e}"
+wall = time.time() - t0
+ts_file.close()
+if traj_file is not None:
+    traj_file.close()
+stderr_counter.drain()
+info.update(
+    {
+        "wall_seconds": wall,
+        "steps_run": O.iter,
+        "final_time": O.time,
+        "final_dt": O.dt,
+        "warnings": stderr_counter.summary(),
+        "completed": error is None and O.iter == R["steps"],
+        "error": error,
+    }
+)
+write_info()
+sys.stdout.write(f"yade run: {O.iter} steps of {len(particles)} spheres in {wall:.1f} s written to {out_dir} (Yade {version})\n")
+sys.stdout.flush()
+if error is not None:
+    die(error, 1)
