@@ -12,6 +12,7 @@
 //! | [`law`] | pair parameters, normal resolutions, tangential force, torques | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
 //! | [`pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
 //! | [`particles`] | spheres as struct-of-arrays | `Body`, `State` |
+//! | [`packing`] | seeded random clouds of non-overlapping spheres | `yade.pack.randomPeriPack` |
 //! | [`neighbors`] | Verlet candidate pairs from cell lists in a sheared cell | `InsertionSortCollider` |
 //! | [`interactions`] | per-pair history, sorted contiguous storage | `Interaction`, `InteractionContainer` |
 //! | [`integrator`] | leapfrog with the homothetic terms | `NewtonIntegrator` |
@@ -44,6 +45,7 @@ pub mod interactions;
 pub mod law;
 pub mod neighbors;
 pub mod output;
+pub mod packing;
 pub mod pair;
 pub mod particles;
 pub mod run;

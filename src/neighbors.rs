@@ -182,9 +182,20 @@ pub fn cell_list_candidates(
     per_body.into_iter().flatten().collect()
 }
 
+/// How candidates are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NeighborMode {
+    /// Cell lists with a Verlet skin, rebuilt when needed (the default).
+    Verlet,
+    /// The O(N²) search every step with no skin: the plain reference path for tests.
+    BruteForceEveryStep,
+}
+
 /// A Verlet list of candidates with the state needed to decide when to rebuild it.
 #[derive(Debug, Clone)]
 pub struct NeighborList {
+    /// How candidates are found.
+    pub mode: NeighborMode,
     /// Candidate pairs, sorted by `(i, j)`.
     pub candidates: Vec<Candidate>,
     /// Verlet skin [m].
@@ -193,7 +204,6 @@ pub struct NeighborList {
     pub factor: f64,
     ref_red: Vec<Vec3>,
     ref_h: Mat3,
-    ref_hinv_norm: f64,
     range: f64,
     /// How many times the list was built.
     pub builds: u64,
@@ -203,12 +213,12 @@ impl NeighborList {
     /// An empty list with the given skin; built on the first [`NeighborList::update`].
     pub fn new(factor: f64, skin: f64) -> Self {
         Self {
+            mode: NeighborMode::Verlet,
             candidates: Vec::new(),
             skin,
             factor,
             ref_red: Vec::new(),
             ref_h: Mat3::zeros(),
-            ref_hinv_norm: 0.0,
             range: 0.0,
             builds: 0,
         }
@@ -220,30 +230,36 @@ impl NeighborList {
         let hinv = h.try_inverse().expect("cell has positive volume");
         self.ref_red = pos.iter().map(|x| hinv * x).collect();
         self.ref_h = *h;
-        self.ref_hinv_norm = hinv.norm();
         self.range = 2. * radius.iter().cloned().fold(0.0, f64::max) * self.factor + self.skin;
         self.builds += 1;
     }
 
-    /// Largest possible change of any pair's branch vector since the last build: particle
-    /// motion in reduced coordinates mapped by the current cell, plus the cell's own
-    /// deformation acting on a branch of at most the list's range.
-    fn max_branch_change(&self, h: &Mat3, pos: &[Vec3]) -> f64 {
+    /// Whether every pair now within `range − skin` is still certain to be listed.
+    ///
+    /// With ΔF = h·h_ref⁻¹ − I the cell's deformation since the build and Δs the bodies'
+    /// displacements in reduced coordinates, a pair that was not listed (|b_ref| ≥ range) has
+    /// now |b| ≥ (1 − ‖ΔF‖)(range − 2‖h_ref‖ max|Δs|) (Frobenius norms bound the spectral ones).
+    fn still_valid(&self, h: &Mat3, pos: &[Vec3]) -> bool {
         let hinv = h.try_inverse().expect("cell has positive volume");
         let max_ds = pos
             .par_iter()
             .zip(self.ref_red.par_iter())
             .map(|(x, s0)| (hinv * x - s0).norm())
             .reduce(|| 0.0, f64::max);
-        2. * h.norm() * max_ds + 2. * (h - self.ref_h).norm() * self.ref_hinv_norm * self.range
+        let ref_hinv = self.ref_h.try_inverse().expect("cell has positive volume");
+        let strain = (h * ref_hinv - Mat3::identity()).norm();
+        let reach = (1. - strain) * (self.range - 2. * self.ref_h.norm() * max_ds);
+        strain < 1. && reach >= self.range - self.skin
     }
 
     /// Rebuild if an unlisted pair could have come within range; returns whether it did.
     pub fn update(&mut self, h: &Mat3, pos: &[Vec3], radius: &[f64]) -> bool {
-        if self.builds == 0
-            || self.ref_red.len() != pos.len()
-            || self.max_branch_change(h, pos) > self.skin
-        {
+        if self.mode == NeighborMode::BruteForceEveryStep {
+            self.candidates = brute_force_candidates(h, pos, radius, self.factor, 0.0);
+            self.builds += 1;
+            return true;
+        }
+        if self.builds == 0 || self.ref_red.len() != pos.len() || !self.still_valid(h, pos) {
             self.build(h, pos, radius);
             true
         } else {

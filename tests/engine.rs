@@ -1,0 +1,198 @@
+//! The many-body engine against its own reference paths:
+//! cell lists against brute force, the Verlet list against a brute-force search every step,
+//! one thread against two (bitwise), and a flipped cell against the unflipped one.
+
+use std::path::PathBuf;
+
+use rheodem::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
+use rheodem::law::{FluidParams, LubricationLaw, Material};
+use rheodem::neighbors::{brute_force_candidates, cell_list_candidates, NeighborMode};
+use rheodem::packing::{random_cloud, CloudSpec};
+use rheodem::sim::Simulation;
+use rheodem::vec3::{Mat3, Vec3};
+
+fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
+    let (h, spheres) = random_cloud(&CloudSpec {
+        n,
+        phi,
+        eps: 1e-3,
+        mean_radius: 1.0,
+        polydispersity: 0.1,
+        min_gap: 0.005,
+        seed,
+    })
+    .expect("cloud");
+    Scene {
+        cell: CellSpec {
+            h,
+            vel_grad,
+            homo_deform: 2,
+            flip: false,
+        },
+        material: Material {
+            young: 1.0,
+            poisson: 0.3,
+            density: 5.0,
+            friction_angle: 0.2,
+        },
+        fluid: FluidParams {
+            eta: 1.0,
+            eps: 1e-3,
+            keps: 10.0,
+        },
+        law: LubricationLaw {
+            max_dist: 1.0,
+            ..LubricationLaw::default()
+        },
+        detection_factor: 1.5,
+        spheres,
+        particle_file: PathBuf::from("<generated>"),
+        run: RunSpec {
+            time_step: TimeStep::Fixed(0.05),
+            steps: 0,
+            record_every: 1,
+            trajectory_every: 0,
+        },
+    }
+}
+
+fn shear_and_compression() -> Mat3 {
+    Mat3::new(-0.02, 0.1, 0.0, 0.0, -0.02, 0.0, 0.0, 0.0, -0.02)
+}
+
+fn run(sc: &Scene, steps: usize, mode: NeighborMode) -> Simulation {
+    let mut sim = Simulation::from_scene(sc, 0.05);
+    sim.neighbors.mode = mode;
+    for _ in 0..steps {
+        sim.step().expect("step");
+    }
+    sim
+}
+
+#[test]
+fn cell_lists_find_exactly_the_brute_force_pairs() {
+    let sc = scene(400, 0.3, Mat3::zeros(), 11);
+    let side = sc.cell.h[(0, 0)];
+    let shapes = [
+        sc.cell.h,
+        Mat3::new(side, 0.45 * side, 0.0, 0.0, side, 0.0, 0.0, 0.0, side),
+        Mat3::new(
+            0.9 * side,
+            -0.3 * side,
+            0.1 * side,
+            0.0,
+            1.1 * side,
+            0.2 * side,
+            0.0,
+            0.0,
+            side,
+        ),
+    ];
+    let pos: Vec<Vec3> = sc
+        .spheres
+        .iter()
+        .map(|s| s.pos + Vec3::new(3.0 * side, -side, 0.5))
+        .collect();
+    let radius: Vec<f64> = sc.spheres.iter().map(|s| s.radius).collect();
+    for h in shapes {
+        for skin in [0.0, 0.1, 0.5] {
+            let mut a = cell_list_candidates(&h, &pos, &radius, 1.5, skin);
+            let mut b = brute_force_candidates(&h, &pos, &radius, 1.5, skin);
+            a.sort();
+            b.sort();
+            assert!(!b.is_empty());
+            assert_eq!(
+                a, b,
+                "cell lists differ from brute force (skin {skin}, h {h})"
+            );
+        }
+    }
+}
+
+#[test]
+fn verlet_list_run_equals_brute_force_every_step() {
+    let sc = scene(250, 0.35, shear_and_compression(), 5);
+    let a = run(&sc, 300, NeighborMode::Verlet);
+    let b = run(&sc, 300, NeighborMode::BruteForceEveryStep);
+    assert!(
+        a.neighbors.builds < 300,
+        "the Verlet list is reused ({} builds)",
+        a.neighbors.builds
+    );
+    assert!(
+        a.counters.created > 500,
+        "interactions were created ({})",
+        a.counters.created
+    );
+    let keys = |s: &Simulation| {
+        s.interactions
+            .iter()
+            .map(|i| (i.i, i.j, i.cell_dist))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(keys(&a), keys(&b));
+    assert_eq!(
+        a.particles.pos, b.particles.pos,
+        "trajectories identical to the bit"
+    );
+    assert_eq!(a.particles.ang_vel, b.particles.ang_vel);
+}
+
+#[test]
+fn one_and_two_threads_give_identical_bits() {
+    let sc = scene(600, 0.35, shear_and_compression(), 9);
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("pool")
+    };
+    let one = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
+    let two = pool(2).install(|| run(&sc, 200, NeighborMode::Verlet));
+    assert!(one.interactions.len() > 1000);
+    assert_eq!(one.particles.pos, two.particles.pos);
+    assert_eq!(one.particles.vel, two.particles.vel);
+    assert_eq!(one.particles.ang_vel, two.particles.ang_vel);
+    let s1 = rheodem::stress::stresses(&one.cell, &one.particles, &one.interactions);
+    let s2 = rheodem::stress::stresses(&two.cell, &two.particles, &two.interactions);
+    assert_eq!(s1, s2);
+}
+
+#[test]
+fn a_flipped_cell_is_the_same_physics() {
+    // Strain 0.01 per step: h_xy/h_yy passes 0.5 near step 50.
+    let mut sc = scene(
+        250,
+        0.35,
+        Mat3::new(0.0, 0.2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        21,
+    );
+    let side = sc.cell.h[(1, 1)];
+    let plain = run(&sc, 80, NeighborMode::Verlet);
+    sc.cell.flip = true;
+    let flipped = run(&sc, 80, NeighborMode::Verlet);
+    assert_eq!(flipped.counters.flips, 1, "one flip");
+    assert_eq!(plain.counters.flips, 0);
+    let expected = plain.cell.h[(0, 1)] - plain.cell.h[(1, 1)];
+    assert!(
+        (flipped.cell.h[(0, 1)] - expected).abs() < 1e-9 * side,
+        "h_xy lost one h_yy"
+    );
+    assert_eq!(plain.interactions.len(), flipped.interactions.len());
+    let dmax = plain
+        .particles
+        .pos
+        .iter()
+        .zip(&flipped.particles.pos)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    assert!(dmax < 1e-9, "positions agree: {dmax}");
+    let s1 = rheodem::stress::stresses(&plain.cell, &plain.particles, &plain.interactions)
+        .total_interparticle();
+    let s2 = rheodem::stress::stresses(&flipped.cell, &flipped.particles, &flipped.interactions)
+        .total_interparticle();
+    assert!(
+        (s1 - s2).norm() <= 1e-8 * s1.norm(),
+        "stress continuous across the flip"
+    );
+}
