@@ -100,7 +100,7 @@ def all_gaps(pos, radii, h):
     return gaps[iu], own
 
 
-def overlaps(s, r, h, iu):
+def overlaps(s, r, h):
     """Pair overlaps (counted with the margin RELAX_GAP) and unit vectors j->i, nearest image by
     rounding fractional coordinates (exact for pairs closer than ~L/3, all that overlap here)."""
     ds = min_image(s[:, None, :] - s[None, :, :])
@@ -126,7 +126,7 @@ def relax(s, r, h, iu, max_steps):
     tol = 0.5 * (RELAX_GAP - MIN_GAP)
     for _ in range(max_steps):
         s = x @ hinv.T
-        overlap, unit = overlaps(s, r, h, iu)
+        overlap, unit = overlaps(s, r, h)
         if overlap[iu].max() < tol:
             return s - np.floor(s), True
         force = np.sum(overlap[:, :, None] * unit, axis=1)
