@@ -30,9 +30,11 @@ pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
         path: out.display().to_string(),
         source,
     })?;
+    // With a time stepper, step 0 runs at YADE's default Scene.dt (the stepper runs after the
+    // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
     let dt = match scene.run.time_step {
         TimeStep::Fixed(dt) => dt,
-        TimeStep::Stiffness { .. } => crate::timestep::initial_dt(scene),
+        TimeStep::Stiffness { .. } => crate::timestep::YADE_DEFAULT_DT,
     };
     let mut sim = Simulation::from_scene(scene, dt);
     let mut stepper = match scene.run.time_step {
@@ -40,7 +42,12 @@ pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
             safety,
             visc_el,
             every,
-        } => Some(StiffnessTimeStepper::new(safety, visc_el, every, dt)),
+        } => Some(StiffnessTimeStepper::new(
+            safety,
+            visc_el,
+            every,
+            crate::timestep::initial_dt(scene),
+        )),
         TimeStep::Fixed(_) => None,
     };
     let mut ts = CsvSink::create(&out.join("timeseries.csv"), &timeseries_header())?;
@@ -58,6 +65,8 @@ pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
         sim.step()?;
         if let Some(st) = stepper.as_mut() {
             st.after_step(&mut sim, step);
+            // YADE advances O.time after all engines, i.e. by the dt the stepper just set.
+            sim.time = time + sim.dt;
         }
         if step % scene.run.record_every == 0 {
             ts.row(&timeseries_row(&sim, step, time, dt))?;

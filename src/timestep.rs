@@ -6,8 +6,8 @@
 //! dt = √2 · safety · √min(m / k_max, I / k_rot,min). With `visc_el` it also bounds dt by
 //! 2 · safety · min(m / c_max, I / c_rot,min) from the viscous coefficients cn = 3ν_n/(2u) and
 //! cs = ν_t. The new dt may grow by at most 5 % per update. It runs after the integrator, so the
-//! dt it sets applies from the next step; before any interaction it uses
-//! safety · `PWaveTimeStep` = safety · min r/√(E/ρ).
+//! dt it sets applies from the next step (step 0 runs at YADE's default `Scene.dt` = 1e-8);
+//! before any loaded interaction it uses safety · `PWaveTimeStep` = safety · min r/√(E/ρ).
 
 use std::fmt;
 
@@ -42,6 +42,9 @@ impl fmt::Display for Constraint {
     }
 }
 
+/// YADE's default `Scene.dt`, the step 0 of a run whose dt is left to the time stepper.
+pub const YADE_DEFAULT_DT: f64 = 1e-8;
+
 /// `Shop::PWaveTimeStep`: min over spheres of r / √(E/ρ), ρ recomputed from the mass.
 pub fn pwave_time_step(young: f64, radius: &[f64], mass: &[f64]) -> f64 {
     radius
@@ -54,7 +57,7 @@ pub fn pwave_time_step(young: f64, radius: &[f64], mass: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// The dt of step 0 for a scene with a stiffness time stepper: safety · PWaveTimeStep.
+/// The stepper's fallback dt before any loaded contact: safety · PWaveTimeStep (`defaultDt`).
 pub fn initial_dt(scene: &Scene) -> f64 {
     let safety = match scene.run.time_step {
         crate::config::scene::TimeStep::Stiffness { safety, .. } => safety,
