@@ -32,6 +32,7 @@ import tomllib
 
 HERE = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] else __file__))
 sys.path.insert(0, os.path.join(HERE, "..", "ci"))
+sys.dont_write_bytecode = True  # no ci/__pycache__ left in the work tree by every run
 from yade_guard import normalise  # noqa: E402  (the guard's own warning normalisation)
 
 
