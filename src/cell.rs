@@ -28,6 +28,8 @@ pub struct PeriodicCell {
     pub trsf: Mat3,
     /// `L · prev_h`, cached by the last update (YADE `_vGradTimesPrevH`).
     vel_grad_times_prev_h: Mat3,
+    /// `L · h`, cached by the last update (what Law2 recomputes for every pair).
+    vel_grad_times_h: Mat3,
 }
 
 impl PeriodicCell {
@@ -41,6 +43,7 @@ impl PeriodicCell {
             next_vel_grad: Some(vel_grad),
             trsf: Mat3::identity(),
             vel_grad_times_prev_h: Mat3::zeros(),
+            vel_grad_times_h: Mat3::zeros(),
         }
     }
 
@@ -51,6 +54,7 @@ impl PeriodicCell {
         self.prev_h = self.h;
         self.vel_grad_times_prev_h = mat_mat(&self.vel_grad, &self.prev_h);
         self.h += mat_mat(&trsf_inc, &self.h);
+        self.vel_grad_times_h = mat_mat(&self.vel_grad, &self.h);
     }
 
     /// Make a pending velocity gradient effective (done by YADE's NewtonIntegrator, after the
@@ -68,19 +72,28 @@ impl PeriodicCell {
 
     /// Shift of the image `cell_dist` of a body: `h · cellDist` (`Cell::intrShiftPos`).
     pub fn shift_pos(&self, cell_dist: &[i32; 3]) -> Vec3 {
+        if *cell_dist == [0; 3] {
+            return Vec3::zeros();
+        }
         mat_vec(&self.h, &int_to_real(cell_dist))
     }
 
     /// Velocity of that image as the contact geometry uses it: `L · prev_h · cellDist`
     /// (`Cell::intrShiftVel`).
     pub fn shift_vel(&self, cell_dist: &[i32; 3]) -> Vec3 {
+        if *cell_dist == [0; 3] {
+            return Vec3::zeros();
+        }
         mat_vec(&self.vel_grad_times_prev_h, &int_to_real(cell_dist))
     }
 
     /// Velocity of that image as the lubrication law computes it: `(L · h) · cellDist`
     /// (`Law2_ScGeom_ImplicitLubricationPhys::go`, which uses the current `h`).
     pub fn shift_vel_current(&self, cell_dist: &[i32; 3]) -> Vec3 {
-        mat_vec(&mat_mat(&self.vel_grad, &self.h), &int_to_real(cell_dist))
+        if *cell_dist == [0; 3] {
+            return Vec3::zeros();
+        }
+        mat_vec(&self.vel_grad_times_h, &int_to_real(cell_dist))
     }
 
     /// Flip the cell to its most compact equivalent shape (`Cell::flipCell`): each cell vector

@@ -49,13 +49,13 @@ pub fn within_detection(
 }
 
 impl ScGeom {
-    /// Compute this step's geometry. `previous` is the geometry of the last step for a
+    /// Compute this step's geometry. `previous_normal` is the normal of the last step for a
     /// surviving interaction and `None` for a new one (no tangent-plane rotation then).
     /// `shift2` is `hSize·cellDist` and `shift_vel` the image velocity `velGrad·prevHSize·cellDist`
     /// (`Cell::intrShiftVel`) used for the shear increment.
     #[allow(clippy::too_many_arguments)]
     pub fn compute(
-        previous: Option<&ScGeom>,
+        previous_normal: Option<&Vec3>,
         m: &BodyMotion,
         radius1: f64,
         radius2: f64,
@@ -68,10 +68,10 @@ impl ScGeom {
         let normal = Vec3::new(branch.x / dist, branch.y / dist, branch.z / dist);
         let penetration_depth = radius1 + radius2 - dist;
         let contact_point = m.pos1 + normal * (radius1 - 0.5 * penetration_depth);
-        let (orthonormal_axis, twist_axis) = match previous {
+        let (orthonormal_axis, twist_axis) = match previous_normal {
             Some(prev) => {
-                let angle = dt * 0.5 * dot(&prev.normal, &(m.ang_vel1 + m.ang_vel2));
-                (cross(&prev.normal, &normal), prev.normal * angle)
+                let angle = dt * 0.5 * dot(prev, &(m.ang_vel1 + m.ang_vel2));
+                (cross(prev, &normal), prev * angle)
             }
             None => (Vec3::zeros(), Vec3::zeros()),
         };

@@ -6,11 +6,11 @@
 //! lives from the step its centres come within the detection distance until the law ends it
 //! (YADE's `Interaction` with `ScGeom` and `LubricationPhys`).
 
-use crate::geometry::ScGeom;
 use crate::law::{LubricationState, PairParams};
 use crate::vec3::Vec3;
 
-/// One real interaction between bodies `i < j` (body `j` through image `cell_dist`).
+/// One real interaction between bodies `i < j` (body `j` through image `cell_dist`): what it
+/// must remember from step to step.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Interaction {
     /// First body.
@@ -21,18 +21,11 @@ pub struct Interaction {
     pub cell_dist: [i32; 3],
     /// Pair parameters (Ip2), fixed at creation.
     pub params: PairParams,
-    /// Law state (YADE `LubricationPhys`).
+    /// Law state (YADE `LubricationPhys`), including this step's force parts.
     pub state: LubricationState,
-    /// Geometry of the last computed step (YADE `ScGeom`).
-    pub geom: ScGeom,
-    /// Whether the geometry has been computed once (false: new this step).
-    pub has_geom: bool,
-    /// This step's total force on `i` (on `j` it is the opposite) [N].
-    pub force1: Vec3,
-    /// This step's torque on `i` [N·m].
-    pub torque1: Vec3,
-    /// This step's torque on `j` [N·m].
-    pub torque2: Vec3,
+    /// Contact normal of the last step (the only geometry carried over, for the rotation of
+    /// the tangent plane); `None` before the first computation.
+    pub normal: Option<Vec3>,
     /// The law ended the interaction this step.
     pub ended: bool,
 }
@@ -46,20 +39,7 @@ impl Interaction {
             cell_dist,
             params,
             state: LubricationState::new(),
-            geom: ScGeom {
-                normal: Vec3::zeros(),
-                penetration_depth: 0.0,
-                contact_point: Vec3::zeros(),
-                radius1: 0.0,
-                radius2: 0.0,
-                shear_inc: Vec3::zeros(),
-                twist_axis: Vec3::zeros(),
-                orthonormal_axis: Vec3::zeros(),
-            },
-            has_geom: false,
-            force1: Vec3::zeros(),
-            torque1: Vec3::zeros(),
-            torque2: Vec3::zeros(),
+            normal: None,
             ended: false,
         }
     }
@@ -70,15 +50,41 @@ impl Interaction {
     }
 }
 
+/// What one interaction contributes to its bodies this step, stored apart from the history so
+/// that the per-body gather reads a small contiguous array.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairForces {
+    /// Total force on `i` (on `j` it is the opposite) [N].
+    pub force1: Vec3,
+    /// Torque on `i` [N·m].
+    pub torque1: Vec3,
+    /// Torque on `j` [N·m].
+    pub torque2: Vec3,
+    /// Whether the interaction is alive (false once the law has ended it).
+    pub live: bool,
+}
+
+impl Default for PairForces {
+    fn default() -> Self {
+        Self {
+            force1: Vec3::zeros(),
+            torque1: Vec3::zeros(),
+            torque2: Vec3::zeros(),
+            live: true,
+        }
+    }
+}
+
 /// For each body, the interactions it takes part in, as a compressed row list: entries
-/// `start[b]..start[b+1]` of `entries` are `(interaction index, is_first_body)` in increasing
-/// interaction index, so that forces are summed in one fixed order whatever the threads.
+/// `start[b]..start[b+1]` of `entries` are `(interaction index, other body, body is i)` in
+/// increasing interaction index (= increasing `(i, j)` key), so that forces are summed in one
+/// fixed order whatever the threads, without touching the interaction records.
 #[derive(Debug, Clone, Default)]
 pub struct Adjacency {
     /// Row starts, one per body plus one.
     pub start: Vec<usize>,
-    /// `(interaction index, body is i)`.
-    pub entries: Vec<(u32, bool)>,
+    /// `(interaction index, other body, body is i)`.
+    pub entries: Vec<(u32, u32, bool)>,
 }
 
 impl Adjacency {
@@ -93,11 +99,11 @@ impl Adjacency {
             start[b + 1] += start[b];
         }
         let mut fill = start.clone();
-        let mut entries = vec![(0u32, false); start[n]];
+        let mut entries = vec![(0u32, 0u32, false); start[n]];
         for (k, it) in inter.iter().enumerate() {
-            entries[fill[it.i as usize]] = (k as u32, true);
+            entries[fill[it.i as usize]] = (k as u32, it.j, true);
             fill[it.i as usize] += 1;
-            entries[fill[it.j as usize]] = (k as u32, false);
+            entries[fill[it.j as usize]] = (k as u32, it.i, false);
             fill[it.j as usize] += 1;
         }
         Self { start, entries }

@@ -37,6 +37,46 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Write a dense random packing and a scene with the paper's parameters (a = 1, E = 1,
+    /// eta0 = 1, simple shear) into a directory: DIR/scene.toml and DIR/initial.csv.
+    Pack {
+        /// Number of spheres.
+        #[arg(long, default_value_t = 1000)]
+        n: usize,
+        /// Volume fraction (counting the roughness layer).
+        #[arg(long, default_value_t = 0.60)]
+        phi: f64,
+        /// Random seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Dimensionless shear rate gdot* = eta0 gdot / E.
+        #[arg(long, default_value_t = 1e-4)]
+        gdot_star: f64,
+        /// Stokes number St = rho a^2 gdot / eta0.
+        #[arg(long, default_value_t = 7e-4)]
+        stokes: f64,
+        /// Roughness eps.
+        #[arg(long, default_value_t = 1e-3)]
+        eps: f64,
+        /// Asperity stiffness factor.
+        #[arg(long, default_value_t = 5e4)]
+        keps: f64,
+        /// Detection factor.
+        #[arg(long, default_value_t = 2.0)]
+        detection_factor: f64,
+        /// MaxDist in units of a.
+        #[arg(long, default_value_t = 2.0)]
+        max_dist: f64,
+        /// Steps of the scene's run.
+        #[arg(long, default_value_t = 1000)]
+        steps: u64,
+        /// Timeseries row every N steps.
+        #[arg(long, default_value_t = 10)]
+        record_every: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Compare a result CSV with a reference CSV, column by column; exit 1 when any is out of
     /// tolerance.
     Compare {
@@ -87,6 +127,68 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 report.wall_seconds,
                 1e3 * report.wall_seconds / report.steps.max(1) as f64,
                 report.interactions,
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Pack {
+            n,
+            phi,
+            seed,
+            gdot_star,
+            stokes,
+            eps,
+            keps,
+            detection_factor,
+            max_dist,
+            steps,
+            record_every,
+            out,
+        } => {
+            use rheodem::packing::{
+                dense_packing, paper_scene_toml, write_particles, CloudSpec, PaperScene,
+            };
+            let bad = |source| Error::Config {
+                path: "rheodem pack".into(),
+                source,
+            };
+            let (h, spheres) = dense_packing(&CloudSpec {
+                n,
+                phi,
+                eps,
+                mean_radius: 1.0,
+                polydispersity: 0.1,
+                min_gap: 2e-3,
+                seed,
+            })
+            .map_err(bad)?;
+            let io = |source| Error::Io {
+                path: out.display().to_string(),
+                source,
+            };
+            std::fs::create_dir_all(&out).map_err(io)?;
+            write_particles(&out.join("initial.csv"), &spheres).map_err(io)?;
+            let r_min = spheres
+                .iter()
+                .map(|s| s.radius)
+                .fold(f64::INFINITY, f64::min);
+            let text = paper_scene_toml(
+                h[(0, 0)],
+                r_min,
+                &PaperScene {
+                    gdot_star,
+                    stokes,
+                    eps,
+                    keps,
+                    detection_factor,
+                    max_dist,
+                    steps,
+                    record_every,
+                },
+            );
+            std::fs::write(out.join("scene.toml"), text).map_err(io)?;
+            println!(
+                "rheodem pack: {n} spheres at phi = {phi} in {}",
                 out.display()
             );
             Ok(ExitCode::SUCCESS)

@@ -87,9 +87,9 @@ pub fn timeseries_row(sim: &Simulation, step: u64, time: f64, dt: f64) -> Vec<St
     row.push(fmt_f64(sim.cell.volume()));
     row.push(fmt_f64(phi(&sim.cell, &sim.particles, sim.fluid.eps)));
     row.push(fmt_f64(porosity(&sim.cell, &sim.particles)));
-    row.push(sim.interactions.len().to_string());
+    row.push(sim.interaction_count().to_string());
     row.push(sim.contacts().to_string());
-    let s = stresses(&sim.cell, &sim.particles, &sim.interactions);
+    let s = stresses(&sim.cell, &sim.particles, sim.live_interactions());
     for (_, m) in s.named() {
         push_mat(&mut row, m);
     }

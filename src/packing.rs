@@ -129,7 +129,7 @@ pub fn random_cloud(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigEr
             }
         }
     }
-    let spheres = (0..spec.n)
+    let mut spheres: Vec<SphereRow> = (0..spec.n)
         .map(|k| SphereRow {
             pos: pos[k],
             radius: radii[k],
@@ -137,7 +137,148 @@ pub fn random_cloud(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigEr
             ang_vel: Vec3::zeros(),
         })
         .collect();
+    sort_spatially(side, &mut spheres);
     Ok((Mat3::identity() * side, spheres))
+}
+
+/// A dense random packing at `spec.phi` (up to about 0.63 with 10 % polydispersity): uniformly
+/// random centres at the full radii, then FIRE minimisation (Bitzek et al. 2006) of the harmonic
+/// overlap energy ½ Σ max(0, rᵢ + rⱼ + margin − d)² until every surface gap is at least
+/// `spec.min_gap`. Neighbours come from [`cell_list_candidates`], so the cost per iteration is
+/// O(N). Deterministic for a given seed (the minimisation runs in one thread order).
+pub fn dense_packing(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigError> {
+    use crate::neighbors::cell_list_candidates;
+    if !(spec.phi > 0. && spec.phi <= 0.64) {
+        return Err(ConfigError::new(
+            "phi",
+            spec.phi.to_string(),
+            "must be in (0, 0.64] for a dense packing",
+        ));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
+    let radii: Vec<f64> = (0..spec.n)
+        .map(|_| {
+            spec.mean_radius * (1.0 + spec.polydispersity * gaussian(&mut rng).clamp(-3.0, 3.0))
+        })
+        .collect();
+    let solid: f64 = radii
+        .iter()
+        .map(|r| 4. / 3. * PI * (r * (1. + spec.eps)).powi(3))
+        .sum();
+    let side = (solid / spec.phi).cbrt();
+    let h = Mat3::identity() * side;
+    let margin = 2.0 * spec.min_gap;
+    let tol = 0.5 * (margin - spec.min_gap);
+    let wrap = |x: f64| x - side * (x / side).floor();
+    let mut x: Vec<Vec3> = (0..spec.n)
+        .map(|_| {
+            Vec3::new(
+                rng.random::<f64>() * side,
+                rng.random::<f64>() * side,
+                rng.random::<f64>() * side,
+            )
+        })
+        .collect();
+    let mut v = vec![Vec3::zeros(); spec.n];
+    let grown: Vec<f64> = radii.iter().map(|r| r + margin / 2.).collect();
+    let skin = 0.3 * spec.mean_radius;
+    let (mut dt, dt_max, mut alpha, mut n_pos) = (0.1, 0.5, 0.1, 0usize);
+    let mut pairs = cell_list_candidates(&h, &x, &grown, 1.0, skin);
+    let mut since_build = vec![Vec3::zeros(); spec.n];
+    for _iter in 0..200_000 {
+        // Forces from overlaps of the grown radii.
+        let mut f = vec![Vec3::zeros(); spec.n];
+        let mut worst: f64 = 0.0;
+        for c in &pairs {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let mut d = x[j] - x[i];
+            for a in 0..3 {
+                d[a] -= side * (d[a] / side).round();
+            }
+            let dist = d.norm();
+            let overlap = grown[i] + grown[j] - dist;
+            if overlap > 0.0 && dist > 0.0 {
+                worst = worst.max(overlap);
+                let push = d * (overlap / dist);
+                f[i] -= push;
+                f[j] += push;
+            }
+        }
+        if worst < tol {
+            let mut spheres: Vec<SphereRow> = (0..spec.n)
+                .map(|k| SphereRow {
+                    pos: Vec3::new(wrap(x[k].x), wrap(x[k].y), wrap(x[k].z)),
+                    radius: radii[k],
+                    vel: Vec3::zeros(),
+                    ang_vel: Vec3::zeros(),
+                })
+                .collect();
+            sort_spatially(side, &mut spheres);
+            return Ok((h, spheres));
+        }
+        // FIRE.
+        let p: f64 = f.iter().zip(&v).map(|(a, b)| a.dot(b)).sum();
+        let fnorm = f.iter().map(|a| a.norm_squared()).sum::<f64>().sqrt();
+        let vnorm = v.iter().map(|a| a.norm_squared()).sum::<f64>().sqrt();
+        if p > 0.0 {
+            let mix = if fnorm > 0.0 { vnorm / fnorm } else { 0.0 };
+            for (vk, fk) in v.iter_mut().zip(&f) {
+                *vk = *vk * (1.0 - alpha) + fk * (alpha * mix);
+            }
+            n_pos += 1;
+            if n_pos > 5 {
+                dt = (dt * 1.1f64).min(dt_max);
+                alpha *= 0.99;
+            }
+        } else {
+            v.iter_mut().for_each(|vk| *vk = Vec3::zeros());
+            dt *= 0.5;
+            alpha = 0.1;
+            n_pos = 0;
+        }
+        let mut max_move: f64 = 0.0;
+        for k in 0..spec.n {
+            v[k] += f[k] * dt;
+            let dx = v[k] * dt;
+            x[k] += dx;
+            since_build[k] += dx;
+            max_move = max_move.max(since_build[k].norm());
+        }
+        if 2.0 * max_move > skin {
+            for xk in x.iter_mut() {
+                *xk = Vec3::new(wrap(xk.x), wrap(xk.y), wrap(xk.z));
+            }
+            pairs = cell_list_candidates(&h, &x, &grown, 1.0, skin);
+            since_build.iter_mut().for_each(|s| *s = Vec3::zeros());
+        }
+    }
+    Err(ConfigError::new(
+        "phi",
+        spec.phi.to_string(),
+        "the dense packing did not converge; lower phi",
+    ))
+}
+
+/// Interleave the low 10 bits of three integers (a Morton code).
+fn morton(x: u32, y: u32, z: u32) -> u64 {
+    let spread = |v: u32| {
+        let mut r = 0u64;
+        for b in 0..10 {
+            r |= (((v >> b) & 1) as u64) << (3 * b);
+        }
+        r
+    };
+    spread(x) | (spread(y) << 1) | (spread(z) << 2)
+}
+
+/// Number the spheres along a Morton curve over a grid of about one diameter, so that bodies
+/// close in space are close in memory (much better caching for large N; the physics is the
+/// same whatever the numbering).
+pub fn sort_spatially(side: f64, spheres: &mut [SphereRow]) {
+    let d = 2. * spheres.iter().map(|s| s.radius).sum::<f64>() / spheres.len().max(1) as f64;
+    let n = ((side / d).ceil() as u32).clamp(1, 1023);
+    let q = |x: f64| ((x.rem_euclid(side) / side) * n as f64).min(n as f64 - 1.0) as u32;
+    spheres.sort_by_key(|s| morton(q(s.pos.x), q(s.pos.y), q(s.pos.z)));
 }
 
 /// Write spheres as a particle file (`id,x,y,z,radius`).
@@ -194,6 +335,34 @@ mod tests {
     }
 
     #[test]
+    fn dense_packing_reaches_phi_062_without_overlap() {
+        let spec = CloudSpec {
+            n: 256,
+            phi: 0.62,
+            min_gap: 1e-3,
+            ..spec(5)
+        };
+        let (h, s) = dense_packing(&spec).unwrap();
+        let side = h[(0, 0)];
+        let solid: f64 = s
+            .iter()
+            .map(|x| 4. / 3. * PI * (x.radius * 1.001).powi(3))
+            .sum();
+        assert!((solid / side.powi(3) - 0.62).abs() < 1e-12);
+        let mut min_gap = f64::INFINITY;
+        for i in 0..s.len() {
+            for j in i + 1..s.len() {
+                let mut d = s[j].pos - s[i].pos;
+                for a in 0..3 {
+                    d[a] -= side * (d[a] / side).round();
+                }
+                min_gap = min_gap.min(d.norm() - s[i].radius - s[j].radius);
+            }
+        }
+        assert!(min_gap >= 1e-3 - 1e-12, "min gap {min_gap}");
+    }
+
+    #[test]
     fn same_seed_same_cloud() {
         assert_eq!(
             random_cloud(&spec(3)).unwrap(),
@@ -204,4 +373,59 @@ mod tests {
             random_cloud(&spec(4)).unwrap().1
         );
     }
+}
+
+/// The paper's units and parameters for a scene file written by `rheodem pack`: a = 1, E = 1,
+/// η₀ = 1, so γ̇ = γ̇* and ρ = St/γ̇*.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperScene {
+    /// Dimensionless shear rate γ̇* = η₀γ̇/E.
+    pub gdot_star: f64,
+    /// Stokes number St = ρa²γ̇/η₀.
+    pub stokes: f64,
+    /// Roughness ε.
+    pub eps: f64,
+    /// Asperity stiffness factor.
+    pub keps: f64,
+    /// Detection factor = collider enlargement.
+    pub detection_factor: f64,
+    /// MaxDist [a].
+    pub max_dist: f64,
+    /// Steps to run.
+    pub steps: u64,
+    /// Timeseries row every N steps.
+    pub record_every: u64,
+}
+
+/// The rotational viscous time of the smallest sphere, t_rot = I / (3/2 π η r³ ln(1/(2ε))),
+/// which with roll lubrication at small gaps limits the explicit time step
+/// (`shared/design/yade-facts.md`: 0.15 t_rot was stable everywhere).
+pub fn t_rot(r_min: f64, density: f64, eta: f64, eps: f64) -> f64 {
+    let m = 4. / 3. * PI * r_min.powi(3) * density;
+    let inertia = 0.4 * m * r_min * r_min;
+    inertia / (1.5 * PI * eta * r_min.powi(3) * (1. / (2. * eps)).ln())
+}
+
+/// Scene TOML text for spheres in the cubic cell of side `side` under simple shear.
+pub fn paper_scene_toml(side: f64, r_min: f64, p: &PaperScene) -> String {
+    let density = p.stokes / p.gdot_star;
+    let dt = 0.15 * t_rot(r_min, density, 1.0, p.eps);
+    format!(
+        "# Written by `rheodem pack`: the paper's units (a = 1, E = 1, eta0 = 1), simple shear at\n\
+         # gdot* = {g:e}, St = {st:e} (density = St/gdot*), dt = 0.15 t_rot of the smallest sphere.\n\
+         [cell]\nh = [[{side:?}, 0.0, 0.0], [0.0, {side:?}, 0.0], [0.0, 0.0, {side:?}]]\n\
+         vel_grad = [[0.0, {g:?}, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]\n\
+         [material]\nyoung = 1.0\npoisson = 0.3\ndensity = {density:?}\nfriction_angle = 0.0\n\
+         [law]\ndetection_factor = {df:?}\neta = 1.0\neps = {eps:?}\nkeps = {keps:?}\nresolution = 0\nmax_dist = {md:?}\n\
+         [particles]\nfile = \"initial.csv\"\n\
+         [run]\ndt = {dt:?}\nsteps = {steps}\nrecord_every = {re}\n",
+        g = p.gdot_star,
+        st = p.stokes,
+        df = p.detection_factor,
+        eps = p.eps,
+        keps = p.keps,
+        md = p.max_dist,
+        steps = p.steps,
+        re = p.record_every,
+    )
 }

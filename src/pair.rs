@@ -279,7 +279,15 @@ fn geometry(
         Some(c) => (c.shift_pos(cell_dist), c.shift_vel(cell_dist)),
         None => (Vec3::zeros(), Vec3::zeros()),
     };
-    ScGeom::compute(previous, motion, r1, r2, &shift2, &shift_vel, dt)
+    ScGeom::compute(
+        previous.map(|g| &g.normal),
+        motion,
+        r1,
+        r2,
+        &shift2,
+        &shift_vel,
+        dt,
+    )
 }
 
 /// Write rows as CSV with the shared header.

@@ -63,12 +63,17 @@ pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
     for _ in 0..scene.run.steps {
         let (step, time, dt) = (sim.iter, sim.time, sim.dt);
         sim.step()?;
+        let recording = step % scene.run.record_every == 0;
+        if recording || stepper.is_some() {
+            // Observers sum over interactions in (i, j) order.
+            sim.compact();
+        }
         if let Some(st) = stepper.as_mut() {
             st.after_step(&mut sim, step);
             // YADE advances O.time after all engines, i.e. by the dt the stepper just set.
             sim.time = time + sim.dt;
         }
-        if step % scene.run.record_every == 0 {
+        if recording {
             ts.row(&timeseries_row(&sim, step, time, dt))?;
         }
         if let Some(t) = traj.as_mut() {
@@ -81,7 +86,7 @@ pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
         steps: sim.iter,
         wall_seconds: start.elapsed().as_secs_f64(),
         neighbor_builds: sim.neighbors.builds,
-        interactions: sim.interactions.len(),
+        interactions: sim.interaction_count(),
     };
     let json = serde_json::json!({
         "engine": format!("rheodem {}", crate::VERSION),

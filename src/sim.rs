@@ -17,13 +17,17 @@ use crate::config::scene::Scene;
 use crate::error::{Error, LawError};
 use crate::geometry::{within_detection, ScGeom};
 use crate::integrator::Newton;
-use crate::interactions::{Adjacency, Interaction};
+use crate::interactions::{Adjacency, Interaction, PairForces};
 use crate::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, Material, PairParams,
 };
 use crate::neighbors::NeighborList;
 use crate::particles::Particles;
 use crate::vec3::Vec3;
+
+/// Interactions per task of the parallel pair loop (fixed, so that nothing depends on the
+/// number of threads).
+const PAIR_CHUNK: usize = 256;
 
 /// Counters of what the engine did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -42,9 +46,22 @@ pub struct Simulation {
     pub cell: PeriodicCell,
     /// The spheres.
     pub particles: Particles,
-    /// Real interactions, sorted by `(i, j)`.
-    pub interactions: Vec<Interaction>,
+    /// Interactions sorted by `(i, j)`; entries whose `ended` flag is set are dead slots until
+    /// the next [`Simulation::compact`].
+    interactions: Vec<Interaction>,
+    /// Interactions created since the last compaction, sorted by `(i, j)`.
+    fresh: Vec<Interaction>,
+    /// Dead slots in `interactions`.
+    dead: usize,
+    /// The `(i, j)` keys of `interactions`, dense, for the merge with the candidates.
+    keys: Vec<(u32, u32)>,
     adjacency: Adjacency,
+    /// This step's per-pair forces and torques, aligned with `interactions`.
+    forces: Vec<PairForces>,
+    /// The same for `fresh`.
+    fresh_forces: Vec<PairForces>,
+    /// Interactions the law ended this step (in the sorted storage, among the fresh ones).
+    newly_ended: (usize, usize),
     /// Candidate pairs.
     pub neighbors: NeighborList,
     /// The law.
@@ -85,7 +102,13 @@ impl Simulation {
             cell,
             particles,
             interactions: Vec::new(),
+            fresh: Vec::new(),
+            dead: 0,
+            keys: Vec::new(),
             adjacency: Adjacency::default(),
+            forces: Vec::new(),
+            fresh_forces: Vec::new(),
+            newly_ended: (0, 0),
             neighbors: NeighborList::new(scene.detection_factor, skin),
             law: scene.law,
             fluid: scene.fluid,
@@ -114,13 +137,51 @@ impl Simulation {
         Ok(())
     }
 
+    /// The live interactions, sorted by `(i, j)` (compacts the storage first).
+    pub fn interactions(&mut self) -> &[Interaction] {
+        self.compact();
+        &self.interactions
+    }
+
+    /// Every live interaction, in a fixed order (the sorted storage, then the fresh ones).
+    pub fn live_interactions(&self) -> impl Iterator<Item = &Interaction> {
+        self.interactions
+            .iter()
+            .chain(self.fresh.iter())
+            .filter(|it| !it.ended)
+    }
+
+    /// Number of live interactions.
+    pub fn interaction_count(&self) -> usize {
+        self.interactions.len() - self.dead + self.fresh.len()
+    }
+
+    /// Fold the fresh interactions into the sorted storage and drop the dead slots.
+    pub fn compact(&mut self) {
+        if self.fresh.is_empty() && self.dead == 0 {
+            return;
+        }
+        let mut main = std::mem::take(&mut self.interactions);
+        if self.dead > 0 {
+            main.retain(|it| !it.ended);
+        }
+        self.interactions = merge_sorted(main, std::mem::take(&mut self.fresh));
+        self.dead = 0;
+        self.adjacency = Adjacency::build(self.particles.len(), &self.interactions);
+        self.keys = self.interactions.iter().map(|it| it.key()).collect();
+        self.forces.clear();
+        self.forces
+            .resize(self.interactions.len(), PairForces::default());
+        self.fresh_forces.clear();
+    }
+
     /// Stage 1: the cell moves before any force is computed; a flip re-images interactions.
     fn update_cell(&mut self, dt: f64) {
         self.cell.integrate_and_update(dt);
         if self.flip {
             if let Some(f) = self.cell.flip() {
                 let inv = inverse_flip(&f);
-                for it in &mut self.interactions {
+                for it in self.interactions.iter_mut().chain(self.fresh.iter_mut()) {
                     it.cell_dist = int_mat_vec(&inv, &it.cell_dist);
                 }
                 self.neighbors
@@ -132,15 +193,24 @@ impl Simulation {
 
     /// Stage 2: candidates within the detection distance become interactions.
     fn detect_new_interactions(&mut self) {
+        if self
+            .neighbors
+            .update(&self.cell.h, &self.particles.pos, &self.particles.radius)
+        {
+            self.compact();
+        }
         let p = &self.particles;
-        self.neighbors.update(&self.cell.h, &p.pos, &p.radius);
-        let mut fresh = Vec::new();
+        let mut created = Vec::new();
         let mut k = 0;
         for c in &self.neighbors.candidates {
-            while k < self.interactions.len() && self.interactions[k].key() < (c.i, c.j) {
+            let key = (c.i, c.j);
+            while k < self.keys.len() && self.keys[k] < key {
                 k += 1;
             }
-            if k < self.interactions.len() && self.interactions[k].key() == (c.i, c.j) {
+            if k < self.keys.len() && self.keys[k] == key && self.forces[k].live {
+                continue;
+            }
+            if self.fresh.binary_search_by_key(&key, |it| it.key()).is_ok() {
                 continue;
             }
             let (i, j) = (c.i as usize, c.j as usize);
@@ -159,47 +229,33 @@ impl Simulation {
                     p.radius[j],
                     &self.fluid,
                 );
-                fresh.push(Interaction::new(c.i, c.j, c.cell_dist, params));
+                created.push(Interaction::new(c.i, c.j, c.cell_dist, params));
             }
         }
-        if !fresh.is_empty() {
-            self.counters.created += fresh.len() as u64;
-            let old = std::mem::take(&mut self.interactions);
-            self.interactions = merge_sorted(old, fresh);
-            self.adjacency = Adjacency::build(p.len(), &self.interactions);
+        if !created.is_empty() {
+            self.counters.created += created.len() as u64;
+            let fresh = std::mem::take(&mut self.fresh);
+            self.fresh = merge_sorted(fresh, created);
+        }
+        if self.fresh.len() + self.dead > self.interactions.len() / 16 + 64 {
+            self.compact();
         }
     }
 
-    /// Stage 3: geometry and law for every interaction, in parallel.
+    /// Stage 3: geometry and law for every interaction, in parallel over fixed chunks; each
+    /// pair writes only its own history and its own [`PairForces`].
     fn compute_pair_forces(&mut self) -> Result<(), Error> {
-        let p = &self.particles;
-        let cell = &self.cell;
-        let law = &self.law;
-        let dt = self.dt;
-        let (events, error) = self
-            .interactions
-            .par_iter_mut()
-            .enumerate()
-            .map(|(k, it)| {
-                let mut ev = LawEvents::default();
-                let err = pair_step(it, p, cell, law, dt, &mut ev)
-                    .err()
-                    .map(|e| (k, e));
-                (ev, err)
-            })
-            .reduce(
-                || (LawEvents::default(), None),
-                |(mut a, ea), (b, eb)| {
-                    a.add(&b);
-                    let e = match (ea, eb) {
-                        (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
-                        (x, y) => x.or(y),
-                    };
-                    (a, e)
-                },
-            );
-        self.events.add(&events);
-        if let Some((_, source)) = error {
+        self.forces
+            .resize(self.interactions.len(), PairForces::default());
+        self.fresh_forces
+            .resize(self.fresh.len(), PairForces::default());
+        let (p, cell, law, dt) = (&self.particles, &self.cell, &self.law, self.dt);
+        let main = pair_forces(&mut self.interactions, &mut self.forces, p, cell, law, dt);
+        let fresh = pair_forces(&mut self.fresh, &mut self.fresh_forces, p, cell, law, dt);
+        self.events.add(&main.0);
+        self.events.add(&fresh.0);
+        self.newly_ended = (main.2, fresh.2);
+        if let Some((_, source)) = main.1.or(fresh.1) {
             return Err(Error::Law {
                 step: self.iter,
                 source,
@@ -208,55 +264,145 @@ impl Simulation {
         Ok(())
     }
 
-    /// Stage 4: per-body sums in a fixed order, then drop ended interactions.
+    /// Stage 4: per-body sums over the body's interactions in `(i, j)` order — the sorted
+    /// storage through the adjacency merged with the fresh ones — so that the bits do not depend
+    /// on when the storage was last compacted; then the bookkeeping of ended interactions.
     fn gather_forces(&mut self) {
-        let inter = &self.interactions;
-        let adj = &self.adjacency;
+        // Fresh interactions by body: (body, key, index, body is i), sorted by body then key.
+        let mut fresh_adj: Vec<(u32, (u32, u32), u32, bool)> =
+            Vec::with_capacity(2 * self.fresh.len());
+        for (k, (it, f)) in self.fresh.iter().zip(&self.fresh_forces).enumerate() {
+            if f.live {
+                fresh_adj.push((it.i, it.key(), k as u32, true));
+                fresh_adj.push((it.j, it.key(), k as u32, false));
+            }
+        }
+        fresh_adj.sort_unstable();
+        let (forces, adj) = (&self.forces, &self.adjacency);
+        let fresh_forces = &self.fresh_forces;
         let p = &mut self.particles;
         p.force
             .par_iter_mut()
             .zip(p.torque.par_iter_mut())
             .enumerate()
             .for_each(|(b, (f, t))| {
-                let mut fs = Vec3::zeros();
-                let mut ts = Vec3::zeros();
-                for &(k, first) in &adj.entries[adj.start[b]..adj.start[b + 1]] {
-                    let it = &inter[k as usize];
-                    if it.ended {
-                        continue;
-                    }
+                let main: &[(u32, u32, bool)] = if b + 1 < adj.start.len() {
+                    &adj.entries[adj.start[b]..adj.start[b + 1]]
+                } else {
+                    &[]
+                };
+                let lo = fresh_adj.partition_point(|e| (e.0 as usize) < b);
+                let hi = fresh_adj.partition_point(|e| (e.0 as usize) <= b);
+                let extra = &fresh_adj[lo..hi];
+                let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
+                let mut add = |pf: &PairForces, first: bool| {
                     if first {
-                        fs += it.force1;
-                        ts += it.torque1;
+                        fs += pf.force1;
+                        ts += pf.torque1;
                     } else {
-                        fs -= it.force1;
-                        ts += it.torque2;
+                        fs -= pf.force1;
+                        ts += pf.torque2;
+                    }
+                };
+                let key = |other: u32, first: bool| {
+                    if first {
+                        (b as u32, other)
+                    } else {
+                        (other, b as u32)
+                    }
+                };
+                let (mut a, mut e) = (0, 0);
+                while a < main.len() || e < extra.len() {
+                    let take_main = e == extra.len()
+                        || (a < main.len() && key(main[a].1, main[a].2) < extra[e].1);
+                    if take_main {
+                        let (k, _, first) = main[a];
+                        a += 1;
+                        let pf = &forces[k as usize];
+                        if pf.live {
+                            add(pf, first);
+                        }
+                    } else {
+                        let (_, _, k, first) = extra[e];
+                        e += 1;
+                        add(&fresh_forces[k as usize], first);
                     }
                 }
                 *f = fs;
                 *t = ts;
             });
-        let before = self.interactions.len();
-        self.interactions.retain(|it| !it.ended);
-        let ended = before - self.interactions.len();
-        if ended > 0 {
-            self.counters.ended += ended as u64;
-            self.adjacency = Adjacency::build(self.particles.len(), &self.interactions);
+        let (main_ended, fresh_ended) = self.newly_ended;
+        if fresh_ended > 0 {
+            let keep: Vec<bool> = self.fresh_forces.iter().map(|f| f.live).collect();
+            let mut idx = 0;
+            self.fresh.retain(|_| {
+                idx += 1;
+                keep[idx - 1]
+            });
+            self.fresh_forces.clear();
         }
+        self.counters.ended += (main_ended + fresh_ended) as u64;
+        self.dead += main_ended;
     }
 
     /// Number of interactions in asperity contact.
     pub fn contacts(&self) -> usize {
-        self.interactions
-            .iter()
+        self.live_interactions()
             .filter(|it| it.state.contact)
             .count()
     }
 }
 
-/// One interaction's step: geometry update, then the law; the results stay in the record.
+/// The pair loop over one storage, in fixed chunks: warning counts, the first law error, and
+/// how many interactions the law ended.
+fn pair_forces(
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    law: &LubricationLaw,
+    dt: f64,
+) -> (LawEvents, Option<(usize, LawError)>, usize) {
+    inter
+        .par_chunks_mut(PAIR_CHUNK)
+        .zip(out.par_chunks_mut(PAIR_CHUNK))
+        .enumerate()
+        .map(|(c, (inter, out))| {
+            let mut ev = LawEvents::default();
+            let mut err = None;
+            let mut ended = 0;
+            for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+                if it.ended {
+                    f.live = false;
+                    continue;
+                }
+                if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
+                    err.get_or_insert((c * PAIR_CHUNK + k, e));
+                }
+                if it.ended {
+                    f.live = false;
+                    ended += 1;
+                }
+            }
+            (ev, err, ended)
+        })
+        .reduce(
+            || (LawEvents::default(), None, 0),
+            |(mut a, ea, na), (b, eb, nb)| {
+                a.add(&b);
+                let e = match (ea, eb) {
+                    (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+                    (x, y) => x.or(y),
+                };
+                (a, e, na + nb)
+            },
+        )
+}
+
+/// One interaction's step: geometry, then the law; results go to the history and to `out`.
 fn pair_step(
     it: &mut Interaction,
+    out: &mut PairForces,
     p: &Particles,
     cell: &PeriodicCell,
     law: &LubricationLaw,
@@ -273,9 +419,8 @@ fn pair_step(
         ang_vel2: p.ang_vel[j],
     };
     let shift2 = cell.shift_pos(&it.cell_dist);
-    let previous = if it.has_geom { Some(&it.geom) } else { None };
-    it.geom = ScGeom::compute(
-        previous,
+    let geom = ScGeom::compute(
+        it.normal.as_ref(),
         &motion,
         p.radius[i],
         p.radius[j],
@@ -283,12 +428,12 @@ fn pair_step(
         &cell.shift_vel(&it.cell_dist),
         dt,
     );
-    it.has_geom = true;
+    it.normal = Some(geom.normal);
     let shift_vel = cell.shift_vel_current(&it.cell_dist);
     match law.apply(
         &it.params,
         &mut it.state,
-        &it.geom,
+        &geom,
         &motion,
         &shift2,
         &shift_vel,
@@ -300,9 +445,12 @@ fn pair_step(
             torque1,
             torque2,
         } => {
-            it.force1 = force1;
-            it.torque1 = torque1;
-            it.torque2 = torque2;
+            *out = PairForces {
+                force1,
+                torque1,
+                torque2,
+                live: true,
+            };
         }
         LawOutcome::Ended => it.ended = true,
     }

@@ -51,38 +51,29 @@ impl StressParts {
     }
 }
 
-/// Interactions per chunk of the deterministic reduction (fixed, so sums do not depend on the
-/// number of threads).
+/// Bodies per chunk of the deterministic kinetic-stress reduction (fixed, so sums do not depend
+/// on the number of threads).
 const CHUNK: usize = 512;
 
 fn outer(a: &Vec3, b: &Vec3) -> Mat3 {
     a * b.transpose()
 }
 
-/// All stress parts at the current state.
-pub fn stresses(cell: &PeriodicCell, p: &Particles, inter: &[Interaction]) -> StressParts {
+/// All stress parts at the current state, summed over `inter` in its order.
+pub fn stresses<'a>(
+    cell: &PeriodicCell,
+    p: &Particles,
+    inter: impl Iterator<Item = &'a Interaction>,
+) -> StressParts {
     let v = cell.volume();
-    let partial: Vec<[Mat3; 4]> = inter
-        .par_chunks(CHUNK)
-        .map(|chunk| {
-            let mut s = [Mat3::zeros(); 4];
-            for it in chunk {
-                let branch =
-                    p.pos[it.j as usize] + cell.shift_pos(&it.cell_dist) - p.pos[it.i as usize];
-                let st = &it.state;
-                s[0] += outer(&st.normal_contact_force, &branch);
-                s[1] += outer(&st.shear_contact_force, &branch);
-                s[2] += outer(&st.normal_lubrication_force, &branch);
-                s[3] += outer(&st.shear_lubrication_force, &branch);
-            }
-            s
-        })
-        .collect();
     let mut s = [Mat3::zeros(); 4];
-    for c in &partial {
-        for k in 0..4 {
-            s[k] += c[k];
-        }
+    for it in inter {
+        let branch = p.pos[it.j as usize] + cell.shift_pos(&it.cell_dist) - p.pos[it.i as usize];
+        let st = &it.state;
+        s[0] += outer(&st.normal_contact_force, &branch);
+        s[1] += outer(&st.shear_contact_force, &branch);
+        s[2] += outer(&st.normal_lubrication_force, &branch);
+        s[3] += outer(&st.shear_lubrication_force, &branch);
     }
     let kin_partial: Vec<Mat3> = (0..p.len())
         .collect::<Vec<_>>()

@@ -102,7 +102,7 @@ impl StiffnessTimeStepper {
 
     /// Run at the end of step `iter` (YADE's `isActivated` rule), setting `sim.dt` for the next.
     pub fn after_step(&mut self, sim: &mut Simulation, iter: u64) {
-        if self.computed_once && iter % self.every != 0 && iter >= 2 {
+        if self.computed_once && !iter.is_multiple_of(self.every) && iter >= 2 {
             return;
         }
         match self.compute(sim) {
@@ -127,11 +127,11 @@ impl StiffnessTimeStepper {
         let mut kr = vec![Vec3::zeros(); n];
         let mut c = vec![Vec3::zeros(); n];
         let mut cr = vec![Vec3::zeros(); n];
-        for it in &sim.interactions {
+        for it in sim.live_interactions() {
             if crate::vec3::norm_squared(&it.state.normal_force) == 0. {
                 continue;
             }
-            let nrm = it.geom.normal;
+            let nrm = it.normal.unwrap_or_else(Vec3::zeros);
             let n2 = Vec3::new(nrm.x * nrm.x, nrm.y * nrm.y, nrm.z * nrm.z);
             let perp = Vec3::new(n2.y + n2.z, n2.x + n2.z, n2.x + n2.y);
             let (kn, ks) = (it.params.kn, it.params.ks);
@@ -140,16 +140,16 @@ impl StiffnessTimeStepper {
             let (i, j) = (it.i as usize, it.j as usize);
             k[i] += diag;
             k[j] += diag;
-            kr[i] += rdiag * it.geom.radius1.powi(2);
-            kr[j] += rdiag * it.geom.radius2.powi(2);
+            kr[i] += rdiag * sim.particles.radius[i].powi(2);
+            kr[j] += rdiag * sim.particles.radius[j].powi(2);
             if self.visc_el {
                 let (cn, cs) = (it.state.cn, it.state.cs);
                 let vd = n2 * (cn - cs) + Vec3::repeat(cs);
                 let vr = perp * cs;
                 c[i] += vd;
                 c[j] += vd;
-                cr[i] += vr * it.geom.radius1.powi(2);
-                cr[j] += vr * it.geom.radius2.powi(2);
+                cr[i] += vr * sim.particles.radius[i].powi(2);
+                cr[j] += vr * sim.particles.radius[j].powi(2);
             }
         }
         let inv_or_max = |num: f64, den: f64| if den != 0. { num / den } else { f64::MAX };

@@ -124,13 +124,14 @@ fn verlet_list_run_equals_brute_force_every_step() {
         "interactions were created ({})",
         a.counters.created
     );
-    let keys = |s: &Simulation| {
-        s.interactions
+    let keys = |s: &mut Simulation| {
+        s.interactions()
             .iter()
             .map(|i| (i.i, i.j, i.cell_dist))
             .collect::<Vec<_>>()
     };
-    assert_eq!(keys(&a), keys(&b));
+    let (mut a, mut b) = (a, b);
+    assert_eq!(keys(&mut a), keys(&mut b));
     assert_eq!(
         a.particles.pos, b.particles.pos,
         "trajectories identical to the bit"
@@ -149,12 +150,12 @@ fn one_and_two_threads_give_identical_bits() {
     };
     let one = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
     let two = pool(2).install(|| run(&sc, 200, NeighborMode::Verlet));
-    assert!(one.interactions.len() > 1000);
+    assert!(one.interaction_count() > 1000);
     assert_eq!(one.particles.pos, two.particles.pos);
     assert_eq!(one.particles.vel, two.particles.vel);
     assert_eq!(one.particles.ang_vel, two.particles.ang_vel);
-    let s1 = rheodem::stress::stresses(&one.cell, &one.particles, &one.interactions);
-    let s2 = rheodem::stress::stresses(&two.cell, &two.particles, &two.interactions);
+    let s1 = rheodem::stress::stresses(&one.cell, &one.particles, one.live_interactions());
+    let s2 = rheodem::stress::stresses(&two.cell, &two.particles, two.live_interactions());
     assert_eq!(s1, s2);
 }
 
@@ -178,7 +179,7 @@ fn a_flipped_cell_is_the_same_physics() {
         (flipped.cell.h[(0, 1)] - expected).abs() < 1e-9 * side,
         "h_xy lost one h_yy"
     );
-    assert_eq!(plain.interactions.len(), flipped.interactions.len());
+    assert_eq!(plain.interaction_count(), flipped.interaction_count());
     let dmax = plain
         .particles
         .pos
@@ -187,10 +188,14 @@ fn a_flipped_cell_is_the_same_physics() {
         .map(|(a, b)| (a - b).norm())
         .fold(0.0, f64::max);
     assert!(dmax < 1e-9, "positions agree: {dmax}");
-    let s1 = rheodem::stress::stresses(&plain.cell, &plain.particles, &plain.interactions)
+    let s1 = rheodem::stress::stresses(&plain.cell, &plain.particles, plain.live_interactions())
         .total_interparticle();
-    let s2 = rheodem::stress::stresses(&flipped.cell, &flipped.particles, &flipped.interactions)
-        .total_interparticle();
+    let s2 = rheodem::stress::stresses(
+        &flipped.cell,
+        &flipped.particles,
+        flipped.live_interactions(),
+    )
+    .total_interparticle();
     assert!(
         (s1 - s2).norm() <= 1e-8 * s1.norm(),
         "stress continuous across the flip"

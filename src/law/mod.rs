@@ -88,6 +88,8 @@ pub struct PairParams {
     pub eta: f64,
     /// Roughness ε [-].
     pub eps: f64,
+    /// ln a, cached (the torques use ln a − ln u).
+    pub ln_a: f64,
 }
 
 impl PairParams {
@@ -117,6 +119,7 @@ impl PairParams {
             nun: std::f64::consts::PI * fluid.eta * a * a,
             eta: fluid.eta,
             eps: fluid.eps,
+            ln_a: a.ln(),
         }
     }
 }

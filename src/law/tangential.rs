@@ -106,9 +106,11 @@ impl LubricationLaw {
             events.negative_gap += 1;
             return (Vec3::zeros(), Vec3::zeros());
         }
+        // ln u serves both the tangential dashpot and the torques (YADE takes it twice).
+        let ln_u = if p.eta > 0. { s.u.ln() } else { 0. };
         if self.tangential {
             let nut = if p.eta > 0. {
-                PI * p.eta / 2. * (-2. * a + (2. * a + s.u) * ((2. * a + s.u).ln() - s.u.ln()))
+                PI * p.eta / 2. * (-2. * a + (2. * a + s.u) * ((2. * a + s.u).ln() - ln_u))
             } else {
                 0.
             };
@@ -122,7 +124,7 @@ impl LubricationLaw {
         let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
         let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
         if a > s.u {
-            let log_ratio = a.ln() - s.u.ln();
+            let log_ratio = p.ln_a - ln_u;
             if self.roll && p.eta > 0. {
                 cr = roll_vel * (p.nun * (3. / 2. * a + 63. / 500. * s.u) * log_ratio);
             }
