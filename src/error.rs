@@ -82,6 +82,9 @@ pub enum Error {
         /// The OS error.
         source: std::io::Error,
     },
+    /// An analysis (fit, prediction, figure) failed; see [`crate::analysis::AnalysisError`].
+    #[error(transparent)]
+    Analysis(#[from] crate::analysis::AnalysisError),
     /// A CSV file could not be read.
     #[error("{path}: {message}")]
     Csv {
@@ -99,6 +102,7 @@ impl Error {
             Error::Config { .. } | Error::Csv { .. } => 2,
             Error::Io { .. } => 2,
             Error::Law { .. } => 1,
+            Error::Analysis(e) => e.exit_code(),
         }
     }
 }

@@ -13,6 +13,7 @@
 //! | [`pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
+//! | [`analysis`] | critical scaling, rate exponents, soft granular rheology, figures | — |
 //!
 //! ## Order of one step (YADE's)
 //! cell update → (neighbours) → geometry → pair law → integration → observables.
@@ -25,6 +26,7 @@
 //!
 //! Units: whatever consistent system the input uses (YADE documents SI).
 
+pub mod analysis;
 pub mod cell;
 pub mod compare;
 pub mod config;
