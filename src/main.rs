@@ -39,6 +39,10 @@ enum Command {
         #[arg(long, default_value_t = 1e-9)]
         rtol: f64,
     },
+    /// Fit flow curves: critical scaling, rate exponents, soft granular rheology.
+    Fit(rheodem::analysis::command::FitArgs),
+    /// Draw the paper's figures from flow curves (PNG and SVG).
+    Plot(rheodem::analysis::command::PlotArgs),
 }
 
 fn read_case(path: &PathBuf) -> Result<PairCase, Error> {
@@ -54,6 +58,14 @@ fn read_case(path: &PathBuf) -> Result<PairCase, Error> {
 
 fn run(cli: Cli) -> Result<ExitCode, Error> {
     match cli.command {
+        Command::Fit(args) => {
+            rheodem::analysis::command::run_fit(args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plot(args) => {
+            rheodem::analysis::command::run_plot(args)?;
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Pair { case, out } => {
             let c = read_case(&case)?;
             let run = rheodem::pair::run_pair(&c)?;

@@ -331,10 +331,12 @@ impl Selection {
     }
 }
 
-/// A number as rheodem writes it: shortest round-trip form.
+/// A number as rheodem writes it: the shortest form that reads back exactly.
 pub fn fmt_num(x: f64) -> String {
     if x.is_nan() {
         "nan".into()
+    } else if x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+        format!("{x}")
     } else {
         format!("{x:e}")
     }

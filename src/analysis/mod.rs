@@ -15,7 +15,12 @@
 //! | [`synthetic`] | synthetic flow curves with seeded noise |
 //! | [`report`] | JSON and text reports of the fits |
 //! | [`plots`] | the paper's figures, PNG and SVG |
+//! | [`command`] | the `rheodem fit` and `rheodem plot` command lines |
 
+// Index loops over parallel arrays read more plainly than zipped iterators in this numerics.
+#![allow(clippy::needless_range_loop)]
+
+pub mod command;
 pub mod error;
 pub mod exponents;
 pub mod flowcurves;

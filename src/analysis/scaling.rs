@@ -254,6 +254,7 @@ impl<'a> ScalingProblem<'a> {
 }
 
 /// One quantity's model value and, optionally, its gradient into `row` (length N_PARAMS).
+#[allow(clippy::too_many_arguments)]
 fn model(
     t: &[f64],
     off_f: usize,
@@ -358,7 +359,7 @@ impl Problem for ScalingProblem<'_> {
 }
 
 /// Settings of a critical-scaling fit.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct ScalingOptions {
     /// Which state points enter (φ range, γ̇*_max).
     pub selection: Selection,
@@ -370,18 +371,6 @@ pub struct ScalingOptions {
     pub jackknife_blocks: Option<usize>,
     /// Solver settings.
     pub lsq: Options,
-}
-
-impl Default for ScalingOptions {
-    fn default() -> Self {
-        Self {
-            selection: Selection::default(),
-            fixed: Vec::new(),
-            start: None,
-            jackknife_blocks: None,
-            lsq: Options::default(),
-        }
-    }
 }
 
 /// The result of a critical-scaling fit.
@@ -413,6 +402,8 @@ pub struct ScalingFit {
     pub start: Vec<f64>,
     /// Jacobian evaluations of the main fit.
     pub iterations: usize,
+    /// Smallest and largest x = Δφ/γ̇*^(1/zν) of the fitted points (where f and g are known).
+    pub x_range: (f64, f64),
 }
 
 /// Bounds: φc within [0.3, 1], 0 ≤ y/zν ≤ 1, 10⁻³ ≤ 1/zν ≤ 2, 0 ≤ ω/z ≤ 3; coefficients free.
@@ -650,8 +641,14 @@ pub fn fit_data(data: &ScalingData, opts: &ScalingOptions) -> Result<ScalingFit>
         ([f64::NAN; 7], vec![f64::NAN; N_PARAMS])
     };
     let names = param_names();
+    let params = ScalingParams::from_slice(&sol.theta);
+    let xs = (0..n).map(|i| params.x(data.phi[i], data.gdot[i]));
+    let x_range = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
     Ok(ScalingFit {
-        params: ScalingParams::from_slice(&sol.theta),
+        params,
+        x_range,
         values,
         errors,
         param_errors,
