@@ -172,6 +172,7 @@ pub fn minimize(
     let mut nu = 2.0;
     let mut iterations = 0;
     let mut r_trial = vec![0.0; m];
+    let mut next_newton = 10;
     let termination;
     if nf == 0 {
         termination = Termination::NoFreeParameter;
@@ -291,6 +292,13 @@ pub fn minimize(
                         termination = Termination::Step;
                         break 'outer;
                     }
+                    // Slow progress along a curved valley: try Newton on the full Hessian.
+                    if actual < 1e-7 * chi2 && iterations >= next_newton {
+                        next_newton = iterations + 10;
+                        if newton_steps(problem, &mut theta, &mut r, &mut chi2, lo, hi, &free, 4) {
+                            lambda *= 0.1;
+                        }
+                    }
                     break;
                 }
                 // Rejected: also stop when the step has become negligible.
@@ -307,48 +315,10 @@ pub fn minimize(
             }
         }
     }
-    // Gauss–Newton polish: near the optimum a cost comparison cannot resolve θ better than
-    // about √ε relative; the undamped step −J⁺r (Householder QR) can. Accept while the cost does
-    // not rise beyond rounding.
+    // Newton polish: for a problem with sizeable residuals Gauss–Newton converges only linearly
+    // (or not at all) along flat directions; finish on the full Hessian.
     if nf > 0 && termination.converged() {
-        for _ in 0..8 {
-            problem.jacobian(&theta, &mut jac);
-            let step_vars: Vec<usize> = free
-                .iter()
-                .copied()
-                .filter(|&k| theta[k] > lo[k] && theta[k] < hi[k])
-                .collect();
-            if step_vars.is_empty() {
-                break;
-            }
-            let mut js = DMatrix::<f64>::zeros(m, step_vars.len());
-            for (b, &k) in step_vars.iter().enumerate() {
-                js.set_column(b, &jac.column(k));
-            }
-            let rv = DVector::from_column_slice(&r);
-            let qr = js.qr();
-            let qtb = qr.q().transpose() * (-rv);
-            let Some(d) = qr.r().solve_upper_triangular(&qtb) else {
-                break;
-            };
-            let mut trial = theta.clone();
-            let mut rel = 0.0f64;
-            for (b, &k) in step_vars.iter().enumerate() {
-                trial[k] = (theta[k] + d[b]).clamp(lo[k], hi[k]);
-                rel = rel.max((trial[k] - theta[k]).abs() / theta[k].abs().max(1e-300));
-            }
-            problem.residuals(&trial, &mut r_trial);
-            let chi2_trial = sum_sq(&r_trial);
-            if !(chi2_trial.is_finite() && chi2_trial <= chi2 * (1.0 + 1e-13)) {
-                break;
-            }
-            theta = trial;
-            std::mem::swap(&mut r, &mut r_trial);
-            chi2 = chi2_trial;
-            if rel <= 1e-15 {
-                break;
-            }
-        }
+        newton_steps(problem, &mut theta, &mut r, &mut chi2, lo, hi, &free, 6);
     }
     // Curvature errors from the Jacobian at the optimum.
     let mut curvature_errors = vec![0.0; n];
@@ -383,6 +353,103 @@ pub fn minimize(
         termination,
         curvature_errors,
     })
+}
+
+/// Newton steps on g = Jᵀr with the Hessian of ½χ² from central differences of g (it holds the
+/// Σ rᵢ∇²rᵢ that Gauss–Newton neglects, so it converges quadratically along curved, flat valleys
+/// where LM crawls). Variables at a bound are held. Each step is backtracked (1, ½, … 1/64) and
+/// kept when χ² falls, or stays within rounding while |g| falls. Returns whether θ moved.
+#[allow(clippy::too_many_arguments)]
+fn newton_steps(
+    problem: &dyn Problem,
+    theta: &mut Vec<f64>,
+    r: &mut [f64],
+    chi2: &mut f64,
+    lo: &[f64],
+    hi: &[f64],
+    free: &[usize],
+    max_steps: usize,
+) -> bool {
+    let m = problem.residual_count();
+    let n = theta.len();
+    let inner: Vec<usize> = free
+        .iter()
+        .copied()
+        .filter(|&k| theta[k] > lo[k] && theta[k] < hi[k])
+        .collect();
+    if inner.is_empty() {
+        return false;
+    }
+    let mut jac = DMatrix::<f64>::zeros(m, n);
+    let mut rr = vec![0.0; m];
+    let mut gradient = |t: &[f64], rr: &mut Vec<f64>| -> DVector<f64> {
+        problem.residuals(t, rr);
+        problem.jacobian(t, &mut jac);
+        DVector::from_iterator(
+            inner.len(),
+            inner.iter().map(|&k| {
+                jac.column(k)
+                    .iter()
+                    .zip(rr.iter())
+                    .map(|(a, b)| a * b)
+                    .sum()
+            }),
+        )
+    };
+    let mut moved = false;
+    let mut g = gradient(theta, &mut rr);
+    for _ in 0..max_steps {
+        let ni = inner.len();
+        let mut h = DMatrix::<f64>::zeros(ni, ni);
+        let mut t = theta.clone();
+        for (b, &k) in inner.iter().enumerate() {
+            let step = 1e-5 * theta[k].abs().max(1e-2);
+            t[k] = theta[k] + step;
+            let gp = gradient(&t, &mut rr);
+            t[k] = theta[k] - step;
+            let gm = gradient(&t, &mut rr);
+            t[k] = theta[k];
+            h.set_column(b, &((gp - gm) / (2.0 * step)));
+        }
+        let h = (&h + h.transpose()) * 0.5;
+        let Some(chol) = h.cholesky() else {
+            break;
+        };
+        let d = chol.solve(&(-&g));
+        let mut accepted = false;
+        let mut tiny = false;
+        let mut alpha = 1.0;
+        for _ in 0..7 {
+            let mut trial = theta.clone();
+            for (b, &k) in inner.iter().enumerate() {
+                trial[k] = (theta[k] + alpha * d[b]).clamp(lo[k], hi[k]);
+            }
+            let g_trial = gradient(&trial, &mut rr);
+            let chi2_trial = sum_sq(&rr);
+            if chi2_trial.is_finite()
+                && (chi2_trial < *chi2
+                    || (chi2_trial <= *chi2 * (1.0 + 1e-13) && g_trial.norm() < g.norm()))
+            {
+                let rel = inner
+                    .iter()
+                    .map(|&k| (trial[k] - theta[k]).abs() / theta[k].abs().max(1e-300))
+                    .fold(0.0, f64::max);
+                *theta = trial;
+                r.copy_from_slice(&rr);
+                *chi2 = chi2_trial;
+                g = g_trial;
+                accepted = true;
+                moved = true;
+                tiny = rel < 1e-11;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        if !accepted || tiny {
+            break;
+        }
+    }
+    moved
 }
 
 /// Weighted linear least squares: the c minimising Σ wᵢ²(Σₖ cₖ Aᵢₖ − yᵢ)², via SVD.
