@@ -8,6 +8,8 @@
 //!   committed examples (ci/scipy_crosscheck.py → ci/scipy_reference.json).
 //! * The committed examples fit to the parameters they were generated from.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::path::{Path, PathBuf};
 
 use rheodem::analysis::flowcurves::{FlowCurves, Selection};
