@@ -23,6 +23,7 @@
 //! | [`stats`] | steady-state means, autocorrelation and blocking errors, replicas | — |
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
+//! | [`analysis`] | critical scaling, rate exponents, soft granular rheology, figures | — |
 //!
 //! ## Order of one step (YADE's)
 //! cell update → (neighbours) → geometry → pair law → integration → observables.
@@ -35,6 +36,7 @@
 //!
 //! Units: whatever consistent system the input uses (YADE documents SI).
 
+pub mod analysis;
 pub mod cell;
 pub mod compare;
 pub mod config;
