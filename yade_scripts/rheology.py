@@ -23,8 +23,8 @@
 # dt, the cell already updated by step k's prologue), with phi' = 4 pi / (3 V) sum (r (1 + eps))^3
 # from the current O.cell.volume (the recorder's `phi`, summed in body-id order):
 #   * not yet switched and |phi - phi'| < switch_tolerance: the switch.  switch_step = k,
-#     switch_time = t (the `time` column of that row); from this step on O.cell.velGrad is set to
-#     gdot e_x e_y^T;
+#     switch_time = t + dt (the end of that step, computed as O.time + O.dt); from this step on
+#     O.cell.velGrad is set to gdot e_x e_y^T;
 #   * not yet switched otherwise: O.cell.velGrad = edot I + L_xy e_x e_y^T with
 #     edot = ((phi' / (phi' + g (phi - phi')))^(1/3) - 1) / dt  (g = compression_gain, dt = O.dt)
 #     and L_xy = gdot |phi' - phi_init| / (phi - phi_init);
@@ -33,7 +33,9 @@
 # YADE defers the assignment (Cell.nextVelGrad) to the next step's NewtonIntegrator, which applies
 # the homoDeform terms of the change, and the cell moves with it from the step after (prologue).
 # The recorder then writes `phase` (0 before the switch, 1 from the switch step on, the switch
-# step included) and `strain` = gdot * (t - switch_time) (0 in phase 0, 0 at the switch step).
+# step included) and `strain` = gdot * (t + dt - switch_time), the post-compression strain at the
+# end of the step (0 in phase 0, exactly 0 at the switch step), the same expression that ends the
+# run.
 # The run fails (exit 1, run.json "completed": false, the rows so far kept) if the protocol has
 # not ended after run.steps steps, the cap of derived.toml.
 #
@@ -214,7 +216,7 @@ def protocol():
     if not state["switched"]:
         phi_now = current_phi()
         if abs(phi_t - phi_now) < tol:
-            state.update(switched=True, switch_step=O.iter, switch_time=t, switch_phi=phi_now)
+            state.update(switched=True, switch_step=O.iter, switch_time=t + dt, switch_phi=phi_now)
         else:
             edot = ((phi_now / (phi_now + gain * (phi_t - phi_now))) ** (1.0 / 3.0) - 1.0) / dt
             lxy = gdot * abs(phi_now - phi_0) / (phi_t - phi_0)
@@ -245,7 +247,7 @@ def record():
     for m in (nc, sc, nl, sl, kin):
         row += m9(m)
     if state["switched"]:
-        row += ["1", repr(float(gdot * (O.time - state["switch_time"])))]
+        row += ["1", repr(float(gdot * (O.time + O.dt - state["switch_time"])))]
     else:
         row += ["0", repr(0.0)]
     ts_file.write(",".join(row) + "\n")
