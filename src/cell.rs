@@ -14,7 +14,7 @@
 use crate::vec3::{det, int_to_real, mat_mat, mat_vec, Mat3, Vec3};
 
 /// A periodic, deforming parallelepiped cell.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicCell {
     /// Cell vectors as columns [m] (YADE `hSize`).
     pub h: Mat3,

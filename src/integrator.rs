@@ -16,7 +16,7 @@ use crate::particles::Particles;
 use crate::vec3::{mat_vec, Mat3};
 
 /// The integrator's memory: the velocity gradient of the previous step (YADE `prevVelGrad`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Newton {
     /// YADE `Cell.homoDeform` (0, 1 or 2).
     pub homo_deform: u8,

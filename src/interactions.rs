@@ -11,7 +11,7 @@ use crate::vec3::Vec3;
 
 /// One real interaction between bodies `i < j` (body `j` through image `cell_dist`): what it
 /// must remember from step to step.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Interaction {
     /// First body.
     pub i: u32,

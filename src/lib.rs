@@ -20,6 +20,8 @@
 //! | [`stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
 //! | [`sim`] | one time step of a scene | `Scene::moveToNextTimeStep` |
 //! | [`run`], [`output`] | running a scene file, its CSV outputs | `yade_scripts/run.py` |
+//! | [`protocol`] | the compress-then-shear protocol, steady-state rheology | the paper's scripts |
+//! | [`point`] | a flow-curve point from a suspension file: prepare, run, summary.json | — |
 //! | [`stats`] | steady-state means, autocorrelation and blocking errors, replicas | — |
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
@@ -50,6 +52,8 @@ pub mod output;
 pub mod packing;
 pub mod pair;
 pub mod particles;
+pub mod point;
+pub mod protocol;
 pub mod run;
 pub mod sim;
 pub mod stats;

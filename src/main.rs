@@ -28,11 +28,29 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Run a scene (many spheres in a periodic cell) and write timeseries.csv, trajectory.csv
-    /// and run.json into the output directory.
+    /// Run a scene file (docs/scene-format.md) or a suspension file (docs/protocol.md: the
+    /// compress-then-shear protocol, ending with summary.json) into the output directory.
     Run {
-        /// The scene file (TOML, see docs/scene-format.md).
+        /// The scene or suspension file (TOML).
         scene: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Continue from OUT/checkpoint.bin.
+        #[arg(long)]
+        resume: bool,
+        /// Minutes of wall time between checkpoints (0: only on Ctrl-C).
+        #[arg(long, default_value_t = 5.0)]
+        checkpoint_minutes: f64,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Derive a suspension file into OUT/derived.toml and OUT/initial.csv (what YADE's
+    /// yade_scripts/rheology.py reads), without running.
+    Prepare {
+        /// The suspension file.
+        suspension: PathBuf,
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
@@ -129,17 +147,80 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Run { scene, out } => {
-            let sc = rheodem::config::scene::Scene::from_file(&scene)?;
-            let report = rheodem::run::run_scene(&sc, &out)?;
+        Command::Run {
+            scene,
+            out,
+            resume,
+            checkpoint_minutes,
+            quiet,
+        } => {
+            let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+            let flag = interrupt.clone();
+            // Ctrl-C: finish the step, write a checkpoint, stop (a second Ctrl-C kills).
+            let _ = ctrlc::set_handler(move || {
+                if flag.swap(true, std::sync::atomic::Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+            });
+            let opts = rheodem::run::RunOptions {
+                progress: !quiet,
+                checkpoint_seconds: 60.0 * checkpoint_minutes,
+                resume,
+                interrupt: Some(interrupt),
+            };
+            let report = if rheodem::point::is_suspension_file(&scene)? {
+                rheodem::point::run_point(&scene, &out, &opts)?
+            } else {
+                let sc = rheodem::config::scene::Scene::from_file(&scene)?;
+                rheodem::run::run_scene_with(&sc, &out, &opts)?
+            };
+            if report.interrupted {
+                eprintln!(
+                    "rheodem run: interrupted at step {}; checkpoint written, continue with --resume",
+                    report.steps
+                );
+                return Ok(ExitCode::from(130));
+            }
             println!(
-                "rheodem run: {} steps of {} spheres in {:.2} s ({:.3} ms/step), {} interactions at the end; outputs in {}",
+                "rheodem run: {} steps in {:.2} s ({:.3} ms/step), {} interactions at the end; outputs in {}",
                 report.steps,
-                sc.spheres.len(),
                 report.wall_seconds,
                 1e3 * report.wall_seconds / report.steps.max(1) as f64,
                 report.interactions,
                 out.display()
+            );
+            if out.join("summary.json").exists() {
+                let s: serde_json::Value = serde_json::from_str(
+                    &std::fs::read_to_string(out.join("summary.json")).map_err(|source| {
+                        Error::Io {
+                            path: out.join("summary.json").display().to_string(),
+                            source,
+                        }
+                    })?,
+                )
+                .expect("own json");
+                println!(
+                    "phi = {}, gdot* = {}: eta_tau = {:.6e} +- {:.2e}, eta_p = {:.6e} +- {:.2e}, mu = {:.5} +- {:.5}, Z = {:.4}",
+                    s["phi"], s["gdot_star"],
+                    s["eta_tau"].as_f64().unwrap_or(f64::NAN), s["eta_tau_sem"].as_f64().unwrap_or(f64::NAN),
+                    s["eta_p"].as_f64().unwrap_or(f64::NAN), s["eta_p_sem"].as_f64().unwrap_or(f64::NAN),
+                    s["mu"].as_f64().unwrap_or(f64::NAN), s["mu_sem"].as_f64().unwrap_or(f64::NAN),
+                    s["z"].as_f64().unwrap_or(f64::NAN),
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Prepare { suspension, out } => {
+            let (_, scene) = rheodem::point::prepare(&suspension, &out)?;
+            println!(
+                "rheodem prepare: {} spheres, dt = {:?}; wrote {} and {}",
+                scene.spheres.len(),
+                match scene.run.time_step {
+                    rheodem::config::scene::TimeStep::Fixed(dt) => dt,
+                    _ => f64::NAN,
+                },
+                out.join("derived.toml").display(),
+                out.join("initial.csv").display()
             );
             Ok(ExitCode::SUCCESS)
         }

@@ -7,7 +7,7 @@ use crate::vec3::Vec3;
 use std::f64::consts::PI;
 
 /// All spheres of a simulation.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Radius [m].
     pub radius: Vec<f64>,

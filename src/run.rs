@@ -1,115 +1,426 @@
-//! Running a scene: set up, step, record, and say what happened.
+//! Running a scene: set up, step, record, checkpoint, and say what happened.
+//!
+//! A run writes `timeseries.csv` (and `trajectory.csv`) row by row, `run.json` at the end and,
+//! for a protocol scene (`docs/protocol.md`), `summary.json` with the steady-state rheology.
+//! Checkpoints (`checkpoint.bin`, written atomically: temporary file then rename) are taken
+//! every `checkpoint_seconds` of wall time, on Ctrl-C, and before a diagnosed blow-up; `--resume`
+//! continues from the last one bit for bit, truncating the CSV files to the rows it had written.
 
-use std::path::Path;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
+
 use crate::config::scene::{Scene, TimeStep};
-use crate::error::Error;
+use crate::error::{ConfigError, Error};
 use crate::output::{
     timeseries_header, timeseries_row, trajectory_frame, trajectory_header, CsvSink,
 };
-use crate::sim::Simulation;
+use crate::protocol::{steady_rheology, Controller, Next, Phase, Sample};
+use crate::sim::{Simulation, Snapshot};
+use crate::stress::{phi, stresses};
 use crate::timestep::StiffnessTimeStepper;
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Show a progress bar (only drawn on a terminal).
+    pub progress: bool,
+    /// Wall-clock seconds between checkpoints (0: none except on Ctrl-C).
+    pub checkpoint_seconds: f64,
+    /// Continue from `OUT/checkpoint.bin`.
+    pub resume: bool,
+    /// Set to stop at the next step with a checkpoint (Ctrl-C).
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            progress: false,
+            checkpoint_seconds: 300.0,
+            resume: false,
+            interrupt: None,
+        }
+    }
+}
 
 /// What a finished run reports.
 #[derive(Debug, Clone)]
 pub struct RunReport {
-    /// Steps run.
+    /// Steps run (in total, over resumes).
     pub steps: u64,
-    /// Wall time [s].
+    /// Wall time of this invocation's stepping [s].
     pub wall_seconds: f64,
-    /// Neighbour-list builds.
+    /// Neighbour-list builds in this invocation.
     pub neighbor_builds: u64,
     /// Interactions at the end.
     pub interactions: usize,
+    /// Whether the run was interrupted (checkpoint written, not finished).
+    pub interrupted: bool,
 }
 
-/// Run `scene` for its `[run] steps`, writing `timeseries.csv` (and `trajectory.csv`) into `out`.
-pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
-    std::fs::create_dir_all(out).map_err(|source| Error::Io {
-        path: out.display().to_string(),
+/// Everything needed to continue a run.
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    sim: Snapshot,
+    controller: Option<Controller>,
+    stepper: Option<StiffnessTimeStepper>,
+    samples: Vec<Sample>,
+    timeseries_rows: u64,
+    trajectory_rows: u64,
+    steps_cap: u64,
+}
+
+/// The state of a run in progress.
+struct RunState {
+    sim: Simulation,
+    controller: Option<Controller>,
+    stepper: Option<StiffnessTimeStepper>,
+    samples: Vec<Sample>,
+    timeseries_rows: u64,
+    trajectory_rows: u64,
+    steps_cap: u64,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Io {
+        path: path.display().to_string(),
         source,
-    })?;
-    // With a time stepper, step 0 runs at YADE's default Scene.dt (the stepper runs after the
-    // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
-    let dt = match scene.run.time_step {
-        TimeStep::Fixed(dt) => dt,
-        TimeStep::Stiffness { .. } => crate::timestep::YADE_DEFAULT_DT,
-    };
-    let mut sim = Simulation::from_scene(scene, dt);
-    let mut stepper = match scene.run.time_step {
-        TimeStep::Stiffness {
-            safety,
-            visc_el,
-            every,
-        } => Some(StiffnessTimeStepper::new(
-            safety,
-            visc_el,
-            every,
-            crate::timestep::initial_dt(scene),
-        )),
-        TimeStep::Fixed(_) => None,
-    };
-    let mut ts = CsvSink::create(&out.join("timeseries.csv"), &timeseries_header())?;
-    let mut traj = if scene.run.trajectory_every > 0 {
-        Some(CsvSink::create(
-            &out.join("trajectory.csv"),
-            &trajectory_header(),
-        )?)
+    }
+}
+
+impl RunState {
+    fn new(scene: &Scene) -> Self {
+        // With a time stepper, step 0 runs at YADE's default Scene.dt (the stepper runs after the
+        // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
+        let dt = match scene.run.time_step {
+            TimeStep::Fixed(dt) => dt,
+            TimeStep::Stiffness { .. } => crate::timestep::YADE_DEFAULT_DT,
+        };
+        let stepper = match scene.run.time_step {
+            TimeStep::Stiffness {
+                safety,
+                visc_el,
+                every,
+            } => Some(StiffnessTimeStepper::new(
+                safety,
+                visc_el,
+                every,
+                crate::timestep::initial_dt(scene),
+            )),
+            TimeStep::Fixed(_) => None,
+        };
+        Self {
+            sim: Simulation::from_scene(scene, dt),
+            controller: scene
+                .protocol
+                .clone()
+                .map(|p| Controller::new(p, scene.fluid.eps)),
+            stepper,
+            samples: Vec::new(),
+            timeseries_rows: 0,
+            trajectory_rows: 0,
+            steps_cap: scene.run.steps,
+        }
+    }
+
+    fn checkpoint(&mut self, out: &Path) -> Result<(), Error> {
+        let c = Checkpoint {
+            sim: self.sim.snapshot(),
+            controller: self.controller.clone(),
+            stepper: self.stepper.clone(),
+            samples: self.samples.clone(),
+            timeseries_rows: self.timeseries_rows,
+            trajectory_rows: self.trajectory_rows,
+            steps_cap: self.steps_cap,
+        };
+        let path = out.join("checkpoint.bin");
+        let tmp = out.join("checkpoint.bin.tmp");
+        let f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
+        let mut w = std::io::BufWriter::new(f);
+        bincode::serialize_into(&mut w, &c).map_err(|e| Error::Io {
+            path: tmp.display().to_string(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        use std::io::Write;
+        w.flush().map_err(io_err(&tmp))?;
+        w.get_ref().sync_all().map_err(io_err(&tmp))?;
+        std::fs::rename(&tmp, &path).map_err(io_err(&path))
+    }
+
+    fn restore(out: &Path) -> Result<Self, Error> {
+        let path = out.join("checkpoint.bin");
+        let f = std::fs::File::open(&path).map_err(io_err(&path))?;
+        let c: Checkpoint =
+            bincode::deserialize_from(std::io::BufReader::new(f)).map_err(|e| Error::Io {
+                path: path.display().to_string(),
+                source: std::io::Error::other(format!("not a rheodem checkpoint: {e}")),
+            })?;
+        Ok(Self {
+            sim: Simulation::from_snapshot(c.sim),
+            controller: c.controller,
+            stepper: c.stepper,
+            samples: c.samples,
+            timeseries_rows: c.timeseries_rows,
+            trajectory_rows: c.trajectory_rows,
+            steps_cap: c.steps_cap,
+        })
+    }
+}
+
+/// Keep the header and the first `rows` data rows of a CSV file.
+fn truncate_csv(path: &Path, rows: u64) -> Result<(), Error> {
+    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
+    let kept: Vec<&str> = text.lines().take(rows as usize + 1).collect();
+    std::fs::write(path, kept.join("\n") + "\n").map_err(io_err(path))
+}
+
+/// Look for the states that mean the run has gone wrong: non-finite positions, or an overlap
+/// deeper than the smaller radius.
+fn blow_up(sim: &Simulation) -> Option<String> {
+    let p = &sim.particles;
+    if let Some(b) = (0..p.len()).find(|&b| {
+        !(p.pos[b].iter().all(|x| x.is_finite()) && p.vel[b].iter().all(|x| x.is_finite()))
+    }) {
+        return Some(format!("body {b} has a non-finite position or velocity"));
+    }
+    for it in sim.live_interactions() {
+        let un = it.state.u + it.state.ue;
+        let rmin = p.radius[it.i as usize].min(p.radius[it.j as usize]);
+        if un < -rmin {
+            return Some(format!(
+                "bodies {} and {} overlap by {:.3e}, more than a radius ({rmin:.3e})",
+                it.i, it.j, -un
+            ));
+        }
+    }
+    None
+}
+
+/// Run `scene` into `out` with default options (no progress bar, checkpoints every 5 minutes).
+pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
+    run_scene_with(scene, out, &RunOptions::default())
+}
+
+/// Run `scene` into `out`.
+pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<RunReport, Error> {
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let ts_path = out.join("timeseries.csv");
+    let traj_path = out.join("trajectory.csv");
+    let mut header = timeseries_header();
+    if scene.protocol.is_some() {
+        header.push("phase".into());
+        header.push("strain".into());
+    }
+    let (mut st, mut ts, mut traj) = if opts.resume {
+        let st = RunState::restore(out)?;
+        truncate_csv(&ts_path, st.timeseries_rows)?;
+        let traj = if scene.run.trajectory_every > 0 {
+            truncate_csv(&traj_path, st.trajectory_rows)?;
+            Some(CsvSink::append(&traj_path)?)
+        } else {
+            None
+        };
+        (st, CsvSink::append(&ts_path)?, traj)
     } else {
-        None
+        let traj = if scene.run.trajectory_every > 0 {
+            Some(CsvSink::create(&traj_path, &trajectory_header())?)
+        } else {
+            None
+        };
+        (
+            RunState::new(scene),
+            CsvSink::create(&ts_path, &header)?,
+            traj,
+        )
+    };
+    let n = st.sim.particles.len();
+    let bar = if opts.progress && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(st.steps_cap);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:30}] {pos}/{len} steps, {per_sec}, ETA {eta}",
+            )
+            .expect("template")
+            .progress_chars("=> "),
+        );
+        b.set_position(st.sim.iter);
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
     };
     let start = Instant::now();
-    for _ in 0..scene.run.steps {
-        let (step, time, dt) = (sim.iter, sim.time, sim.dt);
-        sim.step()?;
-        let recording = step % scene.run.record_every == 0;
-        if recording || stepper.is_some() {
-            // Observers sum over interactions in (i, j) order.
-            sim.compact();
+    let builds_before = st.sim.neighbors.builds;
+    let mut last_checkpoint = Instant::now();
+    let mut interrupted = false;
+    let mut done = false;
+    while !done {
+        let (step, time, dt) = (st.sim.iter, st.sim.time, st.sim.dt);
+        if step >= st.steps_cap {
+            if let Some(c) = st.controller.clone() {
+                st.checkpoint(out)?;
+                return Err(Error::Config {
+                    path: out.display().to_string(),
+                    source: ConfigError::new(
+                        "run.steps",
+                        st.steps_cap.to_string(),
+                        format!(
+                            "reached before the protocol finished (phase {:?}, phi = {:.6}, strain = {:.4}); checkpoint kept",
+                            c.phase, c.phi, c.strain
+                        ),
+                    ),
+                });
+            }
+            break;
         }
-        if let Some(st) = stepper.as_mut() {
-            st.after_step(&mut sim, step);
+        if let Err(e) = st.sim.step() {
+            return Err(e);
+        }
+        let recording = step % scene.run.record_every == 0;
+        if recording || st.stepper.is_some() {
+            // Observers sum over interactions in (i, j) order.
+            st.sim.compact();
+        }
+        if let Some(s) = st.stepper.as_mut() {
+            s.after_step(&mut st.sim, step);
             // YADE advances O.time after all engines, i.e. by the dt the stepper just set.
-            sim.time = time + sim.dt;
+            st.sim.time = time + st.sim.dt;
+        }
+        if let Some(c) = st.controller.as_mut() {
+            done = c.after_step(&mut st.sim, step, time) == Next::Done;
         }
         if recording {
-            ts.row(&timeseries_row(&sim, step, time, dt))?;
+            let mut row = timeseries_row(&st.sim, step, time, dt);
+            if let Some(c) = &st.controller {
+                let shear = c.phase == Phase::Shear;
+                row.push((shear as u8).to_string());
+                row.push(crate::pair::fmt_f64(c.strain));
+                let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_interactions());
+                let flat = |m: &crate::vec3::Mat3| {
+                    let mut a = [0.0; 9];
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            a[3 * i + j] = m[(i, j)];
+                        }
+                    }
+                    a
+                };
+                st.samples.push(Sample {
+                    strain: c.strain,
+                    shear,
+                    phi: phi(&st.sim.cell, &st.sim.particles, st.sim.fluid.eps),
+                    sigma: flat(&s.total_interparticle()),
+                    sigma_contact: flat(&(s.normal_contact + s.shear_contact)),
+                    contacts: st.sim.contacts(),
+                });
+                if let Some(why) = blow_up(&st.sim) {
+                    return Err(Error::Config {
+                        path: out.display().to_string(),
+                        source: ConfigError::new(
+                            format!("step {step}"),
+                            "blow-up",
+                            format!("{why}; the last checkpoint is kept (try a smaller dt_factor)"),
+                        ),
+                    });
+                }
+                bar.set_message(format!(
+                    "{} phi={:.5} strain={:.4}",
+                    if shear { "shear" } else { "compression" },
+                    c.phi,
+                    c.strain
+                ));
+                if shear && c.switch_step == Some(step) {
+                    let shear_steps = (c.spec.strain / (c.spec.gdot * st.sim.dt)).ceil() as u64;
+                    bar.set_length(step + shear_steps + 1);
+                }
+            }
+            ts.row(&row)?;
+            st.timeseries_rows += 1;
         }
         if let Some(t) = traj.as_mut() {
             if step % scene.run.trajectory_every == 0 {
-                trajectory_frame(t, &sim, step)?;
+                trajectory_frame(t, &st.sim, step)?;
+                st.trajectory_rows += n as u64;
+            }
+        }
+        bar.set_position(st.sim.iter);
+        if st.controller.is_none() && st.sim.iter >= scene.run.steps {
+            done = true;
+        }
+        let stop = opts
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst));
+        if !done
+            && (stop
+                || (opts.checkpoint_seconds > 0.0
+                    && last_checkpoint.elapsed().as_secs_f64() >= opts.checkpoint_seconds))
+        {
+            st.checkpoint(out)?;
+            last_checkpoint = Instant::now();
+            if stop {
+                interrupted = true;
+                break;
             }
         }
     }
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
     let report = RunReport {
-        steps: sim.iter,
-        wall_seconds: start.elapsed().as_secs_f64(),
-        neighbor_builds: sim.neighbors.builds,
-        interactions: sim.interaction_count(),
+        steps: st.sim.iter,
+        wall_seconds: wall,
+        neighbor_builds: st.sim.neighbors.builds - builds_before,
+        interactions: st.sim.interaction_count(),
+        interrupted,
     };
+    if interrupted {
+        return Ok(report);
+    }
     let json = serde_json::json!({
         "engine": format!("rheodem {}", crate::VERSION),
         "steps": report.steps,
-        "dt": sim.dt,
+        "dt": st.sim.dt,
         "wall_seconds": report.wall_seconds,
-        "particles": sim.particles.len(),
+        "particles": n,
         "interactions_at_end": report.interactions,
-        "interactions_created": sim.counters.created,
-        "interactions_ended": sim.counters.ended,
-        "cell_flips": sim.counters.flips,
+        "interactions_created": st.sim.counters.created,
+        "interactions_ended": st.sim.counters.ended,
+        "cell_flips": st.sim.counters.flips,
         "neighbor_builds": report.neighbor_builds,
-        "warnings": sim.events.report(),
-        "time_step_binding": stepper.as_ref().map(|s| s.binding.to_string()),
+        "warnings": st.sim.events.report(),
+        "time_step_binding": st.stepper.as_ref().map(|s| s.binding.to_string()),
+        "switch_step": st.controller.as_ref().and_then(|c| c.switch_step),
         "particle_file": scene.particle_file.display().to_string(),
     });
-    std::fs::write(
-        out.join("run.json"),
-        serde_json::to_string_pretty(&json).expect("json"),
-    )
-    .map_err(|source| Error::Io {
-        path: out.join("run.json").display().to_string(),
-        source,
-    })?;
+    write_json(&out.join("run.json"), &json)?;
+    if let Some(c) = &st.controller {
+        let steady = steady_rheology(&st.samples, &c.spec, n, st.sim.fluid.eta).map_err(|e| {
+            Error::Config {
+                path: out.display().to_string(),
+                source: ConfigError::new(
+                    "protocol.average_strain",
+                    c.spec.average_strain.to_string(),
+                    format!("too few samples in the averaging window: {e}"),
+                ),
+            }
+        })?;
+        write_json(
+            &out.join("steady.json"),
+            &serde_json::to_value(&steady).expect("json"),
+        )?;
+    }
+    let _ = std::fs::remove_file(out.join("checkpoint.bin"));
     Ok(report)
+}
+
+/// Write pretty JSON atomically.
+pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Error> {
+    let tmp: PathBuf = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_string_pretty(v).expect("json") + "\n")
+        .map_err(io_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_err(path))
 }

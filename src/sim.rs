@@ -30,7 +30,7 @@ use crate::vec3::Vec3;
 const PAIR_CHUNK: usize = 256;
 
 /// Counters of what the engine did.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct EngineCounters {
     /// Interactions created.
     pub created: u64,
@@ -38,6 +38,27 @@ pub struct EngineCounters {
     pub ended: u64,
     /// Cell flips.
     pub flips: u64,
+}
+
+/// Everything a run needs to continue bit for bit: the state without the neighbour list and
+/// the storage layout, which do not change the results (`tests/engine.rs`).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Snapshot {
+    cell: PeriodicCell,
+    particles: Particles,
+    interactions: Vec<Interaction>,
+    law: LubricationLaw,
+    fluid: FluidParams,
+    material: Material,
+    detection_factor: f64,
+    flip: bool,
+    skin: f64,
+    newton: Newton,
+    dt: f64,
+    iter: u64,
+    time: f64,
+    events: LawEvents,
+    counters: EngineCounters,
 }
 
 /// The whole state of a run.
@@ -135,6 +156,60 @@ impl Simulation {
         self.time += dt;
         self.iter += 1;
         Ok(())
+    }
+
+    /// A snapshot of the state, for checkpoints (compacts the storage first).
+    pub fn snapshot(&mut self) -> Snapshot {
+        self.compact();
+        Snapshot {
+            cell: self.cell.clone(),
+            particles: self.particles.clone(),
+            interactions: self.interactions.clone(),
+            law: self.law,
+            fluid: self.fluid,
+            material: self.material,
+            detection_factor: self.detection_factor,
+            flip: self.flip,
+            skin: self.neighbors.skin,
+            newton: self.newton.clone(),
+            dt: self.dt,
+            iter: self.iter,
+            time: self.time,
+            events: self.events,
+            counters: self.counters,
+        }
+    }
+
+    /// Continue from a snapshot.
+    pub fn from_snapshot(s: Snapshot) -> Self {
+        let n = s.particles.len();
+        let mut sim = Self {
+            cell: s.cell,
+            particles: s.particles,
+            interactions: Vec::new(),
+            fresh: s.interactions,
+            dead: 0,
+            keys: Vec::new(),
+            adjacency: Adjacency::default(),
+            forces: Vec::new(),
+            fresh_forces: Vec::new(),
+            newly_ended: (0, 0),
+            neighbors: NeighborList::new(s.detection_factor, s.skin),
+            law: s.law,
+            fluid: s.fluid,
+            material: s.material,
+            detection_factor: s.detection_factor,
+            flip: s.flip,
+            newton: s.newton,
+            dt: s.dt,
+            iter: s.iter,
+            time: s.time,
+            events: s.events,
+            counters: s.counters,
+        };
+        sim.compact();
+        debug_assert_eq!(sim.adjacency.start.len(), n + 1);
+        sim
     }
 
     /// The live interactions, sorted by `(i, j)` (compacts the storage first).

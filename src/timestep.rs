@@ -16,7 +16,7 @@ use crate::sim::Simulation;
 use crate::vec3::Vec3;
 
 /// Which limit set the time step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Constraint {
     /// √(m/k): translation against the contact stiffness.
     ElasticTranslation,
@@ -71,7 +71,7 @@ pub fn initial_dt(scene: &Scene) -> f64 {
 }
 
 /// The stepper's state between updates.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct StiffnessTimeStepper {
     /// `timestepSafetyCoefficient`.
     pub safety: f64,

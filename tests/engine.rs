@@ -53,6 +53,7 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
             record_every: 1,
             trajectory_every: 0,
         },
+        protocol: None,
     }
 }
 

@@ -3,5 +3,6 @@
 pub mod pair_case;
 pub mod reader;
 pub mod scene;
+pub mod suspension;
 
 pub use pair_case::PairCase;

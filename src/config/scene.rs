@@ -82,6 +82,8 @@ pub struct Scene {
     pub particle_file: PathBuf,
     /// Run control.
     pub run: RunSpec,
+    /// The compress-then-shear protocol, for derived suspension scenes (`docs/protocol.md`).
+    pub protocol: Option<super::suspension::ProtocolSpec>,
 }
 
 fn m3(rows: [[f64; 3]; 3]) -> Mat3 {
@@ -134,6 +136,7 @@ impl Scene {
             "law",
             "particles",
             "run",
+            "protocol",
         ])?;
 
         let mut c = r
@@ -268,6 +271,39 @@ impl Scene {
         let record_every = positive_int(&mut t, "record_every", 1, 1)?;
         let trajectory_every = positive_int(&mut t, "trajectory_every", 0, 0)?;
         t.finish()?;
+        let protocol = match r.table_opt("protocol")? {
+            Some(t) => {
+                let mut t = t.allow_only(&[
+                    "phi",
+                    "phi_init",
+                    "gdot",
+                    "compression_gain",
+                    "switch_tolerance",
+                    "strain",
+                    "average_strain",
+                ])?;
+                let mut get = |k: &str| -> Result<f64, ConfigError> {
+                    let v = t.f64_req(k)?;
+                    if v > 0. {
+                        Ok(v)
+                    } else {
+                        Err(ConfigError::new(t.field(k), v.to_string(), "must be > 0"))
+                    }
+                };
+                let p = super::suspension::ProtocolSpec {
+                    phi: get("phi")?,
+                    phi_init: get("phi_init")?,
+                    gdot: get("gdot")?,
+                    compression_gain: get("compression_gain")?,
+                    switch_tolerance: get("switch_tolerance")?,
+                    strain: get("strain")?,
+                    average_strain: get("average_strain")?,
+                };
+                t.finish()?;
+                Some(p)
+            }
+            None => None,
+        };
         r.finish()?;
 
         Ok((
@@ -285,6 +321,7 @@ impl Scene {
                     record_every,
                     trajectory_every,
                 },
+                protocol,
             },
             file,
         ))

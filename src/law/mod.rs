@@ -22,7 +22,7 @@ use crate::geometry::ScGeom;
 use crate::vec3::{dot, Vec3};
 
 /// A `FrictMat` material: the properties a sphere carries.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
     /// Young's modulus E [Pa].
     pub young: f64,
@@ -47,7 +47,7 @@ impl Default for Material {
 }
 
 /// Attributes of `Ip2_FrictMat_FrictMat_LubricationPhys`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FluidParams {
     /// Fluid viscosity η₀ [Pa·s]; 0 makes a dry contact.
     pub eta: f64,
@@ -68,7 +68,7 @@ impl Default for FluidParams {
 }
 
 /// Parameters of one pair, fixed when its interaction is created.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PairParams {
     /// Normal stiffness kn = 2 E₁R₁E₂R₂/(E₁R₁ + E₂R₂) [N/m].
     pub kn: f64,
@@ -125,7 +125,7 @@ impl PairParams {
 }
 
 /// How the gap equation of the normal direction is integrated (`Law2::resolution`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Resolution {
     /// 0: exact θ-method on u, with sub-stepping, backward-Euler fallback and contact switching.
     Exact = 0,
@@ -155,7 +155,7 @@ impl Resolution {
 }
 
 /// Attributes of `Law2_ScGeom_ImplicitLubricationPhys`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LubricationLaw {
     /// Normal resolution method.
     pub resolution: Resolution,
@@ -194,7 +194,7 @@ impl Default for LubricationLaw {
 }
 
 /// Counts of the situations in which YADE prints a warning or an error, per interaction.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LawEvents {
     /// Resolution 0 fell back to backward Euler ("minimal sub-step reached").
     pub min_sub_step: u64,
@@ -264,7 +264,7 @@ impl LawEvents {
 }
 
 /// Per-pair state carried from step to step (YADE's `LubricationPhys`), plus this step's outputs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LubricationState {
     /// Gap u between the (undeformed-minus-deflection) surfaces at the end of the step [m];
     /// −1 marks an interaction that has not been integrated yet.

@@ -1,0 +1,475 @@
+//! Suspension scenes in the paper's terms (`docs/protocol.md`) and their derivation into a
+//! regular scene plus the resolved protocol.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use super::pair_case::LAW_KEYS;
+use super::reader::{parse_toml, TableReader};
+use super::scene::{CellSpec, RunSpec, Scene, TimeStep};
+use crate::error::{ConfigError, Error};
+use crate::law::{FluidParams, LubricationLaw, Material};
+use crate::packing::{random_cloud, CloudSpec};
+use crate::vec3::Mat3;
+
+/// The `[suspension]` table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SuspensionSpec {
+    /// Spheres.
+    pub n: usize,
+    /// Target volume fraction (with the roughness layer).
+    pub phi: f64,
+    /// η₀γ̇/E.
+    pub gdot_star: f64,
+    /// ρa²γ̇/η₀.
+    pub stokes: f64,
+    /// Roughness ε.
+    pub eps: f64,
+    /// Asperity stiffness factor.
+    pub keps: f64,
+    /// Relative standard deviation of the radii.
+    pub polydispersity: f64,
+    /// Coulomb friction coefficient.
+    pub friction: f64,
+    /// Poisson ratio (ks = ν kn).
+    pub poisson: f64,
+    /// Seed of the initial cloud.
+    pub seed: u64,
+}
+
+/// The resolved protocol (`[protocol]` of a derived scene).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProtocolSpec {
+    /// Target volume fraction.
+    pub phi: f64,
+    /// Volume fraction of the initial cloud.
+    pub phi_init: f64,
+    /// Shear rate [1/s].
+    pub gdot: f64,
+    /// Fraction of the remaining density gap closed per step.
+    pub compression_gain: f64,
+    /// Compression stops once |φ_target − φ| is below this.
+    pub switch_tolerance: f64,
+    /// Post-compression strain of the run.
+    pub strain: f64,
+    /// Steady-state averages over this last part of the strain.
+    pub average_strain: f64,
+}
+
+/// The time-step constraints of a suspension, for its smallest sphere [s].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TimeScales {
+    /// √(m/kn).
+    pub t_contact: f64,
+    /// I / (3/2 π η r³ ln(1/(2ε))).
+    pub t_rot: f64,
+    /// m / ν_t(u = 2εr).
+    pub t_tangential: f64,
+}
+
+impl TimeScales {
+    /// The smallest and its name.
+    pub fn binding(&self) -> (f64, &'static str) {
+        let all = [
+            (self.t_contact, "contact stiffness sqrt(m/kn)"),
+            (self.t_rot, "rotational (roll) lubrication time"),
+            (self.t_tangential, "tangential lubrication time"),
+        ];
+        all.into_iter()
+            .fold((f64::INFINITY, ""), |b, x| if x.0 < b.0 { x } else { b })
+    }
+}
+
+/// A suspension file: the point, the protocol knobs, law overrides.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Suspension {
+    /// The state point.
+    pub spec: SuspensionSpec,
+    /// The protocol.
+    pub protocol: ProtocolSpec,
+    /// dt = dt_factor × min(time scales).
+    pub dt_factor: f64,
+    /// Timeseries rows per unit strain.
+    pub samples_per_strain: f64,
+    /// Law settings (overrides on YADE's defaults).
+    pub law: LubricationLaw,
+    /// Detection factor.
+    pub detection_factor: f64,
+}
+
+fn in_range(
+    t: &TableReader,
+    key: &str,
+    x: f64,
+    lo: f64,
+    hi: f64,
+    what: &str,
+) -> Result<f64, ConfigError> {
+    if x > lo && x <= hi {
+        Ok(x)
+    } else {
+        Err(ConfigError::new(
+            t.field(key),
+            x.to_string(),
+            what.to_string(),
+        ))
+    }
+}
+
+impl Suspension {
+    /// Parse and validate.
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let root = parse_toml(text)?;
+        let empty = toml::Table::new();
+        let mut r = TableReader::new("", &root).allow_only(&["suspension", "protocol", "law"])?;
+        let mut s = r.table_req("suspension")?.allow_only(&[
+            "n",
+            "phi",
+            "gdot_star",
+            "stokes",
+            "eps",
+            "keps",
+            "polydispersity",
+            "friction",
+            "poisson",
+            "seed",
+        ])?;
+        let n = s.i64_req("n")?;
+        if !(2..=10_000_000).contains(&n) {
+            return Err(ConfigError::new(
+                s.field("n"),
+                n.to_string(),
+                "must be in 2..=10000000",
+            ));
+        }
+        let phi = s.f64_req("phi")?;
+        let phi = in_range(&s, "phi", phi, 0.0, 0.95, "must be in (0, 0.95]")?;
+        let gdot_star = s.f64_req("gdot_star")?;
+        let gdot_star = in_range(&s, "gdot_star", gdot_star, 0.0, 1.0, "must be in (0, 1]")?;
+        let stokes = s.f64_or("stokes", 7e-4)?;
+        let stokes = in_range(&s, "stokes", stokes, 0.0, 1e3, "must be in (0, 1000]")?;
+        let eps = s.f64_or("eps", 1e-3)?;
+        let eps = in_range(&s, "eps", eps, 0.0, 0.1, "must be in (0, 0.1]")?;
+        let keps = s.f64_or("keps", 5e4)?;
+        let keps = in_range(&s, "keps", keps, 0.0, 1e9, "must be > 0")?;
+        let polydispersity = s.f64_or("polydispersity", 0.10)?;
+        if !(0.0..0.3).contains(&polydispersity) {
+            return Err(ConfigError::new(
+                s.field("polydispersity"),
+                polydispersity.to_string(),
+                "must be in [0, 0.3)",
+            ));
+        }
+        let friction = s.f64_or("friction", 0.0)?;
+        if !(0.0..=10.0).contains(&friction) {
+            return Err(ConfigError::new(
+                s.field("friction"),
+                friction.to_string(),
+                "must be in [0, 10]",
+            ));
+        }
+        let poisson = s.f64_or("poisson", 0.3)?;
+        let poisson = in_range(&s, "poisson", poisson, 0.0, 0.5, "must be in (0, 0.5]")?;
+        let seed = s.i64_or("seed", 1)?;
+        if seed < 0 {
+            return Err(ConfigError::new(
+                s.field("seed"),
+                seed.to_string(),
+                "must be >= 0",
+            ));
+        }
+        s.finish()?;
+
+        let mut p = match r.table_opt("protocol")? {
+            Some(t) => t.allow_only(&[
+                "phi_init",
+                "compression_gain",
+                "switch_tolerance",
+                "strain",
+                "average_strain",
+                "dt_factor",
+                "samples_per_strain",
+            ])?,
+            None => TableReader::new("protocol", &empty),
+        };
+        let phi_init = p.f64_or("phi_init", 0.1)?;
+        let phi_init = in_range(&p, "phi_init", phi_init, 0.0, 0.45, "must be in (0, 0.45]")?;
+        if phi_init >= phi {
+            return Err(ConfigError::new(
+                p.field("phi_init"),
+                phi_init.to_string(),
+                format!("must be below suspension.phi = {phi}"),
+            ));
+        }
+        let gain = p.f64_or("compression_gain", 1e-3)?;
+        let compression_gain = in_range(
+            &p,
+            "compression_gain",
+            gain,
+            0.0,
+            0.5,
+            "must be in (0, 0.5]",
+        )?;
+        let tol = p.f64_or("switch_tolerance", 1e-5)?;
+        let switch_tolerance =
+            in_range(&p, "switch_tolerance", tol, 0.0, 0.1, "must be in (0, 0.1]")?;
+        let strain = p.f64_or("strain", 10.0)?;
+        let strain = in_range(&p, "strain", strain, 0.0, 1e4, "must be > 0")?;
+        let average_strain = p.f64_or("average_strain", 7.5)?;
+        let average_strain = in_range(
+            &p,
+            "average_strain",
+            average_strain,
+            0.0,
+            strain,
+            &format!("must be in (0, strain = {strain}]"),
+        )?;
+        let dt_factor = p.f64_or("dt_factor", 0.15)?;
+        let dt_factor = in_range(&p, "dt_factor", dt_factor, 0.0, 10.0, "must be in (0, 10]")?;
+        let sps = p.f64_or("samples_per_strain", 200.0)?;
+        let samples_per_strain = in_range(&p, "samples_per_strain", sps, 0.0, 1e9, "must be > 0")?;
+        p.finish()?;
+
+        let (law, detection_factor) = match r.table_opt("law")? {
+            Some(t) => {
+                let mut keys: Vec<&str> = LAW_KEYS
+                    .iter()
+                    .filter(|k| !["eta", "eps", "keps"].contains(k))
+                    .cloned()
+                    .collect();
+                keys.push("detection_factor");
+                let mut t = t.allow_only(&keys)?;
+                let (_, law) = super::pair_case::read_law(&mut t)?;
+                let d = t.f64_or("detection_factor", 2.0)?;
+                if d < 1. {
+                    return Err(ConfigError::new(
+                        t.field("detection_factor"),
+                        d.to_string(),
+                        "must be >= 1",
+                    ));
+                }
+                t.finish()?;
+                (law, d)
+            }
+            None => (LubricationLaw::default(), 2.0),
+        };
+        r.finish()?;
+        Ok(Self {
+            spec: SuspensionSpec {
+                n: n as usize,
+                phi,
+                gdot_star,
+                stokes,
+                eps,
+                keps,
+                polydispersity,
+                friction,
+                poisson,
+                seed: seed as u64,
+            },
+            protocol: ProtocolSpec {
+                phi,
+                phi_init,
+                gdot: gdot_star,
+                compression_gain,
+                switch_tolerance,
+                strain,
+                average_strain,
+            },
+            dt_factor,
+            samples_per_strain,
+            law,
+            detection_factor,
+        })
+    }
+
+    /// Read a file.
+    pub fn from_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|source| Error::Config {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Density in the paper's units: ρ = St/γ̇* (a = 1, η₀ = 1).
+    pub fn density(&self) -> f64 {
+        self.spec.stokes / self.spec.gdot_star
+    }
+
+    /// Time scales of the smallest sphere of radius `r`.
+    pub fn time_scales(&self, r: f64) -> TimeScales {
+        let rho = self.density();
+        let m = 4. / 3. * PI * r.powi(3) * rho;
+        let kn = r; // E = 1, equal spheres: kn = E r
+        let u = 2. * self.spec.eps * r;
+        let nut = PI / 2. * (-2. * r + (2. * r + u) * ((2. * r + u) / u).ln());
+        TimeScales {
+            t_contact: (m / kn).sqrt(),
+            t_rot: crate::packing::t_rot(r, rho, 1.0, self.spec.eps),
+            t_tangential: m / nut,
+        }
+    }
+
+    /// Build the initial cloud and the derived scene.
+    pub fn derive(&self) -> Result<Derived, ConfigError> {
+        let (h, spheres) = random_cloud(&CloudSpec {
+            n: self.spec.n,
+            phi: self.protocol.phi_init,
+            eps: self.spec.eps,
+            mean_radius: 1.0,
+            polydispersity: self.spec.polydispersity,
+            min_gap: 0.05,
+            seed: self.spec.seed,
+        })?;
+        let r_min = spheres
+            .iter()
+            .map(|s| s.radius)
+            .fold(f64::INFINITY, f64::min);
+        let scales = self.time_scales(r_min);
+        let (t_min, binding) = scales.binding();
+        let dt = self.dt_factor * t_min;
+        let gdot = self.protocol.gdot;
+        let shear_steps = (self.protocol.strain / (gdot * dt)).ceil() as u64;
+        let compression_cap = (25.0 / self.protocol.compression_gain).ceil() as u64 + 1000;
+        let record_every =
+            ((1.0 / (self.samples_per_strain * gdot * dt)).round() as u64).clamp(1, 100);
+        let scene = Scene {
+            cell: CellSpec {
+                h,
+                vel_grad: Mat3::zeros(),
+                homo_deform: 2,
+                flip: false,
+            },
+            material: Material {
+                young: 1.0,
+                poisson: self.spec.poisson,
+                density: self.density(),
+                friction_angle: self.spec.friction.atan(),
+            },
+            fluid: FluidParams {
+                eta: 1.0,
+                eps: self.spec.eps,
+                keps: self.spec.keps,
+            },
+            law: self.law,
+            detection_factor: self.detection_factor,
+            spheres,
+            particle_file: "initial.csv".into(),
+            run: RunSpec {
+                time_step: TimeStep::Fixed(dt),
+                steps: shear_steps + compression_cap,
+                record_every,
+                trajectory_every: 0,
+            },
+            protocol: Some(self.protocol.clone()),
+        };
+        Ok(Derived {
+            scene,
+            protocol: self.protocol.clone(),
+            scales,
+            binding,
+        })
+    }
+}
+
+/// A derived suspension: the scene, the protocol, and why dt is what it is.
+#[derive(Debug, Clone)]
+pub struct Derived {
+    /// The scene (with the initial cloud).
+    pub scene: Scene,
+    /// The protocol.
+    pub protocol: ProtocolSpec,
+    /// The time scales of the smallest sphere.
+    pub scales: TimeScales,
+    /// Which of them sets dt.
+    pub binding: &'static str,
+}
+
+fn mat(m: &Mat3) -> String {
+    format!(
+        "[[{:?}, {:?}, {:?}], [{:?}, {:?}, {:?}], [{:?}, {:?}, {:?}]]",
+        m[(0, 0)],
+        m[(0, 1)],
+        m[(0, 2)],
+        m[(1, 0)],
+        m[(1, 1)],
+        m[(1, 2)],
+        m[(2, 0)],
+        m[(2, 1)],
+        m[(2, 2)]
+    )
+}
+
+impl Derived {
+    /// The `derived.toml` text: a scene file plus `[protocol]`.
+    pub fn to_toml(&self, source: &str) -> String {
+        let s = &self.scene;
+        let l = &s.law;
+        let TimeStep::Fixed(dt) = s.run.time_step else {
+            unreachable!("derived scenes have a fixed dt")
+        };
+        format!(
+            "# Derived by rheodem {ver} from {source}: the paper's units a = 1, E = 1, eta0 = 1.\n\
+             # dt = dt_factor * {binding}; time scales of the smallest sphere: t_contact = {tc:e},\n\
+             # t_rot = {tr:e}, t_tangential = {tt:e}.\n\
+             [cell]\nh = {h}\nvel_grad = {vg}\nhomo_deform = 2\nflip = false\n\
+             [material]\nyoung = {young:?}\npoisson = {poisson:?}\ndensity = {density:?}\nfriction_angle = {fa:?}\n\
+             [law]\ndetection_factor = {df:?}\neta = {eta:?}\neps = {eps:?}\nkeps = {keps:?}\nresolution = {res}\n\
+             theta = {theta:?}\nmax_sub_steps = {mss}\nsolution_tol = {stol:?}\nmax_iter = {mi}\nmax_dist = {md:?}\n\
+             tangential = {tan}\ntwist = {tw}\nroll = {roll}\n\
+             [particles]\nfile = \"initial.csv\"\n\
+             [run]\ndt = {dt:?}\nsteps = {steps}\nrecord_every = {re}\n\
+             [protocol]\nphi = {phi:?}\nphi_init = {pi:?}\ngdot = {gdot:?}\ncompression_gain = {cg:?}\n\
+             switch_tolerance = {st:?}\nstrain = {strain:?}\naverage_strain = {avg:?}\n",
+            ver = crate::VERSION,
+            binding = self.binding,
+            tc = self.scales.t_contact,
+            tr = self.scales.t_rot,
+            tt = self.scales.t_tangential,
+            h = mat(&s.cell.h),
+            vg = mat(&s.cell.vel_grad),
+            young = s.material.young,
+            poisson = s.material.poisson,
+            density = s.material.density,
+            fa = s.material.friction_angle,
+            df = s.detection_factor,
+            eta = s.fluid.eta,
+            eps = s.fluid.eps,
+            keps = s.fluid.keps,
+            res = l.resolution as i32,
+            theta = l.theta,
+            mss = l.max_sub_steps,
+            stol = l.solution_tol,
+            mi = l.max_iter,
+            md = l.max_dist,
+            tan = l.tangential,
+            tw = l.twist,
+            roll = l.roll,
+            steps = s.run.steps,
+            re = s.run.record_every,
+            phi = self.protocol.phi,
+            pi = self.protocol.phi_init,
+            gdot = self.protocol.gdot,
+            cg = self.protocol.compression_gain,
+            st = self.protocol.switch_tolerance,
+            strain = self.protocol.strain,
+            avg = self.protocol.average_strain,
+        )
+    }
+
+    /// Write `derived.toml` and `initial.csv` into `dir`.
+    pub fn write(&self, dir: &Path, source: &str) -> Result<(), Error> {
+        let io = |source| Error::Io {
+            path: dir.display().to_string(),
+            source,
+        };
+        std::fs::create_dir_all(dir).map_err(io)?;
+        crate::packing::write_particles(&dir.join("initial.csv"), &self.scene.spheres)
+            .map_err(io)?;
+        std::fs::write(dir.join("derived.toml"), self.to_toml(source)).map_err(io)
+    }
+}

@@ -1,0 +1,237 @@
+//! The paper's compress-then-shear protocol (`docs/protocol.md`) and the steady-state summary
+//! of a flow-curve point.
+//!
+//! At the end of every step the controller measures φ′ and sets the next velocity gradient, as a
+//! YADE `PyRunner` setting `O.cell.velGrad` would: isotropic compression closing a fixed fraction
+//! of the remaining density gap per step, with a shear rate ramped up in proportion to the
+//! density reached; then, once |φ − φ′| < tolerance, simple shear until the post-compression
+//! strain budget is spent.
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::suspension::ProtocolSpec;
+use crate::sim::Simulation;
+use crate::stats::{autocorrelation_estimate, StatsError, SteadyState};
+use crate::stress::phi;
+use crate::vec3::Mat3;
+
+/// Phase of the protocol.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// Isotropic compression with a shear ramp.
+    Compression,
+    /// Simple shear at the target density.
+    Shear,
+}
+
+/// The protocol's state between steps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Controller {
+    /// The protocol.
+    pub spec: ProtocolSpec,
+    /// Roughness (for φ).
+    pub eps: f64,
+    /// Current phase.
+    pub phase: Phase,
+    /// Step at which compression stopped.
+    pub switch_step: Option<u64>,
+    /// Time at the end of that step [s].
+    pub switch_time: f64,
+    /// Post-compression strain at the end of the last step.
+    pub strain: f64,
+    /// φ at the end of the last step.
+    pub phi: f64,
+}
+
+/// What the controller says after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Next {
+    /// Keep going.
+    Continue,
+    /// The strain budget is spent: the run is complete.
+    Done,
+}
+
+impl Controller {
+    /// A controller at the start of the protocol.
+    pub fn new(spec: ProtocolSpec, eps: f64) -> Self {
+        Self {
+            spec,
+            eps,
+            phase: Phase::Compression,
+            switch_step: None,
+            switch_time: 0.0,
+            strain: 0.0,
+            phi: 0.0,
+        }
+    }
+
+    fn compression_gradient(&self, phi_now: f64, dt: f64) -> Mat3 {
+        let s = &self.spec;
+        let next = phi_now + s.compression_gain * (s.phi - phi_now);
+        let rate = ((phi_now / next).cbrt() - 1.0) / dt;
+        let ramp = s.gdot * (phi_now - s.phi_init).abs() / (s.phi - s.phi_init);
+        let mut l = Mat3::identity() * rate;
+        l[(0, 1)] = ramp;
+        l
+    }
+
+    fn shear_gradient(&self) -> Mat3 {
+        let mut l = Mat3::zeros();
+        l[(0, 1)] = self.spec.gdot;
+        l
+    }
+
+    /// Run at the end of step `step` (`time` = its start time): set the next velocity gradient,
+    /// switch phase when the density is reached, and say whether the run is complete.
+    pub fn after_step(&mut self, sim: &mut Simulation, step: u64, time: f64) -> Next {
+        let end = time + sim.dt;
+        self.phi = phi(&sim.cell, &sim.particles, self.eps);
+        match self.phase {
+            Phase::Compression => {
+                if (self.spec.phi - self.phi).abs() < self.spec.switch_tolerance {
+                    self.phase = Phase::Shear;
+                    self.switch_step = Some(step);
+                    self.switch_time = end;
+                    self.strain = 0.0;
+                    sim.cell.next_vel_grad = Some(self.shear_gradient());
+                } else {
+                    sim.cell.next_vel_grad = Some(self.compression_gradient(self.phi, sim.dt));
+                }
+                Next::Continue
+            }
+            Phase::Shear => {
+                self.strain = self.spec.gdot * (end - self.switch_time);
+                if self.strain >= self.spec.strain {
+                    Next::Done
+                } else {
+                    Next::Continue
+                }
+            }
+        }
+    }
+}
+
+/// One recorded sample of the rheology.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Post-compression strain.
+    pub strain: f64,
+    /// Whether it belongs to the shear phase.
+    pub shear: bool,
+    /// Volume fraction.
+    pub phi: f64,
+    /// Total interparticle stress (nc + sc + nl + sl), row-major.
+    pub sigma: [f64; 9],
+    /// Its contact part (nc + sc).
+    pub sigma_contact: [f64; 9],
+    /// Number of asperity contacts.
+    pub contacts: usize,
+}
+
+/// A steady-state estimate in a form for summary.json.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    /// Mean.
+    pub mean: f64,
+    /// Standard error of the mean.
+    pub sem: f64,
+    /// Integrated autocorrelation time [samples].
+    pub tau_int: f64,
+    /// Effective number of independent samples.
+    pub n_eff: f64,
+    /// Whether the series is long enough for the estimator.
+    pub reliable: bool,
+}
+
+impl From<SteadyState> for Estimate {
+    fn from(s: SteadyState) -> Self {
+        Self {
+            mean: s.mean,
+            sem: s.sem,
+            tau_int: s.tau_int,
+            n_eff: s.n_eff,
+            reliable: s.reliable,
+        }
+    }
+}
+
+/// The steady-state rheology of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SteadyRheology {
+    /// Samples averaged.
+    pub samples: usize,
+    /// Strain window [from, to].
+    pub window: [f64; 2],
+    /// Measured φ.
+    pub phi: Estimate,
+    /// Shear stress τ = (σxy + σyx)/2.
+    pub tau: Estimate,
+    /// Pressure p = −tr σ / 3.
+    pub p: Estimate,
+    /// η_τ = τ / (η₀ γ̇).
+    pub eta_tau: Estimate,
+    /// η_p = p / (η₀ γ̇).
+    pub eta_p: Estimate,
+    /// μ = τ / p.
+    pub mu: Estimate,
+    /// Contact number Z = 2 N_c / N.
+    pub z: Estimate,
+    /// Contact part of η_τ.
+    pub eta_tau_contact: Estimate,
+    /// Lubrication part of η_τ.
+    pub eta_tau_lubrication: Estimate,
+    /// Contact part of η_p.
+    pub eta_p_contact: Estimate,
+    /// Lubrication part of η_p.
+    pub eta_p_lubrication: Estimate,
+}
+
+fn shear(s: &[f64; 9]) -> f64 {
+    0.5 * (s[1] + s[3])
+}
+
+fn pressure(s: &[f64; 9]) -> f64 {
+    -(s[0] + s[4] + s[8]) / 3.0
+}
+
+/// Steady-state means and errors over the samples with strain in the last `average_strain`.
+pub fn steady_rheology(
+    samples: &[Sample],
+    spec: &ProtocolSpec,
+    n: usize,
+    eta0: f64,
+) -> Result<SteadyRheology, StatsError> {
+    let from = spec.strain - spec.average_strain;
+    let window: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.shear && s.strain >= from)
+        .collect();
+    let scale = 1.0 / (eta0 * spec.gdot);
+    let series = |f: &dyn Fn(&Sample) -> f64| -> Result<Estimate, StatsError> {
+        let x: Vec<f64> = window.iter().map(|s| f(s)).collect();
+        autocorrelation_estimate(&x).map(Estimate::from)
+    };
+    let lub = |s: &Sample| {
+        let mut l = [0.0; 9];
+        for k in 0..9 {
+            l[k] = s.sigma[k] - s.sigma_contact[k];
+        }
+        l
+    };
+    Ok(SteadyRheology {
+        samples: window.len(),
+        window: [from, spec.strain],
+        phi: series(&|s| s.phi)?,
+        tau: series(&|s| shear(&s.sigma))?,
+        p: series(&|s| pressure(&s.sigma))?,
+        eta_tau: series(&|s| shear(&s.sigma) * scale)?,
+        eta_p: series(&|s| pressure(&s.sigma) * scale)?,
+        mu: series(&|s| shear(&s.sigma) / pressure(&s.sigma))?,
+        z: series(&|s| 2.0 * s.contacts as f64 / n as f64)?,
+        eta_tau_contact: series(&|s| shear(&s.sigma_contact) * scale)?,
+        eta_tau_lubrication: series(&|s| shear(&lub(s)) * scale)?,
+        eta_p_contact: series(&|s| pressure(&s.sigma_contact) * scale)?,
+        eta_p_lubrication: series(&|s| pressure(&lub(s)) * scale)?,
+    })
+}
