@@ -1,0 +1,115 @@
+//! Nothing is lost when a run stops: an interrupted run (Ctrl-C, or SIGKILL of the process)
+//! continued with `--resume` writes exactly the files of an uninterrupted run, byte for byte.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+const POINT: &str = "[suspension]\nn = 60\nphi = 0.45\ngdot_star = 1.0e-3\nstokes = 7.0e-2\nseed = 5\n\
+[protocol]\nstrain = 0.6\naverage_strain = 0.3\ncompression_gain = 4.0e-3\n";
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_rheodem"))
+}
+
+fn write_point(dir: &Path) -> PathBuf {
+    let p = dir.join("point.toml");
+    std::fs::write(&p, POINT).unwrap();
+    p
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn uninterrupted(dir: &Path) -> PathBuf {
+    let point = write_point(dir);
+    let out = dir.join("whole");
+    let st = Command::new(bin()).arg("run").arg(&point).arg("--out").arg(&out).arg("--quiet").status().unwrap();
+    assert!(st.success());
+    out
+}
+
+fn same_outputs(a: &Path, b: &Path) {
+    assert_eq!(read(&a.join("timeseries.csv")), read(&b.join("timeseries.csv")), "timeseries identical");
+    let sa: serde_json::Value = serde_json::from_str(&read(&a.join("summary.json"))).unwrap();
+    let sb: serde_json::Value = serde_json::from_str(&read(&b.join("summary.json"))).unwrap();
+    for k in ["eta_tau", "eta_tau_sem", "eta_p", "eta_p_sem", "mu", "mu_sem", "z"] {
+        assert_eq!(sa[k], sb[k], "{k}");
+    }
+    assert!(!b.join("checkpoint.bin").exists(), "checkpoint removed once finished");
+}
+
+#[test]
+fn interrupted_then_resumed_equals_uninterrupted() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = uninterrupted(dir.path());
+    let point = write_point(dir.path());
+    let out = dir.path().join("parts");
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = flag.clone();
+    let t = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(300));
+        setter.store(true, Ordering::SeqCst);
+    });
+    let opts = rheodem::run::RunOptions {
+        progress: false,
+        checkpoint_seconds: 0.0,
+        resume: false,
+        interrupt: Some(flag),
+    };
+    let first = rheodem::point::run_point(&point, &out, &opts).unwrap();
+    t.join().unwrap();
+    assert!(first.interrupted, "stopped by the flag");
+    assert!(out.join("checkpoint.bin").exists());
+    let resumed = rheodem::point::run_point(
+        &point,
+        &out,
+        &rheodem::run::RunOptions {
+            resume: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!resumed.interrupted);
+    same_outputs(&whole, &out);
+}
+
+#[test]
+fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = uninterrupted(dir.path());
+    let point = write_point(dir.path());
+    let out = dir.path().join("killed");
+    let mut child = Command::new(bin())
+        .arg("run")
+        .arg(&point)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--checkpoint-minutes", "0.002"])
+        .spawn()
+        .unwrap();
+    // Wait for a checkpoint, let the run go on past it, then kill -9.
+    let t0 = Instant::now();
+    while !out.join("checkpoint.bin").exists() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(250));
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "the run was killed before finishing");
+    assert!(!out.join("summary.json").exists());
+    let st = Command::new(bin())
+        .arg("run")
+        .arg(&point)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--resume"])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    same_outputs(&whole, &out);
+}
