@@ -22,6 +22,7 @@
 //! | [`run`], [`output`] | running a scene file, its CSV outputs | `yade_scripts/run.py` |
 //! | [`protocol`] | the compress-then-shear protocol, steady-state rheology | the paper's scripts |
 //! | [`point`] | a flow-curve point from a suspension file: prepare, run, summary.json | — |
+//! | [`sweep`] | grids of points in parallel, Slurm arrays, flowcurves.csv | — |
 //! | [`stats`] | steady-state means, autocorrelation and blocking errors, replicas | — |
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
@@ -58,6 +59,7 @@ pub mod run;
 pub mod sim;
 pub mod stats;
 pub mod stress;
+pub mod sweep;
 pub mod timestep;
 pub mod vec3;
 

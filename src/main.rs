@@ -46,6 +46,23 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a grid of flow-curve points (phi x gdot*) in parallel, skipping points already done,
+    /// and collect OUT/flowcurves.csv; or, with --emit-slurm, write a Slurm job-array script.
+    Sweep {
+        /// The sweep file (TOML).
+        sweep: PathBuf,
+        /// Output directory (default: next to the sweep file, named after it).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only lay out the points and write OUT/sweep.slurm (one point per array task).
+        #[arg(long)]
+        emit_slurm: bool,
+    },
+    /// Gather the summary.json of every point directory under DIR into DIR/flowcurves.csv.
+    Collect {
+        /// The sweep directory.
+        dir: PathBuf,
+    },
     /// Derive a suspension file into OUT/derived.toml and OUT/initial.csv (what YADE's
     /// yade_scripts/rheology.py reads), without running.
     Prepare {
@@ -208,6 +225,63 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     s["z"].as_f64().unwrap_or(f64::NAN),
                 );
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Sweep {
+            sweep,
+            out,
+            emit_slurm,
+        } => {
+            let sw = rheodem::sweep::Sweep::from_file(&sweep)?;
+            let out = out.unwrap_or_else(|| {
+                let stem = sweep
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_else(|| "sweep".into());
+                sweep.with_file_name(format!("{stem}_points"))
+            });
+            let me = std::env::current_exe().map_err(|source| Error::Io {
+                path: "rheodem".into(),
+                source,
+            })?;
+            if emit_slurm {
+                let dirs = sw.lay_out(&out)?;
+                let script = out.join("sweep.slurm");
+                std::fs::write(&script, rheodem::sweep::slurm_script(&dirs, &me)).map_err(
+                    |source| Error::Io {
+                        path: script.display().to_string(),
+                        source,
+                    },
+                )?;
+                println!(
+                    "rheodem sweep: {} points laid out; submit {} (array 0-{})",
+                    dirs.len(),
+                    script.display(),
+                    dirs.len().saturating_sub(1)
+                );
+                return Ok(ExitCode::SUCCESS);
+            }
+            let (ran, skipped, failed) = rheodem::sweep::run_sweep(&sw, &out, &me)?;
+            println!(
+                "rheodem sweep: {ran} point(s) run, {skipped} already done, {} failed; {}",
+                failed.len(),
+                out.join("flowcurves.csv").display()
+            );
+            for f in &failed {
+                eprintln!("failed point: {f} (see its log.txt)");
+            }
+            Ok(if failed.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
+        Command::Collect { dir } => {
+            let n = rheodem::sweep::collect(&dir)?;
+            println!(
+                "rheodem collect: {n} point(s) in {}",
+                dir.join("flowcurves.csv").display()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Prepare { suspension, out } => {

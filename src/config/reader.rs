@@ -66,6 +66,11 @@ impl<'a> TableReader<'a> {
         self.table.get(key)
     }
 
+    /// Whether `key` holds a table (does not mark it as read).
+    pub fn is_table(&self, key: &str) -> bool {
+        matches!(self.table.get(key), Some(toml::Value::Table(_)))
+    }
+
     /// Whether `key` is present (does not mark it as read).
     pub fn has(&self, key: &str) -> bool {
         self.table.contains_key(key)
@@ -131,6 +136,25 @@ impl<'a> TableReader<'a> {
             None => Ok(None),
             Some(toml::Value::String(s)) => Ok(Some(s.clone())),
             Some(v) => Err(ConfigError::new(field, show(v), "must be a string")),
+        }
+    }
+
+    /// A list of finite reals.
+    pub fn vec_f64_opt(&mut self, key: &str) -> Result<Option<Vec<f64>>, ConfigError> {
+        let field = self.field(key);
+        match self.take(key) {
+            None => Ok(None),
+            Some(toml::Value::Array(xs)) => xs
+                .iter()
+                .enumerate()
+                .map(|(i, x)| to_f64(&format!("{field}[{i}]"), x))
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some),
+            Some(v) => Err(ConfigError::new(
+                field,
+                show(v),
+                "must be a list of numbers",
+            )),
         }
     }
 

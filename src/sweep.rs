@@ -1,0 +1,364 @@
+//! Sweeps: a grid of flow-curve points φ × γ̇*, one directory per point, run in parallel on the
+//! local cores (each point a `rheodem run` child process with one thread), points already done
+//! skipped and interrupted ones resumed, and `flowcurves.csv` collected at the end. For clusters,
+//! a Slurm job-array script runs one point per array task in the same layout.
+//!
+//! ```toml
+//! [sweep]
+//! phi = [0.55, 0.60]                                          # a list, or
+//! gdot_star = { from = 1e-4, to = 1e-2, count = 3, log = true }   # a range (log or linear)
+//! jobs = 2                                                    # parallel points (default: cores)
+//! [suspension]          # the base point, without phi and gdot_star (docs/protocol.md)
+//! n = 250
+//! [protocol]            # optional, as in a suspension file
+//! [law]                 # optional
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::config::reader::{parse_toml, TableReader};
+use crate::config::suspension::Suspension;
+use crate::error::{ConfigError, Error};
+
+/// A parsed sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// Volume fractions.
+    pub phi: Vec<f64>,
+    /// Dimensionless shear rates.
+    pub gdot_star: Vec<f64>,
+    /// Parallel points.
+    pub jobs: usize,
+    /// The base suspension file text without `phi`/`gdot_star` (re-emitted per point).
+    base: toml::Table,
+}
+
+fn axis(t: &mut TableReader, key: &str, lo: f64, hi: f64) -> Result<Vec<f64>, ConfigError> {
+    let field = t.field(key);
+    if t.is_table(key) {
+        let sub = t.table_req(key)?;
+        let mut r = sub.allow_only(&["from", "to", "count", "log"])?;
+        let from = r.f64_req("from")?;
+        let to = r.f64_req("to")?;
+        let count = r.i64_req("count")?;
+        let log = r.bool_or("log", false)?;
+        r.finish()?;
+        if !(1..=10_000).contains(&count) {
+            return Err(ConfigError::new(
+                format!("{field}.count"),
+                count.to_string(),
+                "must be in 1..=10000",
+            ));
+        }
+        if log && (from <= 0. || to <= 0.) {
+            return Err(ConfigError::new(
+                format!("{field}.from"),
+                from.to_string(),
+                "a log range needs from, to > 0",
+            ));
+        }
+        let n = count as usize;
+        let v: Vec<f64> = (0..n)
+            .map(|k| {
+                let f = if n == 1 {
+                    0.0
+                } else {
+                    k as f64 / (n - 1) as f64
+                };
+                let x = if k == 0 {
+                    from
+                } else if k == n - 1 {
+                    to
+                } else if log {
+                    (from.ln() + f * (to.ln() - from.ln())).exp()
+                } else {
+                    from + f * (to - from)
+                };
+                // Twelve significant digits: no 0.0010000000000000002 in directory names.
+                format!("{x:.11e}").parse::<f64>().expect("formatted float")
+            })
+            .collect();
+        return check(field, v, lo, hi);
+    }
+    let list = t.vec_f64_opt(key)?.ok_or_else(|| {
+        ConfigError::new(
+            field.clone(),
+            "<missing>",
+            "is required (a list or {from, to, count, log})",
+        )
+    })?;
+    check(field, list, lo, hi)
+}
+
+fn check(field: String, v: Vec<f64>, lo: f64, hi: f64) -> Result<Vec<f64>, ConfigError> {
+    if v.is_empty() {
+        return Err(ConfigError::new(field, "[]", "must not be empty"));
+    }
+    for x in &v {
+        if !(*x > lo && *x <= hi) {
+            return Err(ConfigError::new(
+                field,
+                x.to_string(),
+                format!("values must be in ({lo}, {hi}]"),
+            ));
+        }
+    }
+    Ok(v)
+}
+
+impl Sweep {
+    /// Parse and validate (each point is validated as a suspension file).
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let root = parse_toml(text)?;
+        let mut r =
+            TableReader::new("", &root).allow_only(&["sweep", "suspension", "protocol", "law"])?;
+        let mut s = r
+            .table_req("sweep")?
+            .allow_only(&["phi", "gdot_star", "jobs"])?;
+        let phi = axis(&mut s, "phi", 0.0, 0.95)?;
+        let gdot_star = axis(&mut s, "gdot_star", 0.0, 1.0)?;
+        let cores = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1) as i64;
+        let jobs = s.i64_or("jobs", cores)?;
+        if !(1..=1024).contains(&jobs) {
+            return Err(ConfigError::new(
+                s.field("jobs"),
+                jobs.to_string(),
+                "must be in 1..=1024",
+            ));
+        }
+        s.finish()?;
+        let _ = r.table_req("suspension")?;
+        let _ = r.table_opt("protocol")?;
+        let _ = r.table_opt("law")?;
+        r.finish()?;
+        let mut base = root.clone();
+        base.remove("sweep");
+        if let Some(toml::Value::Table(t)) = base.get("suspension") {
+            for k in ["phi", "gdot_star"] {
+                if t.contains_key(k) {
+                    return Err(ConfigError::new(
+                        format!("suspension.{k}"),
+                        t[k].to_string(),
+                        "is set by [sweep]; remove it",
+                    ));
+                }
+            }
+        }
+        let sweep = Self {
+            phi,
+            gdot_star,
+            jobs: jobs as usize,
+            base,
+        };
+        for (_, text) in sweep.points() {
+            Suspension::from_toml(&text)?;
+        }
+        Ok(sweep)
+    }
+
+    /// Read a sweep file.
+    pub fn from_file(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|source| Error::Config {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Every point: its directory name and its suspension file text, φ-major.
+    pub fn points(&self) -> Vec<(String, String)> {
+        let mut out = Vec::new();
+        for &phi in &self.phi {
+            for &g in &self.gdot_star {
+                let mut t = self.base.clone();
+                if let Some(toml::Value::Table(s)) = t.get_mut("suspension") {
+                    s.insert("phi".into(), toml::Value::Float(phi));
+                    s.insert("gdot_star".into(), toml::Value::Float(g));
+                }
+                out.push((format!("phi_{phi:.5}_gdot_{g:.4e}"), t.to_string()));
+            }
+        }
+        out
+    }
+
+    /// Write every point's `suspension.toml` under `out`; returns the point directories.
+    pub fn lay_out(&self, out: &Path) -> Result<Vec<PathBuf>, Error> {
+        std::fs::create_dir_all(out).map_err(|source| Error::Io {
+            path: out.display().to_string(),
+            source,
+        })?;
+        let out = &out.canonicalize().map_err(|source| Error::Io {
+            path: out.display().to_string(),
+            source,
+        })?;
+        let mut dirs = Vec::new();
+        for (name, text) in self.points() {
+            let d = out.join(name);
+            std::fs::create_dir_all(&d).map_err(|source| Error::Io {
+                path: d.display().to_string(),
+                source,
+            })?;
+            let f = d.join("suspension.toml");
+            let header = "# A point of a rheodem sweep (written by `rheodem sweep`).\n";
+            std::fs::write(&f, format!("{header}{text}")).map_err(|source| Error::Io {
+                path: f.display().to_string(),
+                source,
+            })?;
+            dirs.push(d);
+        }
+        Ok(dirs)
+    }
+}
+
+/// Run every point not yet done, `jobs` at a time, then collect. Returns (run, skipped, failed).
+pub fn run_sweep(
+    sweep: &Sweep,
+    out: &Path,
+    rheodem: &Path,
+) -> Result<(usize, usize, Vec<String>), Error> {
+    let dirs = sweep.lay_out(out)?;
+    let todo: Vec<&PathBuf> = dirs
+        .iter()
+        .filter(|d| !d.join("summary.json").exists())
+        .collect();
+    let skipped = dirs.len() - todo.len();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let failed = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..sweep.jobs.min(todo.len().max(1)) {
+            s.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(d) = todo.get(k) else { break };
+                let mut cmd = Command::new(rheodem);
+                cmd.arg("run")
+                    .arg(d.join("suspension.toml"))
+                    .arg("--out")
+                    .arg(d)
+                    .arg("--quiet");
+                if d.join("checkpoint.bin").exists() {
+                    cmd.arg("--resume");
+                }
+                cmd.env("RAYON_NUM_THREADS", "1");
+                let log = std::fs::File::create(d.join("log.txt"));
+                if let Ok(f) = log {
+                    let f2 = f.try_clone();
+                    cmd.stdout(f);
+                    if let Ok(f2) = f2 {
+                        cmd.stderr(f2);
+                    }
+                }
+                let ok = cmd.status().map(|s| s.success()).unwrap_or(false);
+                eprintln!(
+                    "rheodem sweep: {} {}",
+                    if ok { "done" } else { "FAILED" },
+                    d.display()
+                );
+                if !ok {
+                    failed.lock().expect("lock").push(d.display().to_string());
+                }
+            });
+        }
+    });
+    collect(out)?;
+    Ok((todo.len(), skipped, failed.into_inner().expect("lock")))
+}
+
+/// The columns of `flowcurves.csv`.
+pub const FLOWCURVE_COLUMNS: [&str; 14] = [
+    "phi",
+    "gdot_star",
+    "eta_tau",
+    "eta_tau_sem",
+    "eta_p",
+    "eta_p_sem",
+    "mu",
+    "mu_sem",
+    "z",
+    "p_star",
+    "j",
+    "z_sem",
+    "phi_measured",
+    "reliable",
+];
+
+/// Gather every `*/summary.json` under `dir` into `dir/flowcurves.csv` (sorted by φ then γ̇*);
+/// returns the number of points.
+pub fn collect(dir: &Path) -> Result<usize, Error> {
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
+        path: dir.display().to_string(),
+        source,
+    })?;
+    for e in entries.flatten() {
+        let f = e.path().join("summary.json");
+        let Ok(text) = std::fs::read_to_string(&f) else {
+            continue;
+        };
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Csv {
+            path: f.display().to_string(),
+            message: format!("not a rheodem summary: {e}"),
+        })?;
+        let row: Vec<f64> = FLOWCURVE_COLUMNS
+            .iter()
+            .map(|k| match &v[*k] {
+                serde_json::Value::Bool(b) => *b as u8 as f64,
+                x => x.as_f64().unwrap_or(f64::NAN),
+            })
+            .collect();
+        rows.push(row);
+    }
+    rows.sort_by(|a, b| {
+        (a[0], a[1])
+            .partial_cmp(&(b[0], b[1]))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut text = FLOWCURVE_COLUMNS.join(",") + "\n";
+    for r in &rows {
+        text += &r
+            .iter()
+            .map(|x| crate::pair::fmt_f64(*x))
+            .collect::<Vec<_>>()
+            .join(",");
+        text += "\n";
+    }
+    let out = dir.join("flowcurves.csv");
+    std::fs::write(&out, text).map_err(|source| Error::Io {
+        path: out.display().to_string(),
+        source,
+    })?;
+    Ok(rows.len())
+}
+
+/// A Slurm job-array script running one point per array task, in the layout of `run_sweep`.
+pub fn slurm_script(dirs: &[PathBuf], rheodem: &Path) -> String {
+    let list: Vec<String> = dirs
+        .iter()
+        .map(|d| format!("  {:?}", d.display().to_string()))
+        .collect();
+    format!(
+        "#!/usr/bin/env bash\n\
+         # A rheodem sweep as a Slurm job array: one flow-curve point per array task.\n\
+         # Submit with: sbatch sweep.slurm ; then gather with: rheodem collect <this directory>\n\
+         #SBATCH --job-name=rheodem-sweep\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --time=48:00:00\n\
+         set -euo pipefail\n\
+         points=(\n{list}\n)\n\
+         d=${{points[$SLURM_ARRAY_TASK_ID]}}\n\
+         if [ -f \"$d/summary.json\" ]; then echo \"$d: done already\"; exit 0; fi\n\
+         resume=()\n\
+         if [ -f \"$d/checkpoint.bin\" ]; then resume=(--resume); fi\n\
+         export RAYON_NUM_THREADS=${{SLURM_CPUS_PER_TASK:-1}}\n\
+         exec {bin:?} run \"$d/suspension.toml\" --out \"$d\" --quiet \"${{resume[@]}}\"\n",
+        last = dirs.len().saturating_sub(1),
+        list = list.join("\n"),
+        bin = rheodem.display().to_string(),
+    )
+}

@@ -1,0 +1,217 @@
+//! Sweeps as a user runs them: 6 points run in parallel and collect; a second call skips them;
+//! a sweep killed with SIGKILL (the whole process group) resumes and gives the same flow curves;
+//! the Slurm job-array script runs points with bash for given SLURM_ARRAY_TASK_ID values; bad
+//! suspension and sweep files fail with one line naming the field and value, exit code 2.
+
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const SWEEP: &str = "[sweep]\nphi = [0.40, 0.45]\ngdot_star = { from = 1.0e-3, to = 1.0e-2, count = 3, log = true }\njobs = 2\n\
+[suspension]\nn = 60\nstokes = 7.0e-2\nseed = 5\n\
+[protocol]\nstrain = 0.6\naverage_strain = 0.3\ncompression_gain = 4.0e-3\n";
+
+fn bin() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_rheodem"))
+}
+
+fn flowcurves(dir: &Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(dir.join("flowcurves.csv")).expect("flowcurves.csv");
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "phi,gdot_star,eta_tau,eta_tau_sem,eta_p,eta_p_sem,mu,mu_sem,z,p_star,j,z_sem,phi_measured,reliable"
+    );
+    lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+fn sweep_file(dir: &Path) -> PathBuf {
+    let p = dir.join("sweep.toml");
+    std::fs::write(&p, SWEEP).unwrap();
+    p
+}
+
+#[test]
+fn sweep_runs_skips_and_collects() {
+    let dir = tempfile::tempdir().unwrap();
+    let sw = sweep_file(dir.path());
+    let out = dir.path().join("points");
+    let o = Command::new(bin())
+        .arg("sweep")
+        .arg(&sw)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = flowcurves(&out);
+    assert_eq!(rows.len(), 6);
+    assert_eq!((rows[0][0], rows[0][1]), (0.40, 1.0e-3));
+    assert_eq!((rows[5][0], rows[5][1]), (0.45, 1.0e-2));
+    for r in &rows {
+        assert!(r[2] > 0.0 && r[2].is_finite(), "eta_tau > 0: {r:?}");
+        assert!(r[3] > 0.0, "with an error bar");
+    }
+    // Denser is more viscous at every rate.
+    for k in 0..3 {
+        assert!(rows[3 + k][2] > rows[k][2]);
+    }
+    let again = Command::new(bin())
+        .arg("sweep")
+        .arg(&sw)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&again.stdout);
+    assert!(text.contains("0 point(s) run, 6 already done"), "{text}");
+    assert_eq!(flowcurves(&out), rows);
+}
+
+#[test]
+fn killed_sweep_resumes_to_the_same_flow_curves() {
+    let dir = tempfile::tempdir().unwrap();
+    let sw = sweep_file(dir.path());
+    let whole = dir.path().join("whole");
+    assert!(Command::new(bin())
+        .arg("sweep")
+        .arg(&sw)
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap()
+        .status
+        .success());
+
+    let out = dir.path().join("killed");
+    let mut child = Command::new(bin())
+        .arg("sweep")
+        .arg(&sw)
+        .arg("--out")
+        .arg(&out)
+        .process_group(0)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let done = |d: &Path| {
+        std::fs::read_dir(d)
+            .map(|r| {
+                r.flatten()
+                    .filter(|e| e.path().join("summary.json").exists())
+                    .count()
+            })
+            .unwrap_or(0)
+    };
+    while done(&out) < 1 {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no point finished");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SIGKILL the sweep and the points it is running.
+    let pgid = child.id();
+    assert!(Command::new("kill")
+        .args(["-9", "--", &format!("-{pgid}")])
+        .status()
+        .unwrap()
+        .success());
+    let _ = child.wait();
+    let finished = done(&out);
+    assert!(finished < 6, "killed mid-sweep ({finished} points done)");
+    let o = Command::new(bin())
+        .arg("sweep")
+        .arg(&sw)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(&format!("{finished} already done")));
+    assert_eq!(
+        flowcurves(&out),
+        flowcurves(&whole),
+        "same flow curves as the uninterrupted sweep"
+    );
+}
+
+#[test]
+fn slurm_array_script_runs_points_with_bash() {
+    let dir = tempfile::tempdir().unwrap();
+    let sw = sweep_file(dir.path());
+    let out = dir.path().join("cluster");
+    let o = Command::new(bin())
+        .arg("sweep")
+        .arg(&sw)
+        .arg("--out")
+        .arg(&out)
+        .arg("--emit-slurm")
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let script = out.join("sweep.slurm");
+    let text = std::fs::read_to_string(&script).unwrap();
+    assert!(text.contains("#SBATCH --array=0-5"));
+    for task in [0, 4, 5] {
+        let st = Command::new("bash")
+            .arg(&script)
+            .env("SLURM_ARRAY_TASK_ID", task.to_string())
+            .status()
+            .unwrap();
+        assert!(st.success(), "array task {task}");
+    }
+    // A task whose point is done exits at once.
+    let o = Command::new("bash")
+        .arg(&script)
+        .env("SLURM_ARRAY_TASK_ID", "4")
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&o.stdout).contains("done already"));
+    let c = Command::new(bin())
+        .arg("collect")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&c.stdout).contains("3 point(s)"));
+    let rows = flowcurves(&out);
+    assert_eq!(
+        rows.iter().map(|r| (r[0], r[1])).collect::<Vec<_>>(),
+        vec![(0.40, 1.0e-3), (0.45, 3.16227766017e-3), (0.45, 1.0e-2)]
+    );
+}
+
+#[test]
+fn bad_suspension_and_sweep_files_name_the_field() {
+    let cases: &[(&str, &str, &str)] = &[
+        ("run", "[suspension]\nn = 60\nphi = 0.5\n", "suspension.gdot_star = <missing>: is required"),
+        ("run", "[suspension]\nn = 60\nphi = 1.5\ngdot_star = 1e-3\n", "suspension.phi = 1.5: must be in (0, 0.95]"),
+        ("run", "[suspension]\nn = 60\nphi = 0.5\ngdot_star = 1e-3\nvolume_fraction = 3\n", "suspension.volume_fraction = 3: is not a known key"),
+        ("run", "[suspension]\nn = 60\nphi = 0.5\ngdot_star = 1e-3\n[protocol]\nstrain = 2.0\naverage_strain = 3.0\n", "protocol.average_strain = 3: must be in (0, strain = 2]"),
+        ("run", "[suspension]\nn = 60\nphi = 0.05\ngdot_star = 1e-3\n", "protocol.phi_init = 0.1: must be below suspension.phi = 0.05"),
+        ("run", "[suspension]\nn = 60\nphi = 0.5\ngdot_star = nan\n", "suspension.gdot_star = nan: must be finite"),
+        ("sweep", "[sweep]\nphi = []\ngdot_star = [1e-3]\n[suspension]\nn = 60\n", "sweep.phi = []: must not be empty"),
+        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = { from = 0.0, to = 1e-2, count = 3, log = true }\n[suspension]\nn = 60\n", "sweep.gdot_star.from = 0: a log range needs from, to > 0"),
+        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\n[suspension]\nn = 60\nphi = 0.5\n", "suspension.phi = 0.5: is set by [sweep]; remove it"),
+        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\njobs = 0\n[suspension]\nn = 60\n", "sweep.jobs = 0: must be in 1..=1024"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (k, (cmd, text, expect)) in cases.iter().enumerate() {
+        let f = dir.path().join(format!("bad{k}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let out = dir.path().join(format!("out{k}"));
+        let o = Command::new(bin())
+            .arg(cmd)
+            .arg(&f)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{cmd} {text:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert!(err.contains(expect), "expected {expect:?} in {err:?}");
+        assert!(!err.contains("panicked"));
+    }
+}
