@@ -39,5 +39,16 @@ for ref in reference/pair/*.yade.csv; do
   fi
 done
 [ $drift = 0 ] && echo "live YADE reproduces every committed pair reference bit for bit"
+
+echo "== live YADE: the two smallest many-body scenes"
+small=(pair_boundary_shear chain3_shear)
+ci/regen_small.sh "$live/small" "${small[@]/#/reference/small/}"
+for s in "${small[@]}"; do
+  RHEODEM_SMALL_REFERENCE_DIR="$live/small" cargo test --release --locked --test small_references -- "small::$s"
+  if ! ./target/release/rheodem compare "reference/small/$s/yade/timeseries.csv" "$live/small/$s/yade/timeseries.csv" --rtol 0 >/dev/null; then
+    echo "drift: reference/small/$s differs from live YADE"
+    drift=1
+  fi
+done
 echo "ci/test.sh: $(( $(date +%s) - start )) s"
 exit $drift
