@@ -235,3 +235,37 @@ pub fn steady_rheology(
         eta_p_lubrication: series(&|s| pressure(&lub(s)) * scale)?,
     })
 }
+
+/// Samples read back from a protocol run's `timeseries.csv` (rheodem's or YADE's
+/// `yade_scripts/rheology.py`, same columns).
+pub fn samples_from_timeseries(t: &crate::compare::Table) -> Result<Vec<Sample>, String> {
+    let col = |name: &str| {
+        t.column(name)
+            .ok_or_else(|| format!("timeseries has no column `{name}`"))
+    };
+    let axes = ["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"];
+    let part = |p: &str| -> Result<Vec<Vec<f64>>, String> {
+        axes.iter().map(|a| col(&format!("{p}_{a}"))).collect()
+    };
+    let (nc, sc, nl, sl) = (part("nc")?, part("sc")?, part("nl")?, part("sl")?);
+    let (strain, phase, phi, contacts) =
+        (col("strain")?, col("phase")?, col("phi")?, col("contacts")?);
+    Ok((0..t.rows.len())
+        .map(|k| {
+            let mut sigma = [0.0; 9];
+            let mut sigma_contact = [0.0; 9];
+            for a in 0..9 {
+                sigma_contact[a] = nc[a][k] + sc[a][k];
+                sigma[a] = nc[a][k] + sc[a][k] + nl[a][k] + sl[a][k];
+            }
+            Sample {
+                strain: strain[k],
+                shear: phase[k] == 1.0,
+                phi: phi[k],
+                sigma,
+                sigma_contact,
+                contacts: contacts[k] as usize,
+            }
+        })
+        .collect())
+}

@@ -1,0 +1,85 @@
+//! Rheology-level parity with YADE: for every point in `reference/rheology/NAME/` (the derived
+//! scene and initial cloud written by `rheodem prepare`, and YADE's run of the same protocol by
+//! `yade_scripts/rheology.py`), rheodem runs the protocol and the steady-state η_τ, η_p, μ and Z
+//! of the two runs, estimated the same way from their timeseries, agree within 3 combined
+//! standard errors. Slow (minutes per point): `cargo test --release -- --ignored`.
+
+use std::path::{Path, PathBuf};
+
+use rheodem::compare::read_table;
+use rheodem::config::scene::Scene;
+use rheodem::protocol::{samples_from_timeseries, steady_rheology};
+
+fn points() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/rheology");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|r| {
+            r.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.join("derived.toml").exists())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+#[test]
+#[ignore = "slow: runs the whole protocol at every rheology reference point"]
+fn steady_rheology_agrees_with_yade_within_three_standard_errors() {
+    let pts = points();
+    assert!(
+        pts.len() >= 4,
+        "at least 4 reference points, found {}",
+        pts.len()
+    );
+    let mut failures = Vec::new();
+    for p in &pts {
+        let scene = Scene::from_file(&p.join("derived.toml")).unwrap();
+        let spec = scene.protocol.clone().expect("a protocol scene");
+        let out = tempfile::tempdir().unwrap();
+        rheodem::run::run_scene(&scene, out.path()).unwrap();
+        let n = scene.spheres.len();
+        let ours = steady_rheology(
+            &samples_from_timeseries(&read_table(&out.path().join("timeseries.csv")).unwrap())
+                .unwrap(),
+            &spec,
+            n,
+            1.0,
+        )
+        .unwrap();
+        let yade = steady_rheology(
+            &samples_from_timeseries(&read_table(&p.join("yade/timeseries.csv")).unwrap()).unwrap(),
+            &spec,
+            n,
+            1.0,
+        )
+        .unwrap();
+        for (name, a, b) in [
+            ("eta_tau", ours.eta_tau, yade.eta_tau),
+            ("eta_p", ours.eta_p, yade.eta_p),
+            ("mu", ours.mu, yade.mu),
+            ("z", ours.z, yade.z),
+        ] {
+            let combined = (a.sem * a.sem + b.sem * b.sem).sqrt();
+            let gap = (a.mean - b.mean).abs();
+            eprintln!(
+                "{}: {name} rheodem {:.5e} ± {:.1e}, yade {:.5e} ± {:.1e}: {:.2} combined SEM",
+                p.file_name().unwrap().to_string_lossy(),
+                a.mean,
+                a.sem,
+                b.mean,
+                b.sem,
+                gap / combined.max(1e-300)
+            );
+            if gap > 3.0 * combined {
+                failures.push(format!(
+                    "{}: {name} differs by {:.1} combined SEM",
+                    p.display(),
+                    gap / combined
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
