@@ -212,13 +212,7 @@ pub fn steady_rheology(
         let x: Vec<f64> = window.iter().map(|s| f(s)).collect();
         autocorrelation_estimate(&x).map(Estimate::from)
     };
-    let lub = |s: &Sample| {
-        let mut l = [0.0; 9];
-        for k in 0..9 {
-            l[k] = s.sigma[k] - s.sigma_contact[k];
-        }
-        l
-    };
+    let lub = |s: &Sample| std::array::from_fn::<f64, 9, _>(|k| s.sigma[k] - s.sigma_contact[k]);
     Ok(SteadyRheology {
         samples: window.len(),
         window: [from, spec.strain],

@@ -277,9 +277,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             }
             break;
         }
-        if let Err(e) = st.sim.step() {
-            return Err(e);
-        }
+        st.sim.step()?;
         let recording = step % scene.run.record_every == 0;
         if recording || st.stepper.is_some() {
             // Observers sum over interactions in (i, j) order.
