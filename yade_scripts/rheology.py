@@ -26,7 +26,7 @@
 #     switch_time = t + dt (the end of that step, computed as O.time + O.dt); from this step on
 #     O.cell.velGrad is set to gdot e_x e_y^T;
 #   * not yet switched otherwise: O.cell.velGrad = edot I + L_xy e_x e_y^T with
-#     edot = ((phi' / (phi' + g (phi - phi')))^(1/3) - 1) / dt  (g = compression_gain, dt = O.dt)
+#     edot = (cbrt(phi' / (phi' + g (phi - phi'))) - 1) / dt  (g = compression_gain, dt = O.dt)
 #     and L_xy = gdot |phi' - phi_init| / (phi - phi_init);
 #   * switched: if gdot * (t + dt - switch_time) >= strain, this step is the last: O.pause() stops
 #     YADE's loop once the step (and its recorder) has finished.
@@ -174,10 +174,13 @@ law = Law2_ScGeom_ImplicitLubricationPhys(
 )
 
 eps = L["eps"]
-# Solid volume counting the roughness layer, summed in body-id order (rheodem sums the same way).
+# Solid volume counting the roughness layer, summed in body-id order with the cube taken as
+# (q * q) * q, the same floating-point operations as rheodem's phi(), so that both controllers
+# see the same phi' bit for bit from the same cell (math.cbrt below is C's cbrt, as Rust's).
 solid = 0.0
 for p in particles:
-    solid += (p["radius"] * (1.0 + eps)) ** 3
+    q = p["radius"] * (1.0 + eps)
+    solid += q * q * q
 
 AXES = ["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"]
 header = ["step", "time", "dt"]
@@ -218,7 +221,7 @@ def protocol():
         if abs(phi_t - phi_now) < tol:
             state.update(switched=True, switch_step=O.iter, switch_time=t + dt, switch_phi=phi_now)
         else:
-            edot = ((phi_now / (phi_now + gain * (phi_t - phi_now))) ** (1.0 / 3.0) - 1.0) / dt
+            edot = (math.cbrt(phi_now / (phi_now + gain * (phi_t - phi_now))) - 1.0) / dt
             lxy = gdot * abs(phi_now - phi_0) / (phi_t - phi_0)
             O.cell.velGrad = Matrix3(edot, lxy, 0.0, 0.0, edot, 0.0, 0.0, 0.0, edot)
             return
