@@ -342,7 +342,7 @@ impl Suspension {
                 h,
                 vel_grad: Mat3::zeros(),
                 homo_deform: 2,
-                flip: false,
+                flip: true,
             },
             material: Material {
                 young: 1.0,
@@ -416,7 +416,7 @@ impl Derived {
             "# Derived by rheodem {ver} from {source}: the paper's units a = 1, E = 1, eta0 = 1.\n\
              # dt = dt_factor * {binding}; time scales of the smallest sphere: t_contact = {tc:e},\n\
              # t_rot = {tr:e}, t_tangential = {tt:e}.\n\
-             [cell]\nh = {h}\nvel_grad = {vg}\nhomo_deform = 2\nflip = false\n\
+             [cell]\nh = {h}\nvel_grad = {vg}\nhomo_deform = 2\nflip = {flip}\n\
              [material]\nyoung = {young:?}\npoisson = {poisson:?}\ndensity = {density:?}\nfriction_angle = {fa:?}\n\
              [law]\ndetection_factor = {df:?}\neta = {eta:?}\neps = {eps:?}\nkeps = {keps:?}\nresolution = {res}\n\
              theta = {theta:?}\nmax_sub_steps = {mss}\nsolution_tol = {stol:?}\nmax_iter = {mi}\nmax_dist = {md:?}\n\
@@ -431,6 +431,7 @@ impl Derived {
             tr = self.scales.t_rot,
             tt = self.scales.t_tangential,
             h = mat(&s.cell.h),
+            flip = s.cell.flip,
             vg = mat(&s.cell.vel_grad),
             young = s.material.young,
             poisson = s.material.poisson,
