@@ -50,5 +50,13 @@ for s in "${small[@]}"; do
     drift=1
   fi
 done
+echo "== live YADE: the protocol parity point"
+for d in reference/protocol/*/; do
+  name=$(basename "$d")
+  mkdir -p "$live/protocol/$name"
+  python3 ci/yade_guard.py --timeout 900 --log "$live/protocol/$name/yade.log" -- \
+    yade -n -x yade_scripts/rheology.py "$d/derived.toml" "$live/protocol/$name/yade" >/dev/null
+done
+RHEODEM_PROTOCOL_REFERENCE_DIR="$live/protocol" cargo test --release --locked --test protocol_reference
 echo "ci/test.sh: $(( $(date +%s) - start )) s"
 exit $drift
