@@ -74,6 +74,19 @@ pub enum Error {
         /// What failed.
         source: LawError,
     },
+    /// The run blew up: the state became unphysical (a law failure, non-finite values, an
+    /// overlap beyond a radius). The last checkpoint, if any, is kept.
+    #[error("step {step}: the run blew up ({what}). With dt = {dt:e} this is most likely the explicit integration above its stability limit: {hint}")]
+    Unstable {
+        /// The step.
+        step: u64,
+        /// What went wrong.
+        what: String,
+        /// The time step.
+        dt: f64,
+        /// What to do.
+        hint: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -101,7 +114,7 @@ impl Error {
         match self {
             Error::Config { .. } | Error::Csv { .. } => 2,
             Error::Io { .. } => 2,
-            Error::Law { .. } => 1,
+            Error::Law { .. } | Error::Unstable { .. } => 1,
             Error::Analysis(e) => e.exit_code(),
         }
     }

@@ -201,6 +201,25 @@ fn blow_up(sim: &Simulation) -> Option<String> {
     None
 }
 
+/// What to say about the time step after a blow-up: the rotational lubrication time of the
+/// smallest sphere, which limits explicit integration at small gaps (0.15 t_rot was stable
+/// everywhere in YADE's measurements, 0.3 t_rot blew up at phi = 0.64).
+fn stability_hint(sim: &Simulation) -> String {
+    let p = &sim.particles;
+    let b = (0..p.len())
+        .min_by(|&a, &b| p.radius[a].partial_cmp(&p.radius[b]).expect("finite"))
+        .unwrap_or(0);
+    let r = p.radius.get(b).copied().unwrap_or(1.0);
+    let eta = sim.fluid.eta.max(f64::MIN_POSITIVE);
+    let t_rot = p.inertia.get(b).copied().unwrap_or(0.0)
+        / (1.5 * std::f64::consts::PI * eta * r.powi(3) * (1. / (2. * sim.fluid.eps)).ln());
+    format!(
+        "dt / t_rot = {:.3} with t_rot = {t_rot:.4e} (rotational lubrication time of the smallest sphere); \
+         dt <= 0.15 t_rot is stable for roll lubrication at small gaps. The last checkpoint, if any, is kept",
+        sim.dt / t_rot
+    )
+}
+
 /// Run `scene` into `out` with default options (no progress bar, checkpoints every 5 minutes).
 pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {
     run_scene_with(scene, out, &RunOptions::default())
@@ -277,7 +296,17 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             }
             break;
         }
-        st.sim.step()?;
+        if let Err(e) = st.sim.step() {
+            return Err(match e {
+                Error::Law { step, source } => Error::Unstable {
+                    step,
+                    what: source.to_string(),
+                    dt,
+                    hint: stability_hint(&st.sim),
+                },
+                other => other,
+            });
+        }
         let recording = step % scene.run.record_every == 0;
         if recording || st.stepper.is_some() {
             // Observers sum over interactions in (i, j) order.
@@ -316,13 +345,11 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
                     contacts: st.sim.contacts(),
                 });
                 if let Some(why) = blow_up(&st.sim) {
-                    return Err(Error::Config {
-                        path: out.display().to_string(),
-                        source: ConfigError::new(
-                            format!("step {step}"),
-                            "blow-up",
-                            format!("{why}; the last checkpoint is kept (try a smaller dt_factor)"),
-                        ),
+                    return Err(Error::Unstable {
+                        step,
+                        what: why,
+                        dt,
+                        hint: stability_hint(&st.sim),
                     });
                 }
                 bar.set_message(format!(
