@@ -1,22 +1,22 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-2.0-or-later
-"""Prepare a rheology reference point for YADE: `rheodem prepare`, the cell flip, a collider check.
+"""Prepare a rheology reference point for YADE: `rheodem prepare`, then checks YADE needs.
 
 usage: ci/rheology_prepare.py SUSPENSION.toml DIR [--rheodem PATH]
 
-1. Runs `rheodem prepare SUSPENSION.toml --out DIR` (DIR/derived.toml, DIR/initial.csv).  The
-   binary is --rheodem, else $RHEODEM, else `rheodem` on PATH.
-2. If derived.toml says `flip = false`, sets `flip = true` (YADE's Cell.flipFlippable) and says so
-   in a comment above it.  YADE cannot run the protocol without it: the compression ramp and the
-   shear skew the cell without bound, Bo1_Sphere_Aabb widens every box by (h_xy/h_yy)^2 / 2 of
-   its size, and InsertionSortCollider aborts ("Body larger than half of the cell size
-   encountered") once a box spans half the cell; with N = 400 at phi = 0.64 that happens near
-   h_xy/h_yy = 0.6, within the first unit of strain.  With flipping the skew stays in [-0.5, 0.5].
+1. Runs `rheodem prepare SUSPENSION.toml --out DIR` (DIR/derived.toml, DIR/initial.csv), and
+   leaves both files exactly as written.  The binary is --rheodem, else $RHEODEM, else `rheodem`
+   on PATH.
+2. Checks that derived.toml says `flip = true` (YADE's Cell.flipFlippable; rheodem writes it since
+   commit 4249cfb).  YADE cannot run the protocol without it: the compression ramp and the shear
+   skew the cell without bound, Bo1_Sphere_Aabb widens every box by (h_xy/h_yy)^2 / 2 of its
+   size, and InsertionSortCollider aborts ("Body larger than half of the cell size encountered")
+   once a box spans half the cell; with N = 400 at phi = 0.64 that happens near h_xy/h_yy = 0.6,
+   within the first unit of strain.  With flipping the skew stays in [-0.5, 0.5].
 3. Checks that YADE's collider will accept the cell at the target phi even at the largest skew
    (0.5): a box is 2 (detection_factor r (1 + 0.5^2 / 2) + verletDist) wide, verletDist being
-   InsertionSortCollider's default 0.5 r_min, and has to stay below half the cube's side.  Fails
-   (exit 1) with the numbers if not: use more spheres.
-Nothing else in the prepared files is touched.
+   InsertionSortCollider's default 0.5 r_min, and has to stay below half the cube's side.
+Exit 1 with the numbers when a check fails (for 3: use more spheres).
 """
 import argparse
 import math
@@ -26,11 +26,6 @@ import shutil
 import subprocess
 import sys
 import tomllib
-
-FLIP_COMMENT = (
-    "# flip = true set by ci/rheology_prepare.py: YADE's collider needs the cell flipped to run the protocol\n"
-)
-
 
 def fail(msg, code=1):
     sys.stderr.write(f"rheology_prepare.py: {msg}\n")
@@ -49,13 +44,8 @@ def main():
     path = os.path.join(a.dir, "derived.toml")
     with open(path) as f:
         text = f.read()
-    if re.search(r"(?m)^flip = false$", text):
-        text = re.sub(r"(?m)^flip = false$", lambda _m: FLIP_COMMENT + "flip = true", text, count=1)
-        with open(path, "w") as f:
-            f.write(text)
-        print(f"{path}: flip = false -> flip = true")
-    elif not re.search(r"(?m)^flip = true$", text):
-        fail(f"{path}: no 'flip = ' line in [cell]")
+    if not re.search(r"(?m)^flip = true$", text):
+        fail(f"{path}: the cell does not flip (no 'flip = true' in [cell]); YADE's collider aborts once the skew passes ~0.5")
     d = tomllib.loads(text)
     with open(os.path.join(a.dir, d["particles"]["file"])) as f:
         rows = [line.split(",") for line in f.read().split("\n")[1:] if line.strip()]

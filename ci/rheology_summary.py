@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Steady-state means of a compress-then-shear run, from its timeseries.csv (YADE's or rheodem's).
 
-usage: ci/rheology_summary.py TIMESERIES.csv --derived DERIVED.toml [--json]
+usage: ci/rheology_summary.py TIMESERIES.csv --derived DERIVED.toml [--json | --brief]
        ci/rheology_summary.py TIMESERIES.csv --gdot G --n N --strain S --average-strain A [--eta0 E]
 
 A sanity check of the numbers, not the real statistics (rheodem's src/stats.rs does those).
@@ -127,7 +127,8 @@ def main():
     ap.add_argument("--strain", type=float)
     ap.add_argument("--average-strain", type=float)
     ap.add_argument("--eta0", type=float)
-    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--json", action="store_true", help="print every number as one JSON object")
+    ap.add_argument("--brief", action="store_true", help="print one line: eta_tau, eta_p, mu, z")
     a = ap.parse_args()
     cfg = from_derived(a.derived) if a.derived else {"eta0": 1.0}
     for k in ["gdot", "n", "strain", "average_strain", "eta0"]:
@@ -137,6 +138,9 @@ def main():
         if k not in cfg:
             fail(f"--{k.replace('_', '-')} is needed (or --derived)")
     out = summarise(a.timeseries, cfg["gdot"], cfg["n"], cfg["strain"], cfg["average_strain"], cfg["eta0"])
+    if a.brief:
+        print(" ".join(f"{k}={out[k]['mean']:.5g}" for k in ["eta_tau", "eta_p", "mu", "z"]))
+        return
     if a.json:
         json.dump(out, sys.stdout, indent=1, sort_keys=True)
         sys.stdout.write("\n")
