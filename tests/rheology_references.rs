@@ -24,6 +24,53 @@ fn points() -> Vec<PathBuf> {
     v
 }
 
+/// Run one point and compare; returns the failures.
+fn check_point(p: &Path) -> Vec<String> {
+    let mut failures = Vec::new();
+    let scene = Scene::from_file(&p.join("derived.toml")).unwrap();
+    let spec = scene.protocol.clone().expect("a protocol scene");
+    let out = tempfile::tempdir().unwrap();
+    rheodem::run::run_scene(&scene, out.path()).unwrap();
+    let n = scene.spheres.len();
+    let steady = |file: &Path| {
+        steady_rheology(
+            &samples_from_timeseries(&read_table(file).unwrap()).unwrap(),
+            &spec,
+            n,
+            1.0,
+        )
+        .unwrap()
+    };
+    let ours = steady(&out.path().join("timeseries.csv"));
+    let yade = steady(&p.join("yade/timeseries.csv"));
+    for (name, a, b) in [
+        ("eta_tau", ours.eta_tau, yade.eta_tau),
+        ("eta_p", ours.eta_p, yade.eta_p),
+        ("mu", ours.mu, yade.mu),
+        ("z", ours.z, yade.z),
+    ] {
+        let combined = (a.sem * a.sem + b.sem * b.sem).sqrt();
+        let gap = (a.mean - b.mean).abs();
+        eprintln!(
+            "{}: {name} rheodem {:.5e} ± {:.1e}, yade {:.5e} ± {:.1e}: {:.2} combined SEM",
+            p.file_name().unwrap().to_string_lossy(),
+            a.mean,
+            a.sem,
+            b.mean,
+            b.sem,
+            gap / combined.max(1e-300)
+        );
+        if gap > 3.0 * combined {
+            failures.push(format!(
+                "{}: {name} differs by {:.1} combined SEM",
+                p.display(),
+                gap / combined
+            ));
+        }
+    }
+    failures
+}
+
 #[test]
 #[ignore = "slow: runs the whole protocol at every rheology reference point"]
 fn steady_rheology_agrees_with_yade_within_three_standard_errors() {
@@ -33,53 +80,17 @@ fn steady_rheology_agrees_with_yade_within_three_standard_errors() {
         "at least 4 reference points, found {}",
         pts.len()
     );
-    let mut failures = Vec::new();
-    for p in &pts {
-        let scene = Scene::from_file(&p.join("derived.toml")).unwrap();
-        let spec = scene.protocol.clone().expect("a protocol scene");
-        let out = tempfile::tempdir().unwrap();
-        rheodem::run::run_scene(&scene, out.path()).unwrap();
-        let n = scene.spheres.len();
-        let ours = steady_rheology(
-            &samples_from_timeseries(&read_table(&out.path().join("timeseries.csv")).unwrap())
-                .unwrap(),
-            &spec,
-            n,
-            1.0,
-        )
-        .unwrap();
-        let yade = steady_rheology(
-            &samples_from_timeseries(&read_table(&p.join("yade/timeseries.csv")).unwrap()).unwrap(),
-            &spec,
-            n,
-            1.0,
-        )
-        .unwrap();
-        for (name, a, b) in [
-            ("eta_tau", ours.eta_tau, yade.eta_tau),
-            ("eta_p", ours.eta_p, yade.eta_p),
-            ("mu", ours.mu, yade.mu),
-            ("z", ours.z, yade.z),
-        ] {
-            let combined = (a.sem * a.sem + b.sem * b.sem).sqrt();
-            let gap = (a.mean - b.mean).abs();
-            eprintln!(
-                "{}: {name} rheodem {:.5e} ± {:.1e}, yade {:.5e} ± {:.1e}: {:.2} combined SEM",
-                p.file_name().unwrap().to_string_lossy(),
-                a.mean,
-                a.sem,
-                b.mean,
-                b.sem,
-                gap / combined.max(1e-300)
-            );
-            if gap > 3.0 * combined {
-                failures.push(format!(
-                    "{}: {name} differs by {:.1} combined SEM",
-                    p.display(),
-                    gap / combined
-                ));
-            }
-        }
-    }
+    // The points are independent: run them side by side.
+    let results: Vec<Vec<String>> = std::thread::scope(|sc| {
+        let handles: Vec<_> = pts
+            .iter()
+            .map(|p| sc.spawn(move || check_point(p)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("point thread"))
+            .collect()
+    });
+    let failures: Vec<String> = results.into_iter().flatten().collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
