@@ -27,6 +27,7 @@
 //! | [`config`] | input files, strictly validated | — |
 //! | [`compare`] | per-column comparison against references | — |
 //! | [`analysis`] | critical scaling, rate exponents, soft granular rheology, figures | — |
+//! | [`charts`] | work-precision diagrams and stability maps of the pair law against its continuous model | — |
 //!
 //! ## Order of one step (YADE's)
 //! cell update → (neighbours) → geometry → pair law → integration → observables.
@@ -41,6 +42,7 @@
 
 pub mod analysis;
 pub mod cell;
+pub mod charts;
 pub mod compare;
 pub mod config;
 pub mod error;

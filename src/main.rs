@@ -127,6 +127,9 @@ enum Command {
     Fit(rheodem::analysis::command::FitArgs),
     /// Draw the paper's figures from flow curves (PNG and SVG).
     Plot(rheodem::analysis::command::PlotArgs),
+    /// Charts for choosing a normal resolution and time step: work-precision diagrams and
+    /// stability maps of the pair law (CSV, PNG and SVG).
+    Chart(rheodem::charts::command::ChartArgs),
 }
 
 fn read_case(path: &PathBuf) -> Result<PairCase, Error> {
@@ -148,6 +151,10 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
         Command::Plot(args) => {
             rheodem::analysis::command::run_plot(args)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Chart(args) => {
+            rheodem::charts::command::run_chart(args)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Pair { case, out } => {

@@ -33,7 +33,7 @@ type DrawResult<T> = std::result::Result<T, Box<dyn StdError>>;
 const FONT: &str = "sans-serif";
 static FONT_ONCE: Once = Once::new();
 
-fn ensure_font() {
+pub(crate) fn ensure_font() {
     FONT_ONCE.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
         plotters::style::register_font(FONT, FontStyle::Normal, bytes)
