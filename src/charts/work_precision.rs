@@ -699,15 +699,20 @@ where
         y += 34;
     }
     y += 10;
-    for line in [
-        "Markers shrink from",
-        "res 0 to res 3 so that",
-        "coinciding curves",
-        "stay visible.",
-        "",
-        "× on the top edge:",
-        "the run failed.",
-    ] {
+    let notes: &[&str] = if stiff {
+        &["× on the top edge:", "the run failed."]
+    } else {
+        &[
+            "Markers shrink from",
+            "res 0 to res 3 so that",
+            "coinciding curves",
+            "stay visible.",
+            "",
+            "× on the top edge:",
+            "the run failed.",
+        ]
+    };
+    for &line in notes {
         area.draw(&Text::new(line, (10, y), (FONT, 16)))?;
         y += 22;
     }
