@@ -172,18 +172,72 @@ fn bad_scenes_fail_with_one_line() {
     };
     let h = "h = [[20.0, 0.0, 0.0], [0.0, 20.0, 0.0], [0.0, 0.0, 20.0]]";
     let cases: Vec<(String, &str, &str)> = vec![
-        (scene("", "dt = 0.01\nsteps = 10"), good_particles, "cell.h = <missing>: is required"),
-        (scene(&format!("{h}\nhomo_deform = 3"), "dt = 0.01\nsteps = 10"), good_particles, "cell.homo_deform = 3: must be 0, 1 or 2"),
-        (scene(h, "dt = -0.01\nsteps = 10"), good_particles, "run.dt = -0.01: must be > 0"),
-        (scene(h, "steps = 10"), good_particles, "run.dt = <missing>: give dt or a [run.timestepper] table"),
-        (scene(h, "dt = 0.01\nsteps = 0"), good_particles, "run.steps = <missing>: is required (>= 1)"),
-        (scene(h, "dt = 0.01\nsteps = 10\nrecord = 3"), good_particles, "run.record = 3: is not a known key"),
-        (scene("h = [[20.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 20.0]]", "dt = 0.01\nsteps = 10"), good_particles, "cell.h = det = 0: must have a positive volume"),
-        (scene(h, "dt = 0.01\nsteps = 10"), "id,x,y,radius\n0,1,1,1\n", "has no column `z`"),
-        (scene(h, "dt = 0.01\nsteps = 10"), "id,x,y,z,radius\n1,1,1,1,1\n", "line 2: id = 1, expected 0"),
-        (scene(h, "dt = 0.01\nsteps = 10"), "id,x,y,z,radius\n0,nan,1,1,1\n", "line 2: x = NaN must be finite"),
-        (scene(h, "dt = 0.01\nsteps = 10"), "id,x,y,z,radius\n0,1,1,1,-1\n", "line 2: radius = -1 must be > 0"),
-        (scene("h = [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]]", "dt = 0.01\nsteps = 10"), good_particles, "must exceed twice the interaction range"),
+        (
+            scene("", "dt = 0.01\nsteps = 10"),
+            good_particles,
+            "cell.h = <missing>: is required",
+        ),
+        (
+            scene(&format!("{h}\nhomo_deform = 3"), "dt = 0.01\nsteps = 10"),
+            good_particles,
+            "cell.homo_deform = 3: must be 0, 1 or 2",
+        ),
+        (
+            scene(h, "dt = -0.01\nsteps = 10"),
+            good_particles,
+            "run.dt = -0.01: must be > 0",
+        ),
+        (
+            scene(h, "steps = 10"),
+            good_particles,
+            "run.dt = <missing>: give dt or a [run.timestepper] table",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 0"),
+            good_particles,
+            "run.steps = <missing>: is required (>= 1)",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10\nrecord = 3"),
+            good_particles,
+            "run.record = 3: is not a known key",
+        ),
+        (
+            scene(
+                "h = [[20.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 20.0]]",
+                "dt = 0.01\nsteps = 10",
+            ),
+            good_particles,
+            "cell.h = det = 0: must have a positive volume",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10"),
+            "id,x,y,radius\n0,1,1,1\n",
+            "has no column `z`",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10"),
+            "id,x,y,z,radius\n1,1,1,1,1\n",
+            "line 2: id = 1, expected 0",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10"),
+            "id,x,y,z,radius\n0,nan,1,1,1\n",
+            "line 2: x = NaN must be finite",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10"),
+            "id,x,y,z,radius\n0,1,1,1,-1\n",
+            "line 2: radius = -1 must be > 0",
+        ),
+        (
+            scene(
+                "h = [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]]",
+                "dt = 0.01\nsteps = 10",
+            ),
+            good_particles,
+            "must exceed twice the interaction range",
+        ),
     ];
     let dir = tempfile::tempdir().unwrap();
     for (k, (text, particles, expect)) in cases.iter().enumerate() {
@@ -191,11 +245,21 @@ fn bad_scenes_fail_with_one_line() {
         std::fs::create_dir_all(&d).unwrap();
         std::fs::write(d.join("scene.toml"), text).unwrap();
         std::fs::write(d.join("p.csv"), particles).unwrap();
-        let o = rheodem().arg("run").arg(d.join("scene.toml")).arg("--out").arg(d.join("out")).arg("--quiet").output().unwrap();
+        let o = rheodem()
+            .arg("run")
+            .arg(d.join("scene.toml"))
+            .arg("--out")
+            .arg(d.join("out"))
+            .arg("--quiet")
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr).to_string();
         assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
         assert_eq!(err.lines().count(), 1, "case {k}: one line: {err}");
-        assert!(err.contains(expect), "case {k}: expected {expect:?} in {err:?}");
+        assert!(
+            err.contains(expect),
+            "case {k}: expected {expect:?} in {err:?}"
+        );
         assert!(!err.contains("panicked"));
     }
 }

@@ -12,7 +12,12 @@ use rheodem::config::scene::Scene;
 #[test]
 fn protocol_timeseries_agree_with_yade() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/protocol");
-    let mut points: Vec<PathBuf> = std::fs::read_dir(&root).unwrap().flatten().map(|e| e.path()).filter(|p| p.join("derived.toml").exists()).collect();
+    let mut points: Vec<PathBuf> = std::fs::read_dir(&root)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("derived.toml").exists())
+        .collect();
     points.sort();
     assert!(!points.is_empty());
     for p in points {
@@ -27,8 +32,14 @@ fn protocol_timeseries_agree_with_yade() {
         let ours = read_table(&out.path().join("timeseries.csv")).unwrap();
         let report = compare_tables(&yade, &ours, "yade", "rheodem").unwrap();
         assert!(report.passes(1e-8), "{name}:\n{}", report.table(1e-8));
-        let yrun: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(ydir.join("run.json")).unwrap()).unwrap();
-        let orun: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("run.json")).unwrap()).unwrap();
-        assert_eq!(yrun["switch_step"], orun["switch_step"], "{name}: switch step");
+        let yrun: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(ydir.join("run.json")).unwrap()).unwrap();
+        let orun: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.path().join("run.json")).unwrap())
+                .unwrap();
+        assert_eq!(
+            yrun["switch_step"], orun["switch_step"],
+            "{name}: switch step"
+        );
     }
 }

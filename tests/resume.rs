@@ -7,7 +7,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-const POINT: &str = "[suspension]\nn = 60\nphi = 0.45\ngdot_star = 1.0e-3\nstokes = 7.0e-2\nseed = 5\n\
+const POINT: &str =
+    "[suspension]\nn = 60\nphi = 0.45\ngdot_star = 1.0e-3\nstokes = 7.0e-2\nseed = 5\n\
 [protocol]\nstrain = 0.6\naverage_strain = 0.3\ncompression_gain = 4.0e-3\n";
 
 fn bin() -> PathBuf {
@@ -27,19 +28,41 @@ fn read(p: &Path) -> String {
 fn uninterrupted(dir: &Path) -> PathBuf {
     let point = write_point(dir);
     let out = dir.join("whole");
-    let st = Command::new(bin()).arg("run").arg(&point).arg("--out").arg(&out).arg("--quiet").status().unwrap();
+    let st = Command::new(bin())
+        .arg("run")
+        .arg(&point)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .status()
+        .unwrap();
     assert!(st.success());
     out
 }
 
 fn same_outputs(a: &Path, b: &Path) {
-    assert_eq!(read(&a.join("timeseries.csv")), read(&b.join("timeseries.csv")), "timeseries identical");
+    assert_eq!(
+        read(&a.join("timeseries.csv")),
+        read(&b.join("timeseries.csv")),
+        "timeseries identical"
+    );
     let sa: serde_json::Value = serde_json::from_str(&read(&a.join("summary.json"))).unwrap();
     let sb: serde_json::Value = serde_json::from_str(&read(&b.join("summary.json"))).unwrap();
-    for k in ["eta_tau", "eta_tau_sem", "eta_p", "eta_p_sem", "mu", "mu_sem", "z"] {
+    for k in [
+        "eta_tau",
+        "eta_tau_sem",
+        "eta_p",
+        "eta_p_sem",
+        "mu",
+        "mu_sem",
+        "z",
+    ] {
         assert_eq!(sa[k], sb[k], "{k}");
     }
-    assert!(!b.join("checkpoint.bin").exists(), "checkpoint removed once finished");
+    assert!(
+        !b.join("checkpoint.bin").exists(),
+        "checkpoint removed once finished"
+    );
 }
 
 #[test]
@@ -94,7 +117,10 @@ fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
     // Wait for a checkpoint, let the run go on past it, then kill -9.
     let t0 = Instant::now();
     while !out.join("checkpoint.bin").exists() {
-        assert!(t0.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no checkpoint appeared"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     std::thread::sleep(Duration::from_millis(250));
