@@ -402,6 +402,15 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
 }
 
 fn main() -> ExitCode {
+    // The main thread is one of rayon's workers (the only one with RAYON_NUM_THREADS=1): a
+    // single-threaded run then executes every parallel loop inline instead of handing each one
+    // to a pool thread and sleeping until it is done, four thread switches per step.
+    if let Err(e) = rayon::ThreadPoolBuilder::new()
+        .use_current_thread()
+        .build_global()
+    {
+        eprintln!("warning: rayon thread pool: {e}");
+    }
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
