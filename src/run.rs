@@ -459,6 +459,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         "interactions_created": st.sim.counters.created,
         "interactions_ended": st.sim.counters.ended,
         "cell_flips": st.sim.counters.flips,
+        "pair_steps_batched": st.sim.counters.batched,
         "neighbor_builds": report.neighbor_builds,
         "warnings": st.sim.events.report(),
         "time_step_binding": st.stepper.as_ref().map(|s| s.binding.to_string()),

@@ -18,6 +18,7 @@ use crate::error::{Error, LawError};
 use crate::geometry::within_detection;
 use crate::integrator::{Integrator, Newton};
 use crate::interactions::{Adjacency, Interaction, PairForces};
+use crate::law::batch::{BatchStep, Lanes, BATCH};
 use crate::law::kernel::{Kernel, PairInput};
 use crate::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, Material, PairParams,
@@ -43,6 +44,9 @@ pub struct EngineCounters {
     pub ended: u64,
     /// Cell flips.
     pub flips: u64,
+    /// Pair steps done on the common path of the kernel's batch step ([`crate::law::batch`]);
+    /// the others went through the scalar kernel.
+    pub batched: u64,
 }
 
 /// Everything a run needs to continue bit for bit: the state without the neighbour list and
@@ -362,6 +366,7 @@ impl Simulation {
         self.events.add(&main.0);
         self.events.add(&fresh.0);
         self.newly_ended = (main.2, fresh.2);
+        self.counters.batched += main.3 + fresh.3;
         if let Some((_, source)) = main.1.or(fresh.1) {
             return Err(Error::Law {
                 step: self.iter,
@@ -546,12 +551,15 @@ fn pair_forces(
     cell: &PeriodicCell,
     law: (&LubricationLaw, &Kernel),
     dt: f64,
-) -> (LawEvents, Option<(usize, LawError)>, usize) {
+) -> ChunkResult {
     inter
         .par_chunks_mut(PAIR_CHUNK)
         .zip(out.par_chunks_mut(PAIR_CHUNK))
         .enumerate()
         .map(|(c, (inter, out))| {
+            if let Some(batch) = law.1.batch() {
+                return pair_forces_batched(batch, c * PAIR_CHUNK, inter, out, p, cell, law, dt);
+            }
             let mut ev = LawEvents::default();
             let mut err = None;
             let mut ended = 0;
@@ -568,19 +576,69 @@ fn pair_forces(
                     ended += 1;
                 }
             }
-            (ev, err, ended)
+            (ev, err, ended, 0)
         })
         .reduce(
-            || (LawEvents::default(), None, 0),
-            |(mut a, ea, na), (b, eb, nb)| {
+            || (LawEvents::default(), None, 0, 0),
+            |(mut a, ea, na, ba), (b, eb, nb, bb)| {
                 a.add(&b);
                 let e = match (ea, eb) {
                     (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
                     (x, y) => x.or(y),
                 };
-                (a, e, na + nb)
+                (a, e, na + nb, ba + bb)
             },
         )
+}
+
+/// What the pair loop over one storage (or one chunk of it) reports: warning counts, the first
+/// law error with its index, how many interactions the law ended, how many pair steps the
+/// batch step took.
+type ChunkResult = (LawEvents, Option<(usize, LawError)>, usize, u64);
+
+/// One chunk of the pair loop through the kernel's batch step ([`crate::law::batch`]): batches
+/// of [`BATCH`] interactions, then the scalar kernel for the pairs a batch left off its common
+/// path, in storage order. `first` is the chunk's first index (for the error's position).
+#[allow(clippy::too_many_arguments)]
+fn pair_forces_batched(
+    batch: BatchStep,
+    first: usize,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    law: (&LubricationLaw, &Kernel),
+    dt: f64,
+) -> ChunkResult {
+    let mut ev = LawEvents::default();
+    let mut err = None;
+    let mut ended = 0;
+    let mut batched = 0;
+    let mut lanes = Box::<Lanes>::default();
+    let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
+    for (b, (inter, out)) in chunks.enumerate() {
+        let mut scalar = [false; BATCH];
+        let scalar = &mut scalar[..inter.len()];
+        batch(law.0, inter, out, p, cell, dt, &mut lanes, scalar);
+        for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+            if !scalar[k] {
+                if it.ended {
+                    f.live = false;
+                } else {
+                    batched += 1;
+                }
+                continue;
+            }
+            if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
+                err.get_or_insert((first + b * BATCH + k, e));
+            }
+            if it.ended {
+                f.live = false;
+                ended += 1;
+            }
+        }
+    }
+    (ev, err, ended, batched)
 }
 
 /// One interaction's step: geometry, then the law, by the scene's kernel; results go to the

@@ -43,6 +43,7 @@
 //! At most 15 kernels are compiled: with a fluid, tangential × roll × twist, and friction only
 //! with tangential (12); dry, tangential with or without friction, or nothing (3).
 
+use super::batch::BatchStep;
 use super::{BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState};
 use super::{Material, PairParams};
 use crate::cell::PeriodicCell;
@@ -195,6 +196,9 @@ pub struct Kernel {
     /// The terms compiled in; `None` for the full kernel.
     terms: Option<Terms>,
     step: PairStep,
+    /// The same terms over a batch of pairs on the common path of resolution 0
+    /// ([`super::batch`]); `None` for the full kernel and for a dry scene.
+    batch: Option<BatchStep>,
 }
 
 impl std::fmt::Debug for Kernel {
@@ -217,6 +221,7 @@ impl Kernel {
         Kernel {
             terms: None,
             step: full_step,
+            batch: None,
         }
     }
 
@@ -251,10 +256,26 @@ impl Kernel {
             (true, _, _, false, false) => step::<true, false, false, false, false>,
             (false, _, _, _, false) => step::<false, false, false, false, false>,
         };
+        let batch = t
+            .fluid
+            .then(|| super::batch::select(t.tangential, t.roll, t.twist, t.friction));
         Kernel {
             terms: Some(t),
             step,
+            batch,
         }
+    }
+
+    /// The batch step of the same terms, where there is one ([`super::batch`]).
+    pub fn batch(&self) -> Option<BatchStep> {
+        self.batch
+    }
+
+    /// The same kernel without its batch step: every pair through [`Kernel::step`] (for
+    /// checking the batch against it).
+    pub fn without_batch(mut self) -> Self {
+        self.batch = None;
+        self
     }
 
     /// The terms compiled in; `None` for the full kernel.

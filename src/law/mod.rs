@@ -17,6 +17,7 @@
 //! Floating-point expressions are written in the order YADE evaluates them, so that results agree
 //! to the last bits; where an operation looks odd, it is because YADE does it that way.
 
+pub mod batch;
 pub mod kernel;
 pub mod normal;
 pub mod tangential;

@@ -1,0 +1,509 @@
+//! The pair step of resolution 0 over a batch of pairs at once: the same floating-point
+//! operations as the scene-minimal kernels of [`super::kernel`] (and so as the full kernel),
+//! reorganised as a few loops over [`BATCH`] pairs so that independent pairs overlap.
+//!
+//! One pair's step is a long chain of dependent operations (√ for the distance, divisions for
+//! the normal, the quadratic of the gap with another √, two logarithms, the Maxwell division):
+//! done pair after pair, the processor waits on each link. Done stage by stage for a batch —
+//! geometry (`Ig2_Sphere_Sphere_ScGeom::go`, `ScGeom::precompute`), the normal θ-step
+//! (`Law2_ScGeom_ImplicitLubricationPhys::trapz_integrate_u` on its common path), the logarithms,
+//! then the tangential force and the torques (`computeShearForceAndTorques`), all in YADE's
+//! `pkg/dem/Lubrication.cpp` — every stage is a loop of independent iterations over
+//! struct-of-arrays lanes, which the compiler turns into vector instructions and the processor
+//! runs in parallel. No operation is added, removed or reordered within a pair: the results are
+//! the kernels' bits (`tests/kernels.rs` checks it).
+//!
+//! **The common path only.** A pair takes the batch when it was already integrated at the last
+//! step (not new) and this step is the plain one: the interaction does not end, the quadratic
+//! has a positive first root that is the one kept, and the contact status does not change over
+//! the step. Everything else — a new pair, the end beyond `max_dist`, sub-stepping, the
+//! backward-Euler fallback, the second root, a null root, a contact switch — is left untouched
+//! and flagged, and the caller runs the scalar kernel on it from the same state. The batch is
+//! for scenes with a fluid (η > 0) and resolution 0, the paper's case; other scenes use the
+//! scalar kernels throughout.
+
+use super::{LubricationLaw, Resolution};
+use crate::cell::PeriodicCell;
+use crate::interactions::{Interaction, PairForces};
+use crate::particles::Particles;
+use crate::vec3::{cross, dot, norm, Vec3};
+use std::f64::consts::PI;
+
+/// Pairs per batch: enough independent work to fill the vector units and the out-of-order
+/// window, small enough for the lanes (about 20 KB) to stay in the L1 cache.
+pub const BATCH: usize = 32;
+
+/// One scalar per lane.
+type S = [f64; BATCH];
+/// One vector per lane, component-major (x of every lane, then y, then z).
+type V = [S; 3];
+
+#[inline(always)]
+fn get(v: &V, l: usize) -> Vec3 {
+    Vec3::new(v[0][l], v[1][l], v[2][l])
+}
+
+#[inline(always)]
+fn put(v: &mut V, l: usize, x: Vec3) {
+    v[0][l] = x.x;
+    v[1][l] = x.y;
+    v[2][l] = x.z;
+}
+
+/// The working storage of one batch, reused from batch to batch.
+#[derive(Clone)]
+pub struct Lanes {
+    // --- inputs, gathered from the bodies and the interaction records
+    pos1: V,
+    /// Position of the image of body 2, x₂ + hSize·cellDist.
+    pos2: V,
+    vel1: V,
+    vel2: V,
+    ang_vel1: V,
+    ang_vel2: V,
+    /// Image velocity for the shear increment (`Cell::intrShiftVel`).
+    shift_vel: V,
+    /// Image velocity for u̇n (Law2's, with the current hSize).
+    shift_vel_current: V,
+    prev_normal: V,
+    prev_shear_force: V,
+    radius1: S,
+    radius2: S,
+    u: S,
+    prev_un: S,
+    prev_dot_u: S,
+    kn: S,
+    ks: S,
+    keps: S,
+    nun: S,
+    eta: S,
+    eps: S,
+    mum: S,
+    ln_a: S,
+    cn: S,
+    // --- geometry
+    normal: V,
+    penetration_depth: S,
+    shear_inc: V,
+    orthonormal_axis: V,
+    twist_axis: V,
+    undot: S,
+    // --- normal direction
+    /// The pair is on the common path (see the module's documentation).
+    fast: [bool; BATCH],
+    contact: [bool; BATCH],
+    /// k (un − u).
+    force: S,
+    // --- logarithms
+    ln_u: S,
+    ln_2a_u: S,
+    // --- tangential force and torques
+    shear_force: V,
+    shear_contact_force: V,
+    shear_lubrication_force: V,
+    nut: S,
+    slip: [bool; BATCH],
+    torque1: V,
+    torque2: V,
+}
+
+impl Default for Lanes {
+    fn default() -> Self {
+        let s = [0.0; BATCH];
+        let v = [s; 3];
+        Lanes {
+            pos1: v,
+            pos2: v,
+            vel1: v,
+            vel2: v,
+            ang_vel1: v,
+            ang_vel2: v,
+            shift_vel: v,
+            shift_vel_current: v,
+            prev_normal: v,
+            prev_shear_force: v,
+            radius1: s,
+            radius2: s,
+            u: s,
+            prev_un: s,
+            prev_dot_u: s,
+            kn: s,
+            ks: s,
+            keps: s,
+            nun: s,
+            eta: s,
+            eps: s,
+            mum: s,
+            ln_a: s,
+            cn: s,
+            normal: v,
+            penetration_depth: s,
+            shear_inc: v,
+            orthonormal_axis: v,
+            twist_axis: v,
+            undot: s,
+            fast: [false; BATCH],
+            contact: [false; BATCH],
+            force: s,
+            ln_u: s,
+            ln_2a_u: s,
+            shear_force: v,
+            shear_contact_force: v,
+            shear_lubrication_force: v,
+            nut: s,
+            slip: [false; BATCH],
+            torque1: v,
+            torque2: v,
+        }
+    }
+}
+
+/// The signature of a batch step: the law, up to [`BATCH`] interactions with their output
+/// records, the bodies, the cell, dt, and the lanes to work in. On return `scalar[k]` is true
+/// for every live interaction the batch left to the scalar kernel (untouched).
+pub type BatchStep = fn(
+    &LubricationLaw,
+    &mut [Interaction],
+    &mut [PairForces],
+    &Particles,
+    &PeriodicCell,
+    f64,
+    &mut Lanes,
+    &mut [bool],
+);
+
+/// The batch step with tangential force `T`, roll `R`, twist `W` and friction `F` compiled in
+/// (a fluid always), for the kernel of the same terms; `None` for a dry scene.
+pub fn select(tangential: bool, roll: bool, twist: bool, friction: bool) -> BatchStep {
+    match (tangential, roll, twist, friction) {
+        (true, true, true, true) => step::<true, true, true, true>,
+        (true, true, true, false) => step::<true, true, true, false>,
+        (true, true, false, true) => step::<true, true, false, true>,
+        (true, true, false, false) => step::<true, true, false, false>,
+        (true, false, true, true) => step::<true, false, true, true>,
+        (true, false, true, false) => step::<true, false, true, false>,
+        (true, false, false, true) => step::<true, false, false, true>,
+        (true, false, false, false) => step::<true, false, false, false>,
+        (false, true, true, _) => step::<false, true, true, false>,
+        (false, true, false, _) => step::<false, true, false, false>,
+        (false, false, true, _) => step::<false, false, true, false>,
+        (false, false, false, _) => step::<false, false, false, false>,
+    }
+}
+
+/// One batch (see [`BatchStep`]).
+#[allow(clippy::too_many_arguments)]
+fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
+    law: &LubricationLaw,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    dt: f64,
+    lanes: &mut Lanes,
+    scalar: &mut [bool],
+) {
+    let n = inter.len();
+    assert!(n <= BATCH && out.len() == n && scalar.len() == n);
+    // The common path starts at depth 0 of the sub-stepping, which needs max_sub_steps ≥ 0.
+    if law.resolution != Resolution::Exact || law.max_sub_steps < 0 {
+        for (s, it) in scalar.iter_mut().zip(inter.iter()) {
+            *s = !it.ended;
+        }
+        return;
+    }
+    gather(lanes, inter, p, cell);
+    geometry::<T>(lanes, dt);
+    normal_theta_step(lanes, law, dt);
+    if T || R || W {
+        logarithms::<T>(lanes);
+    }
+    tangential_and_torques::<T, R, W, F>(lanes, dt);
+    scatter::<T>(lanes, inter, out, scalar);
+}
+
+/// Load the lanes: bodies, images, history and parameters of every interaction; a lane the
+/// batch cannot take (ended, new, or never integrated) is marked off the common path.
+fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCell) {
+    for (k, it) in inter.iter().enumerate() {
+        let on_path = !it.ended && it.normal.is_some() && it.state.u != -1.;
+        l.fast[k] = on_path;
+        if !on_path {
+            continue;
+        }
+        let (i, j) = (it.i as usize, it.j as usize);
+        let cd = &it.cell_dist;
+        put(&mut l.pos1, k, p.pos[i]);
+        put(&mut l.pos2, k, p.pos[j] + cell.shift_pos(cd));
+        put(&mut l.vel1, k, p.vel[i]);
+        put(&mut l.vel2, k, p.vel[j]);
+        put(&mut l.ang_vel1, k, p.ang_vel[i]);
+        put(&mut l.ang_vel2, k, p.ang_vel[j]);
+        put(&mut l.shift_vel, k, cell.shift_vel(cd));
+        put(&mut l.shift_vel_current, k, cell.shift_vel_current(cd));
+        put(
+            &mut l.prev_normal,
+            k,
+            it.normal.expect("checked on the common path"),
+        );
+        put(&mut l.prev_shear_force, k, it.state.shear_force);
+        l.radius1[k] = p.radius[i];
+        l.radius2[k] = p.radius[j];
+        let (s, q) = (&it.state, &it.params);
+        l.u[k] = s.u;
+        l.prev_un[k] = s.prev_un;
+        l.prev_dot_u[k] = s.prev_dot_u;
+        l.cn[k] = s.cn;
+        l.kn[k] = q.kn;
+        l.ks[k] = q.ks;
+        l.keps[k] = q.keps;
+        l.nun[k] = q.nun;
+        l.eta[k] = q.eta;
+        l.eps[k] = q.eps;
+        l.mum[k] = q.mum;
+        l.ln_a[k] = q.ln_a;
+    }
+    for k in inter.len()..BATCH {
+        l.fast[k] = false;
+    }
+}
+
+/// `ScGeom` of every lane ([`crate::geometry::ScGeom::compute`], or `compute_normal` without
+/// the tangential force) and the normal relative velocity u̇n that Law2 takes from it
+/// ([`crate::geometry::ScGeom::incident_velocity_at_contact`]).
+fn geometry<const T: bool>(l: &mut Lanes, dt: f64) {
+    for k in 0..BATCH {
+        let (pos1, pos2) = (get(&l.pos1, k), get(&l.pos2, k));
+        let (r1, r2) = (l.radius1[k], l.radius2[k]);
+        let branch = pos2 - pos1;
+        let dist = norm(&branch);
+        let normal = Vec3::new(branch.x / dist, branch.y / dist, branch.z / dist);
+        let pd = r1 + r2 - dist;
+        let contact_point = pos1 + normal * (r1 - 0.5 * pd);
+        let (w1, w2) = (get(&l.ang_vel1, k), get(&l.ang_vel2, k));
+        let (v1, v2) = (get(&l.vel1, k), get(&l.vel2, k));
+        if T {
+            let prev = get(&l.prev_normal, k);
+            let angle = dt * 0.5 * dot(&prev, &(w1 + w2));
+            put(&mut l.orthonormal_axis, k, cross(&prev, &normal));
+            put(&mut l.twist_axis, k, prev * angle);
+            // Ratchet-free incident velocity (`getIncidentVel`, avoidGranularRatcheting).
+            let alpha = (r1 + r2) / (r1 + r2 - pd);
+            let spin2 = cross(&w2, &(normal * -r2));
+            let spin1 = cross(&w1, &(normal * r1));
+            let mut v = (v2 - v1) * alpha + spin2 - spin1;
+            v += get(&l.shift_vel, k) * alpha;
+            let tangential = v - normal * dot(&normal, &v);
+            put(&mut l.shear_inc, k, tangential * dt);
+        }
+        let c1x = contact_point - pos1;
+        let c2x = contact_point - pos2;
+        let mut rel_v = (v2 + cross(&w2, &c2x)) - (v1 + cross(&w1, &c1x));
+        rel_v += get(&l.shift_vel_current, k);
+        l.undot[k] = dot(&rel_v, &normal);
+        put(&mut l.normal, k, normal);
+        l.penetration_depth[k] = pd;
+    }
+}
+
+/// The θ-step of the gap on its common path (`normalForce_trapezoidal` with
+/// `trapz_integrate_u` at depth 0, [`LubricationLaw::normal_force_exact`]); a lane that leaves
+/// it is marked off the path and its results are not used. On the path u = the first root > 0
+/// (not NaN), so that the shear stage never meets the scalar kernel's u ≤ 0 early return.
+fn normal_theta_step(l: &mut Lanes, law: &LubricationLaw, dt: f64) {
+    let (theta, max_dist) = (law.theta, law.max_dist);
+    for k in 0..BATCH {
+        let (r1, r2) = (l.radius1[k], l.radius2[k]);
+        let a = (r1 + r2) / 2.;
+        let pd = l.penetration_depth[k];
+        let gap = -pd;
+        let u_prev = l.u[k];
+        // The interaction ends: left to the scalar kernel.
+        let ends = gap > max_dist * a && u_prev > -0.99 * pd;
+        let un = -pd;
+        let (nu, k_n, keps) = (l.nun[k] * 3. / 2., l.kn[k], l.keps[k]);
+        let eps = 2. * l.eps[k] * a;
+        let with_contact = u_prev < 2. * l.eps[k] * a;
+        let (keff, un_eff) = if with_contact {
+            (k_n + keps, (k_n * un + keps * eps) / (k_n + keps))
+        } else {
+            (k_n, un)
+        };
+        let w = nu / (dt * keff);
+        let b = w / theta - un_eff;
+        let cc = (-l.prev_dot_u[k] * (1. - theta) / keff - w * u_prev) / theta;
+        let delta = b * b - 4. * cc;
+        let (rr0, rr1) = if -cc < 1e-12 * delta {
+            (-cc / b, cc / b)
+        } else {
+            (0.5 * (-b + delta.sqrt()), 0.5 * (-b - delta.sqrt()))
+        };
+        let first_root_kept =
+            ((rr0 - u_prev).abs() < (rr1 - u_prev).abs() && rr0 > 0.) || rr1 <= 0.;
+        let u = rr0;
+        let has_contact = u < eps;
+        l.fast[k] = l.fast[k]
+            && !ends
+            && delta >= 0.
+            && rr0 > 0.
+            && first_root_kept
+            && has_contact == with_contact;
+        l.prev_dot_u[k] = keff * u * (un_eff - u);
+        l.prev_un[k] = un;
+        l.u[k] = u;
+        l.force[k] = k_n * (un - u);
+        l.contact[k] = u < 2. * l.eps[k] * a;
+    }
+}
+
+/// ln u, and ln(2a + u) for ν_t.
+fn logarithms<const T: bool>(l: &mut Lanes) {
+    for k in 0..BATCH {
+        l.ln_u[k] = l.u[k].ln();
+    }
+    if T {
+        for k in 0..BATCH {
+            let a = (l.radius1[k] + l.radius2[k]) / 2.;
+            l.ln_2a_u[k] = (2. * a + l.u[k]).ln();
+        }
+    }
+}
+
+/// `computeShearForceAndTorques` with u > 0 (which the common path guarantees):
+/// [`super::kernel`]'s `shear_and_torques` with the Maxwell element of
+/// [`LubricationLaw::maxwell_shear_force`], lane by lane.
+fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: bool>(
+    l: &mut Lanes,
+    dt: f64,
+) {
+    for k in 0..BATCH {
+        let (r1, r2) = (l.radius1[k], l.radius2[k]);
+        let a = (r1 + r2) / 2.;
+        let u = l.u[k];
+        let normal = get(&l.normal, k);
+        let pd = l.penetration_depth[k];
+        let mut shear_force = Vec3::zeros();
+        if T {
+            // ν_t (tangential_dashpot), with ln(2a + u) and ln u from the logarithm stage.
+            let nut = PI * l.eta[k] / 2. * (-2. * a + (2. * a + u) * (l.ln_2a_u[k] - l.ln_u[k]));
+            let prev = get(&l.prev_shear_force, k);
+            // ScGeom::rotate
+            let mut ft_prev = prev;
+            ft_prev -= cross(&ft_prev, &get(&l.orthonormal_axis, k));
+            ft_prev -= cross(&ft_prev, &get(&l.twist_axis, k));
+            let dus = get(&l.shear_inc, k);
+            let kt = l.ks[k];
+            let (ft, contact_part, lubrication_part, slip);
+            if l.contact[k] {
+                let mut trial = ft_prev + dus * kt;
+                let limit = if F {
+                    let fc = l.keps[k] * (u - 2. * l.eps[k] * a);
+                    norm(&(normal * fc)) * l.mum[k].max(0.)
+                } else {
+                    0.
+                };
+                if norm(&trial) > limit {
+                    trial *= limit / norm(&trial);
+                    contact_part = trial;
+                    ft = ((trial * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut);
+                    lubrication_part = dus * nut / dt;
+                    slip = true;
+                } else {
+                    ft = trial;
+                    contact_part = trial;
+                    lubrication_part = Vec3::zeros();
+                    slip = false;
+                }
+            } else {
+                ft = (ft_prev + dus * kt) * nut / (nut + kt * dt);
+                contact_part = Vec3::zeros();
+                lubrication_part = ft;
+                slip = false;
+            }
+            put(&mut l.shear_contact_force, k, contact_part);
+            put(&mut l.shear_lubrication_force, k, lubrication_part);
+            l.slip[k] = slip;
+            l.nut[k] = nut;
+            shear_force = ft;
+        }
+        put(&mut l.shear_force, k, shear_force);
+        if l.nun[k] > 0. {
+            l.cn[k] = 3. / 2. * l.nun[k] / u;
+        }
+        if !(T || R || W) {
+            put(&mut l.torque1, k, Vec3::zeros());
+            put(&mut l.torque2, k, Vec3::zeros());
+            continue;
+        }
+        let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
+        if R || W {
+            let rel = get(&l.ang_vel2, k) - get(&l.ang_vel1, k);
+            let twist_vel = normal * dot(&rel, &normal);
+            let roll_vel = rel - twist_vel;
+            if a > u {
+                let log_ratio = l.ln_a[k] - l.ln_u[k];
+                let nun = l.nun[k];
+                if R {
+                    cr = roll_vel * (nun * (3. / 2. * a + 63. / 500. * u) * log_ratio);
+                }
+                if W {
+                    ct = twist_vel * (nun * u * log_ratio);
+                }
+            }
+        }
+        let arm = cross(&shear_force, &normal);
+        put(&mut l.torque1, k, arm * (-(r1 - pd / 2.)) + cr + ct);
+        put(&mut l.torque2, k, arm * (-(r2 - pd / 2.)) - cr - ct);
+    }
+}
+
+/// Write the common-path lanes back to their interactions and output records; flag the others
+/// for the scalar kernel.
+fn scatter<const T: bool>(
+    l: &Lanes,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    scalar: &mut [bool],
+) {
+    for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+        if !l.fast[k] {
+            scalar[k] = !it.ended;
+            continue;
+        }
+        scalar[k] = false;
+        let normal = get(&l.normal, k);
+        let a = (l.radius1[k] + l.radius2[k]) / 2.;
+        let s = &mut it.state;
+        s.prev_dot_u = l.prev_dot_u[k];
+        s.prev_un = l.prev_un[k];
+        s.u = l.u[k];
+        s.normal_force = normal * l.force[k];
+        s.contact = l.contact[k];
+        let fc = if s.contact {
+            l.keps[k] * (s.u - 2. * l.eps[k] * a)
+        } else {
+            0.
+        };
+        s.normal_contact_force = normal * fc;
+        s.normal_lubrication_force = s.normal_force - s.normal_contact_force;
+        s.ue = l.prev_un[k] - s.u;
+        s.shear_force = get(&l.shear_force, k);
+        if T {
+            s.shear_contact_force = get(&l.shear_contact_force, k);
+            s.shear_lubrication_force = get(&l.shear_lubrication_force, k);
+            s.cs = l.nut[k];
+            s.slip = l.slip[k];
+        } else {
+            s.shear_contact_force = Vec3::zeros();
+            s.shear_lubrication_force = Vec3::zeros();
+        }
+        s.cn = l.cn[k];
+        it.normal = Some(normal);
+        *f = PairForces {
+            force1: s.normal_force + s.shear_force,
+            torque1: get(&l.torque1, k),
+            torque2: get(&l.torque2, k),
+            live: true,
+        };
+    }
+}

@@ -1,0 +1,210 @@
+//! The batch step of resolution 0 (`src/law/batch.rs`) against the scalar kernel of the same
+//! terms, bit for bit.
+//!
+//! A simulation uses its kernel's batch step for every pair on the common path and the scalar
+//! kernel for the rest (new pairs, ends, sub-steps, second roots, contact switches). Run with
+//! and without the batch (`Kernel::without_batch`), every body's position, velocity, angular
+//! velocity, force and torque must have the same bits after every step, and every interaction's
+//! state at the end; the warning counts too. Checked for each of the 12 kernels with a fluid on
+//! a 256-sphere frictional scene compressed hard enough for asperity contacts, Coulomb slip and
+//! contact switches, with the counts showing that both paths ran; on a sheared dense scene where
+//! the batch takes nearly every pair; and that resolutions other than 0 never take it.
+
+use std::path::Path;
+
+use rheodem::config::scene::Scene;
+use rheodem::law::kernel::Terms;
+use rheodem::law::{LubricationState, Resolution};
+use rheodem::sim::Simulation;
+use rheodem::vec3::Vec3;
+
+fn vbits(v: &Vec3) -> [u64; 3] {
+    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
+}
+
+fn state_bits(s: &LubricationState) -> Vec<u64> {
+    let mut b = vec![
+        s.u.to_bits(),
+        s.ue.to_bits(),
+        s.prev_un.to_bits(),
+        s.prev_dot_u.to_bits(),
+        s.delta.to_bits(),
+        s.contact as u64,
+        s.slip as u64,
+        s.cn.to_bits(),
+        s.cs.to_bits(),
+    ];
+    for v in [
+        &s.normal_force,
+        &s.normal_contact_force,
+        &s.normal_lubrication_force,
+        &s.shear_force,
+        &s.shear_contact_force,
+        &s.shear_lubrication_force,
+    ] {
+        b.extend_from_slice(&vbits(v));
+    }
+    b
+}
+
+fn body_bits(sim: &Simulation) -> Vec<u64> {
+    let p = &sim.particles;
+    let mut b = Vec::with_capacity(15 * p.len());
+    for k in 0..p.len() {
+        for v in [
+            &p.pos[k],
+            &p.vel[k],
+            &p.ang_vel[k],
+            &p.force[k],
+            &p.torque[k],
+        ] {
+            b.extend_from_slice(&vbits(v));
+        }
+    }
+    b
+}
+
+fn small_scene(name: &str) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reference/small")
+        .join(name)
+        .join("scene.toml");
+    Scene::from_file(&path).expect("scene")
+}
+
+/// The frictional 256-sphere scene compressed ten times faster than its reference run and with
+/// radii 0.04% larger, so that pairs reach asperity contact (and, with friction, the Coulomb
+/// limit) within a few dozen steps.
+fn contact_scene() -> Scene {
+    let mut sc = small_scene("r256_phi062_friction_shear_compress");
+    sc.cell.vel_grad *= 10.0;
+    // Radii 0.04% larger: the closest pairs start just outside the asperity height 2εa.
+    for s in &mut sc.spheres {
+        s.radius *= 1.0004;
+    }
+    sc
+}
+
+fn with_terms(base: &Scene, terms: Terms) -> Scene {
+    let mut sc = base.clone();
+    sc.law.tangential = terms.tangential;
+    sc.law.roll = terms.roll;
+    sc.law.twist = terms.twist;
+    if !terms.friction {
+        sc.material.friction_angle = 0.0;
+    }
+    sc
+}
+
+/// What a compared run saw: pair steps in all, on the batch path, in contact, slipping.
+#[derive(Debug, Default)]
+struct Seen {
+    pair_steps: u64,
+    batched: u64,
+    contacts: u64,
+    slips: u64,
+}
+
+/// Run `sc` with and without the batch for `steps` steps, asserting the same bits throughout.
+fn compare(sc: &Scene, dt: f64, steps: usize, what: &str) -> Seen {
+    let mut batch = Simulation::from_scene(sc, dt);
+    let mut scalar = Simulation::from_scene(sc, dt);
+    scalar.kernel = scalar.kernel.without_batch();
+    assert!(scalar.kernel.batch().is_none());
+    let mut seen = Seen::default();
+    for step in 0..steps {
+        let a = batch.step();
+        let b = scalar.step();
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}: step {step}");
+        assert!(a.is_ok(), "{what}: step {step}: {a:?}");
+        assert!(
+            body_bits(&batch) == body_bits(&scalar),
+            "{what}: bodies differ after step {step}"
+        );
+        assert_eq!(batch.events, scalar.events, "{what}: step {step}");
+        seen.pair_steps += batch.interaction_count() as u64;
+        seen.contacts += batch.contacts() as u64;
+        seen.slips += batch.live_interactions().filter(|it| it.state.slip).count() as u64;
+    }
+    let (x, y) = (
+        batch.interactions().to_vec(),
+        scalar.interactions().to_vec(),
+    );
+    assert_eq!(x.len(), y.len(), "{what}");
+    for (p, q) in x.iter().zip(&y) {
+        assert_eq!(p.key(), q.key(), "{what}");
+        assert_eq!(
+            state_bits(&p.state),
+            state_bits(&q.state),
+            "{what}: pair {:?}",
+            p.key()
+        );
+        assert_eq!(p.normal.map(|n| vbits(&n)), q.normal.map(|n| vbits(&n)));
+    }
+    assert_eq!(scalar.counters.batched, 0);
+    seen.batched = batch.counters.batched;
+    seen
+}
+
+#[test]
+fn the_batch_equals_the_scalar_kernel_for_every_kernel_with_a_fluid() {
+    let base = contact_scene();
+    let mut kernels = 0;
+    for terms in Terms::all_kernels().into_iter().filter(|t| t.fluid) {
+        kernels += 1;
+        let sc = with_terms(&base, terms);
+        assert!(Simulation::from_scene(&sc, 0.0219).kernel.batch().is_some());
+        let seen = compare(&sc, 0.0219, 80, &terms.name());
+        // Both paths ran: most pair steps in the batch, some through the scalar kernel.
+        assert!(
+            seen.batched * 10 > seen.pair_steps * 8,
+            "{}: {seen:?}",
+            terms.name()
+        );
+        assert!(seen.batched < seen.pair_steps, "{}: {seen:?}", terms.name());
+        assert!(seen.contacts > 100, "{}: {seen:?}", terms.name());
+        if terms.tangential {
+            assert!(seen.slips > 0, "{}: {seen:?}", terms.name());
+        }
+    }
+    assert_eq!(kernels, 12);
+}
+
+#[test]
+fn the_batch_takes_nearly_every_pair_of_a_sheared_dense_scene() {
+    let sc = small_scene("r256_phi062_shear");
+    let seen = compare(&sc, 0.0219, 200, "r256_phi062_shear");
+    assert!(seen.batched * 100 > seen.pair_steps * 98, "{seen:?}");
+}
+
+#[test]
+fn other_resolutions_never_take_the_batch() {
+    for resolution in [
+        Resolution::NewtonRaphson,
+        Resolution::Dichotomy,
+        Resolution::ExactAdim,
+    ] {
+        let mut sc = small_scene("r64_phi055_shear");
+        sc.law.resolution = resolution;
+        sc.fluid.keps = 1.0;
+        let seen = compare(&sc, 0.02, 30, &format!("{resolution:?}"));
+        assert_eq!(seen.batched, 0, "{resolution:?}");
+        assert!(seen.pair_steps > 0);
+    }
+}
+
+/// The bitwise comparison can fail: one ulp more on one coordinate gives other bits.
+#[test]
+fn the_comparison_sees_one_ulp() {
+    let sc = small_scene("r256_phi062_shear");
+    let mut a = Simulation::from_scene(&sc, 0.02);
+    let mut b = Simulation::from_scene(&sc, 0.02);
+    b.particles.pos[7].x = f64::from_bits(b.particles.pos[7].x.to_bits() + 1);
+    let mut differ = false;
+    for _ in 0..5 {
+        a.step().expect("step");
+        b.step().expect("step");
+        differ |= body_bits(&a) != body_bits(&b);
+    }
+    assert!(differ);
+}
