@@ -1,5 +1,6 @@
 //! The batch step of resolution 0 (`src/law/batch.rs`) against the scalar kernel of the same
-//! terms, bit for bit.
+//! terms, bit for bit — both the variant the processor selects (AVX2 where it has it) and the
+//! baseline-instruction-set one.
 //!
 //! A simulation uses its kernel's batch step for every pair on the common path and the scalar
 //! kernel for the rest (new pairs, ends, sub-steps, second roots, contact switches). Run with
@@ -108,6 +109,8 @@ struct Seen {
 /// Run `sc` with and without the batch for `steps` steps, asserting the same bits throughout.
 fn compare(sc: &Scene, dt: f64, steps: usize, what: &str) -> Seen {
     let mut batch = Simulation::from_scene(sc, dt);
+    let mut portable = Simulation::from_scene(sc, dt);
+    portable.kernel = portable.kernel.with_portable_batch();
     let mut scalar = Simulation::from_scene(sc, dt);
     scalar.kernel = scalar.kernel.without_batch();
     assert!(scalar.kernel.batch().is_none());
@@ -115,13 +118,21 @@ fn compare(sc: &Scene, dt: f64, steps: usize, what: &str) -> Seen {
     for step in 0..steps {
         let a = batch.step();
         let b = scalar.step();
+        let c = portable.step();
         assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}: step {step}");
+        assert_eq!(format!("{c:?}"), format!("{b:?}"), "{what}: step {step}");
         assert!(a.is_ok(), "{what}: step {step}: {a:?}");
+        let bits = body_bits(&scalar);
         assert!(
-            body_bits(&batch) == body_bits(&scalar),
+            body_bits(&batch) == bits,
             "{what}: bodies differ after step {step}"
         );
+        assert!(
+            body_bits(&portable) == bits,
+            "{what}: bodies differ after step {step} (baseline instruction set)"
+        );
         assert_eq!(batch.events, scalar.events, "{what}: step {step}");
+        assert_eq!(portable.events, scalar.events, "{what}: step {step}");
         seen.pair_steps += batch.interaction_count() as u64;
         seen.contacts += batch.contacts() as u64;
         seen.slips += batch.live_interactions().filter(|it| it.state.slip).count() as u64;

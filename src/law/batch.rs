@@ -172,28 +172,99 @@ pub type BatchStep = fn(
     &mut [bool],
 );
 
-/// The batch step with tangential force `T`, roll `R`, twist `W` and friction `F` compiled in
-/// (a fluid always), for the kernel of the same terms; `None` for a dry scene.
-pub fn select(tangential: bool, roll: bool, twist: bool, friction: bool) -> BatchStep {
-    match (tangential, roll, twist, friction) {
-        (true, true, true, true) => step::<true, true, true, true>,
-        (true, true, true, false) => step::<true, true, true, false>,
-        (true, true, false, true) => step::<true, true, false, true>,
-        (true, true, false, false) => step::<true, true, false, false>,
-        (true, false, true, true) => step::<true, false, true, true>,
-        (true, false, true, false) => step::<true, false, true, false>,
-        (true, false, false, true) => step::<true, false, false, true>,
-        (true, false, false, false) => step::<true, false, false, false>,
-        (false, true, true, _) => step::<false, true, true, false>,
-        (false, true, false, _) => step::<false, true, false, false>,
-        (false, false, true, _) => step::<false, false, true, false>,
-        (false, false, false, _) => step::<false, false, false, false>,
-    }
+/// The batch step of each combination of terms, for `$step` (a generic function of the four
+/// const parameters).
+macro_rules! by_terms {
+    ($step:ident, $t:expr, $r:expr, $w:expr, $f:expr) => {
+        match ($t, $r, $w, $f) {
+            (true, true, true, true) => $step::<true, true, true, true>,
+            (true, true, true, false) => $step::<true, true, true, false>,
+            (true, true, false, true) => $step::<true, true, false, true>,
+            (true, true, false, false) => $step::<true, true, false, false>,
+            (true, false, true, true) => $step::<true, false, true, true>,
+            (true, false, true, false) => $step::<true, false, true, false>,
+            (true, false, false, true) => $step::<true, false, false, true>,
+            (true, false, false, false) => $step::<true, false, false, false>,
+            (false, true, true, _) => $step::<false, true, true, false>,
+            (false, true, false, _) => $step::<false, true, false, false>,
+            (false, false, true, _) => $step::<false, false, true, false>,
+            (false, false, false, _) => $step::<false, false, false, false>,
+        }
+    };
 }
 
-/// One batch (see [`BatchStep`]).
+/// The batch step with tangential force, roll, twist and friction compiled in as asked (a fluid
+/// always), for the kernel of the same terms: compiled for AVX2 where the processor has it
+/// (four lanes per instruction instead of two; AVX2 without FMA rounds every operation as
+/// SSE2 does, so the bits are the same), else for the baseline instruction set.
+pub fn select(tangential: bool, roll: bool, twist: bool, friction: bool) -> BatchStep {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return by_terms!(step_avx2, tangential, roll, twist, friction);
+        }
+    }
+    select_portable(tangential, roll, twist, friction)
+}
+
+/// The same, always for the baseline instruction set (what [`select`] falls back to; for
+/// checking the two against each other).
+pub fn select_portable(tangential: bool, roll: bool, twist: bool, friction: bool) -> BatchStep {
+    by_terms!(step, tangential, roll, twist, friction)
+}
+
+/// One batch (see [`BatchStep`]), baseline instruction set.
 #[allow(clippy::too_many_arguments)]
 fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
+    law: &LubricationLaw,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    dt: f64,
+    lanes: &mut Lanes,
+    scalar: &mut [bool],
+) {
+    step_body::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar)
+}
+
+/// One batch (see [`BatchStep`]), compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
+fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
+    law: &LubricationLaw,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    dt: f64,
+    lanes: &mut Lanes,
+    scalar: &mut [bool],
+) {
+    // SAFETY: `select` hands this function out only where the processor reports AVX2.
+    unsafe { step_body_avx2::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
+    law: &LubricationLaw,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    dt: f64,
+    lanes: &mut Lanes,
+    scalar: &mut [bool],
+) {
+    step_body::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar)
+}
+
+/// The stages of one batch, inlined into each instruction-set variant.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step_body<const T: bool, const R: bool, const W: bool, const F: bool>(
     law: &LubricationLaw,
     inter: &mut [Interaction],
     out: &mut [PairForces],
@@ -224,6 +295,7 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
 
 /// Load the lanes: bodies, images, history and parameters of every interaction; a lane the
 /// batch cannot take (ended, new, or never integrated) is marked off the common path.
+#[inline(always)]
 fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCell) {
     for (k, it) in inter.iter().enumerate() {
         let on_path = !it.ended && it.normal.is_some() && it.state.u != -1.;
@@ -271,6 +343,7 @@ fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCe
 /// `ScGeom` of every lane ([`crate::geometry::ScGeom::compute`], or `compute_normal` without
 /// the tangential force) and the normal relative velocity u̇n that Law2 takes from it
 /// ([`crate::geometry::ScGeom::incident_velocity_at_contact`]).
+#[inline(always)]
 fn geometry<const T: bool>(l: &mut Lanes, dt: f64) {
     for k in 0..BATCH {
         let (pos1, pos2) = (get(&l.pos1, k), get(&l.pos2, k));
@@ -310,6 +383,7 @@ fn geometry<const T: bool>(l: &mut Lanes, dt: f64) {
 /// `trapz_integrate_u` at depth 0, [`LubricationLaw::normal_force_exact`]); a lane that leaves
 /// it is marked off the path and its results are not used. On the path u = the first root > 0
 /// (not NaN), so that the shear stage never meets the scalar kernel's u ≤ 0 early return.
+#[inline(always)]
 fn normal_theta_step(l: &mut Lanes, law: &LubricationLaw, dt: f64) {
     let (theta, max_dist) = (law.theta, law.max_dist);
     for k in 0..BATCH {
@@ -319,35 +393,38 @@ fn normal_theta_step(l: &mut Lanes, law: &LubricationLaw, dt: f64) {
         let gap = -pd;
         let u_prev = l.u[k];
         // The interaction ends: left to the scalar kernel.
-        let ends = gap > max_dist * a && u_prev > -0.99 * pd;
+        let ends = (gap > max_dist * a) & (u_prev > -0.99 * pd);
         let un = -pd;
         let (nu, k_n, keps) = (l.nun[k] * 3. / 2., l.kn[k], l.keps[k]);
         let eps = 2. * l.eps[k] * a;
         let with_contact = u_prev < 2. * l.eps[k] * a;
-        let (keff, un_eff) = if with_contact {
-            (k_n + keps, (k_n * un + keps * eps) / (k_n + keps))
-        } else {
-            (k_n, un)
-        };
+        // Both contact statuses computed, one kept: straight-line code that vectorises.
+        let keff_contact = k_n + keps;
+        let un_eff_contact = (k_n * un + keps * eps) / (k_n + keps);
+        let keff = if with_contact { keff_contact } else { k_n };
+        let un_eff = if with_contact { un_eff_contact } else { un };
         let w = nu / (dt * keff);
         let b = w / theta - un_eff;
         let cc = (-l.prev_dot_u[k] * (1. - theta) / keff - w * u_prev) / theta;
         let delta = b * b - 4. * cc;
-        let (rr0, rr1) = if -cc < 1e-12 * delta {
-            (-cc / b, cc / b)
-        } else {
-            (0.5 * (-b + delta.sqrt()), 0.5 * (-b - delta.sqrt()))
-        };
+        // The first-order roots where |c| ≪ Δ, else the quadratic formula (same choice as the
+        // scalar port).
+        let first_order = -cc < 1e-12 * delta;
+        let (lin0, lin1) = (-cc / b, cc / b);
+        let sqrt_delta = delta.sqrt();
+        let (quad0, quad1) = (0.5 * (-b + sqrt_delta), 0.5 * (-b - sqrt_delta));
+        let rr0 = if first_order { lin0 } else { quad0 };
+        let rr1 = if first_order { lin1 } else { quad1 };
         let first_root_kept =
-            ((rr0 - u_prev).abs() < (rr1 - u_prev).abs() && rr0 > 0.) || rr1 <= 0.;
+            ((rr0 - u_prev).abs() < (rr1 - u_prev).abs()) & (rr0 > 0.) | (rr1 <= 0.);
         let u = rr0;
         let has_contact = u < eps;
         l.fast[k] = l.fast[k]
-            && !ends
-            && delta >= 0.
-            && rr0 > 0.
-            && first_root_kept
-            && has_contact == with_contact;
+            & !ends
+            & (delta >= 0.)
+            & (rr0 > 0.)
+            & first_root_kept
+            & (has_contact == with_contact);
         l.prev_dot_u[k] = keff * u * (un_eff - u);
         l.prev_un[k] = un;
         l.u[k] = u;
@@ -357,6 +434,7 @@ fn normal_theta_step(l: &mut Lanes, law: &LubricationLaw, dt: f64) {
 }
 
 /// ln u, and ln(2a + u) for ν_t.
+#[inline(always)]
 fn logarithms<const T: bool>(l: &mut Lanes) {
     for k in 0..BATCH {
         l.ln_u[k] = l.u[k].ln();
@@ -372,6 +450,7 @@ fn logarithms<const T: bool>(l: &mut Lanes) {
 /// `computeShearForceAndTorques` with u > 0 (which the common path guarantees):
 /// [`super::kernel`]'s `shear_and_torques` with the Maxwell element of
 /// [`LubricationLaw::maxwell_shear_force`], lane by lane.
+#[inline(always)]
 fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: bool>(
     l: &mut Lanes,
     dt: f64,
@@ -393,33 +472,26 @@ fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: 
             ft_prev -= cross(&ft_prev, &get(&l.twist_axis, k));
             let dus = get(&l.shear_inc, k);
             let kt = l.ks[k];
-            let (ft, contact_part, lubrication_part, slip);
-            if l.contact[k] {
-                let mut trial = ft_prev + dus * kt;
-                let limit = if F {
-                    let fc = l.keps[k] * (u - 2. * l.eps[k] * a);
-                    norm(&(normal * fc)) * l.mum[k].max(0.)
-                } else {
-                    0.
-                };
-                if norm(&trial) > limit {
-                    trial *= limit / norm(&trial);
-                    contact_part = trial;
-                    ft = ((trial * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut);
-                    lubrication_part = dus * nut / dt;
-                    slip = true;
-                } else {
-                    ft = trial;
-                    contact_part = trial;
-                    lubrication_part = Vec3::zeros();
-                    slip = false;
-                }
+            // The three cases of the Maxwell element, all computed, one kept per lane
+            // (straight-line code that vectorises): contact below the Coulomb limit, contact
+            // at the limit (slip), no contact.
+            let trial = ft_prev + dus * kt;
+            let limit = if F {
+                let fc = l.keps[k] * (u - 2. * l.eps[k] * a);
+                norm(&(normal * fc)) * l.mum[k].max(0.)
             } else {
-                ft = (ft_prev + dus * kt) * nut / (nut + kt * dt);
-                contact_part = Vec3::zeros();
-                lubrication_part = ft;
-                slip = false;
-            }
+                0.
+            };
+            let capped = trial * (limit / norm(&trial));
+            let slipping = ((capped * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut);
+            let slip_lubrication = dus * nut / dt;
+            let free = (ft_prev + dus * kt) * nut / (nut + kt * dt);
+            let contact = l.contact[k];
+            let slip = contact & (norm(&trial) > limit);
+            let pick = |c: bool, x: Vec3, y: Vec3| if c { x } else { y };
+            let ft = pick(contact, pick(slip, slipping, trial), free);
+            let contact_part = pick(contact, pick(slip, capped, trial), Vec3::zeros());
+            let lubrication_part = pick(contact, pick(slip, slip_lubrication, Vec3::zeros()), free);
             put(&mut l.shear_contact_force, k, contact_part);
             put(&mut l.shear_lubrication_force, k, lubrication_part);
             l.slip[k] = slip;
@@ -427,9 +499,8 @@ fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: 
             shear_force = ft;
         }
         put(&mut l.shear_force, k, shear_force);
-        if l.nun[k] > 0. {
-            l.cn[k] = 3. / 2. * l.nun[k] / u;
-        }
+        let cn = 3. / 2. * l.nun[k] / u;
+        l.cn[k] = if l.nun[k] > 0. { cn } else { l.cn[k] };
         if !(T || R || W) {
             put(&mut l.torque1, k, Vec3::zeros());
             put(&mut l.torque2, k, Vec3::zeros());
@@ -440,15 +511,17 @@ fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: 
             let rel = get(&l.ang_vel2, k) - get(&l.ang_vel1, k);
             let twist_vel = normal * dot(&rel, &normal);
             let roll_vel = rel - twist_vel;
-            if a > u {
-                let log_ratio = l.ln_a[k] - l.ln_u[k];
-                let nun = l.nun[k];
-                if R {
-                    cr = roll_vel * (nun * (3. / 2. * a + 63. / 500. * u) * log_ratio);
-                }
-                if W {
-                    ct = twist_vel * (nun * u * log_ratio);
-                }
+            // YADE applies the lubrication torques only where u < a.
+            let near = a > u;
+            let log_ratio = l.ln_a[k] - l.ln_u[k];
+            let nun = l.nun[k];
+            if R {
+                let roll = roll_vel * (nun * (3. / 2. * a + 63. / 500. * u) * log_ratio);
+                cr = if near { roll } else { Vec3::zeros() };
+            }
+            if W {
+                let twist = twist_vel * (nun * u * log_ratio);
+                ct = if near { twist } else { Vec3::zeros() };
             }
         }
         let arm = cross(&shear_force, &normal);
@@ -459,6 +532,7 @@ fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: 
 
 /// Write the common-path lanes back to their interactions and output records; flag the others
 /// for the scalar kernel.
+#[inline(always)]
 fn scatter<const T: bool>(
     l: &Lanes,
     inter: &mut [Interaction],

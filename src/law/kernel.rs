@@ -271,6 +271,20 @@ impl Kernel {
         self.batch
     }
 
+    /// The same kernel with its batch step compiled for the baseline instruction set whatever
+    /// the processor has ([`super::batch::select_portable`]; for checking it).
+    pub fn with_portable_batch(mut self) -> Self {
+        if let (Some(t), Some(_)) = (self.terms, self.batch) {
+            self.batch = Some(super::batch::select_portable(
+                t.tangential,
+                t.roll,
+                t.twist,
+                t.friction,
+            ));
+        }
+        self
+    }
+
     /// The same kernel without its batch step: every pair through [`Kernel::step`] (for
     /// checking the batch against it).
     pub fn without_batch(mut self) -> Self {
