@@ -70,7 +70,6 @@ pub struct Lanes {
     radius1: S,
     radius2: S,
     u: S,
-    prev_un: S,
     prev_dot_u: S,
     kn: S,
     ks: S,
@@ -88,9 +87,17 @@ pub struct Lanes {
     orthonormal_axis: V,
     twist_axis: V,
     undot: S,
+    /// The pair can take the common path as far as the gather can tell (alive, integrated).
+    on_path: [bool; BATCH],
     // --- normal direction
     /// The pair is on the common path (see the module's documentation).
     fast: [bool; BATCH],
+    /// The lane must be redone with every case of the normal step.
+    redo: [bool; BATCH],
+    /// u at the end of the step.
+    new_u: S,
+    /// The θ-method's memory of u̇ at the end of the step.
+    new_prev_dot_u: S,
     contact: [bool; BATCH],
     /// k (un − u).
     force: S,
@@ -125,7 +132,6 @@ impl Default for Lanes {
             radius1: s,
             radius2: s,
             u: s,
-            prev_un: s,
             prev_dot_u: s,
             kn: s,
             ks: s,
@@ -142,7 +148,11 @@ impl Default for Lanes {
             orthonormal_axis: v,
             twist_axis: v,
             undot: s,
+            on_path: [false; BATCH],
             fast: [false; BATCH],
+            redo: [false; BATCH],
+            new_u: s,
+            new_prev_dot_u: s,
             contact: [false; BATCH],
             force: s,
             ln_u: s,
@@ -299,7 +309,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool>(
 fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCell) {
     for (k, it) in inter.iter().enumerate() {
         let on_path = !it.ended && it.normal.is_some() && it.state.u != -1.;
-        l.fast[k] = on_path;
+        l.on_path[k] = on_path;
         if !on_path {
             continue;
         }
@@ -323,7 +333,6 @@ fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCe
         l.radius2[k] = p.radius[j];
         let (s, q) = (&it.state, &it.params);
         l.u[k] = s.u;
-        l.prev_un[k] = s.prev_un;
         l.prev_dot_u[k] = s.prev_dot_u;
         l.cn[k] = s.cn;
         l.kn[k] = q.kn;
@@ -336,7 +345,7 @@ fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCe
         l.ln_a[k] = q.ln_a;
     }
     for k in inter.len()..BATCH {
-        l.fast[k] = false;
+        l.on_path[k] = false;
     }
 }
 
@@ -386,63 +395,91 @@ fn geometry<const T: bool>(l: &mut Lanes, dt: f64) {
 #[inline(always)]
 fn normal_theta_step(l: &mut Lanes, law: &LubricationLaw, dt: f64) {
     let (theta, max_dist) = (law.theta, law.max_dist);
+    // Every lane as if out of asperity contact with the quadratic formula (straight-line code
+    // that vectorises), then the lanes for which that was wrong again with every case.
+    let mut any_general = false;
     for k in 0..BATCH {
-        let (r1, r2) = (l.radius1[k], l.radius2[k]);
-        let a = (r1 + r2) / 2.;
-        let pd = l.penetration_depth[k];
-        let gap = -pd;
-        let u_prev = l.u[k];
-        // The interaction ends: left to the scalar kernel.
-        let ends = (gap > max_dist * a) & (u_prev > -0.99 * pd);
-        let un = -pd;
-        let (nu, k_n, keps) = (l.nun[k] * 3. / 2., l.kn[k], l.keps[k]);
-        let eps = 2. * l.eps[k] * a;
-        let with_contact = u_prev < 2. * l.eps[k] * a;
-        // Both contact statuses computed, one kept: straight-line code that vectorises.
-        let keff_contact = k_n + keps;
-        let un_eff_contact = (k_n * un + keps * eps) / (k_n + keps);
-        let keff = if with_contact { keff_contact } else { k_n };
-        let un_eff = if with_contact { un_eff_contact } else { un };
-        let w = nu / (dt * keff);
-        let b = w / theta - un_eff;
-        let cc = (-l.prev_dot_u[k] * (1. - theta) / keff - w * u_prev) / theta;
-        let delta = b * b - 4. * cc;
-        // The first-order roots where |c| ≪ Δ, else the quadratic formula (same choice as the
-        // scalar port).
-        let first_order = -cc < 1e-12 * delta;
-        let (lin0, lin1) = (-cc / b, cc / b);
-        let sqrt_delta = delta.sqrt();
-        let (quad0, quad1) = (0.5 * (-b + sqrt_delta), 0.5 * (-b - sqrt_delta));
-        let rr0 = if first_order { lin0 } else { quad0 };
-        let rr1 = if first_order { lin1 } else { quad1 };
-        let first_root_kept =
-            ((rr0 - u_prev).abs() < (rr1 - u_prev).abs()) & (rr0 > 0.) | (rr1 <= 0.);
-        let u = rr0;
-        let has_contact = u < eps;
-        l.fast[k] = l.fast[k]
-            & !ends
-            & (delta >= 0.)
-            & (rr0 > 0.)
-            & first_root_kept
-            & (has_contact == with_contact);
-        l.prev_dot_u[k] = keff * u * (un_eff - u);
-        l.prev_un[k] = un;
-        l.u[k] = u;
-        l.force[k] = k_n * (un - u);
-        l.contact[k] = u < 2. * l.eps[k] * a;
+        let redo = normal_lane::<false>(l, k, theta, max_dist, dt) & l.on_path[k];
+        l.redo[k] = redo;
+        any_general |= redo;
     }
+    if any_general {
+        for k in 0..BATCH {
+            if l.redo[k] {
+                normal_lane::<true>(l, k, theta, max_dist, dt);
+            }
+        }
+    }
+}
+
+/// One lane of [`normal_theta_step`]. `GENERAL = false` assumes the pair out of asperity
+/// contact at the start of the step and Δ not dominated by c, and returns whether either
+/// assumption failed (the lane must then be redone with `GENERAL = true`, which handles both
+/// cases as the scalar port does, and returns false). Reads only the gathered inputs, so that a
+/// redone lane starts from them again.
+#[inline(always)]
+fn normal_lane<const GENERAL: bool>(
+    l: &mut Lanes,
+    k: usize,
+    theta: f64,
+    max_dist: f64,
+    dt: f64,
+) -> bool {
+    let (r1, r2) = (l.radius1[k], l.radius2[k]);
+    let a = (r1 + r2) / 2.;
+    let pd = l.penetration_depth[k];
+    let gap = -pd;
+    let u_prev = l.u[k];
+    // The interaction ends: left to the scalar kernel.
+    let ends = (gap > max_dist * a) & (u_prev > -0.99 * pd);
+    let un = -pd;
+    let (nu, k_n, keps) = (l.nun[k] * 3. / 2., l.kn[k], l.keps[k]);
+    let eps = 2. * l.eps[k] * a;
+    let with_contact = u_prev < 2. * l.eps[k] * a;
+    let (keff, un_eff) = if GENERAL && with_contact {
+        (k_n + keps, (k_n * un + keps * eps) / (k_n + keps))
+    } else {
+        (k_n, un)
+    };
+    let w = nu / (dt * keff);
+    let b = w / theta - un_eff;
+    let cc = (-l.prev_dot_u[k] * (1. - theta) / keff - w * u_prev) / theta;
+    let delta = b * b - 4. * cc;
+    // The first-order roots where |c| ≪ Δ, else the quadratic formula (the scalar port's
+    // choice).
+    let first_order = -cc < 1e-12 * delta;
+    let (rr0, rr1) = if GENERAL && first_order {
+        (-cc / b, cc / b)
+    } else {
+        let sqrt_delta = delta.sqrt();
+        (0.5 * (-b + sqrt_delta), 0.5 * (-b - sqrt_delta))
+    };
+    let first_root_kept = ((rr0 - u_prev).abs() < (rr1 - u_prev).abs()) & (rr0 > 0.) | (rr1 <= 0.);
+    let u = rr0;
+    let has_contact = u < eps;
+    l.fast[k] = l.on_path[k]
+        & !ends
+        & (delta >= 0.)
+        & (rr0 > 0.)
+        & first_root_kept
+        & (has_contact == with_contact);
+    l.new_prev_dot_u[k] = keff * u * (un_eff - u);
+    l.new_u[k] = u;
+    l.force[k] = k_n * (un - u);
+    l.contact[k] = u < 2. * l.eps[k] * a;
+    !GENERAL & (with_contact | first_order)
 }
 
 /// ln u, and ln(2a + u) for ν_t.
 #[inline(always)]
 fn logarithms<const T: bool>(l: &mut Lanes) {
     for k in 0..BATCH {
-        l.ln_u[k] = l.u[k].ln();
+        l.ln_u[k] = l.new_u[k].ln();
     }
     if T {
         for k in 0..BATCH {
             let a = (l.radius1[k] + l.radius2[k]) / 2.;
-            l.ln_2a_u[k] = (2. * a + l.u[k]).ln();
+            l.ln_2a_u[k] = (2. * a + l.new_u[k]).ln();
         }
     }
 }
@@ -455,26 +492,55 @@ fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: 
     l: &mut Lanes,
     dt: f64,
 ) {
+    // Every lane as if out of asperity contact (straight-line code that vectorises), then the
+    // lanes in contact again with the contact cases of the Maxwell element.
+    let mut any_contact = false;
     for k in 0..BATCH {
-        let (r1, r2) = (l.radius1[k], l.radius2[k]);
-        let a = (r1 + r2) / 2.;
-        let u = l.u[k];
-        let normal = get(&l.normal, k);
-        let pd = l.penetration_depth[k];
-        let mut shear_force = Vec3::zeros();
-        if T {
-            // ν_t (tangential_dashpot), with ln(2a + u) and ln u from the logarithm stage.
-            let nut = PI * l.eta[k] / 2. * (-2. * a + (2. * a + u) * (l.ln_2a_u[k] - l.ln_u[k]));
-            let prev = get(&l.prev_shear_force, k);
-            // ScGeom::rotate
-            let mut ft_prev = prev;
-            ft_prev -= cross(&ft_prev, &get(&l.orthonormal_axis, k));
-            ft_prev -= cross(&ft_prev, &get(&l.twist_axis, k));
-            let dus = get(&l.shear_inc, k);
-            let kt = l.ks[k];
-            // The three cases of the Maxwell element, all computed, one kept per lane
-            // (straight-line code that vectorises): contact below the Coulomb limit, contact
-            // at the limit (slip), no contact.
+        tangential_lane::<T, R, W, F, false>(l, k, dt);
+        any_contact |= l.fast[k] & l.contact[k];
+    }
+    if T && any_contact {
+        for k in 0..BATCH {
+            if l.fast[k] && l.contact[k] {
+                tangential_lane::<T, R, W, F, true>(l, k, dt);
+            }
+        }
+    }
+}
+
+/// One lane of [`tangential_and_torques`]; `CONTACT = false` takes the pair out of asperity
+/// contact, `true` handles both cases. Writes only outputs, so a lane can be redone.
+#[inline(always)]
+fn tangential_lane<
+    const T: bool,
+    const R: bool,
+    const W: bool,
+    const F: bool,
+    const CONTACT: bool,
+>(
+    l: &mut Lanes,
+    k: usize,
+    dt: f64,
+) {
+    let (r1, r2) = (l.radius1[k], l.radius2[k]);
+    let a = (r1 + r2) / 2.;
+    let u = l.new_u[k];
+    let normal = get(&l.normal, k);
+    let pd = l.penetration_depth[k];
+    let mut shear_force = Vec3::zeros();
+    if T {
+        // ν_t (tangential_dashpot), with ln(2a + u) and ln u from the logarithm stage.
+        let nut = PI * l.eta[k] / 2. * (-2. * a + (2. * a + u) * (l.ln_2a_u[k] - l.ln_u[k]));
+        let prev = get(&l.prev_shear_force, k);
+        // ScGeom::rotate
+        let mut ft_prev = prev;
+        ft_prev -= cross(&ft_prev, &get(&l.orthonormal_axis, k));
+        ft_prev -= cross(&ft_prev, &get(&l.twist_axis, k));
+        let dus = get(&l.shear_inc, k);
+        let kt = l.ks[k];
+        let free = (ft_prev + dus * kt) * nut / (nut + kt * dt);
+        let (ft, contact_part, lubrication_part, slip) = if CONTACT && l.contact[k] {
+            // The two contact cases: below the Coulomb limit, and at it (slip).
             let trial = ft_prev + dus * kt;
             let limit = if F {
                 let fc = l.keps[k] * (u - 2. * l.eps[k] * a);
@@ -482,52 +548,51 @@ fn tangential_and_torques<const T: bool, const R: bool, const W: bool, const F: 
             } else {
                 0.
             };
-            let capped = trial * (limit / norm(&trial));
-            let slipping = ((capped * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut);
-            let slip_lubrication = dus * nut / dt;
-            let free = (ft_prev + dus * kt) * nut / (nut + kt * dt);
-            let contact = l.contact[k];
-            let slip = contact & (norm(&trial) > limit);
-            let pick = |c: bool, x: Vec3, y: Vec3| if c { x } else { y };
-            let ft = pick(contact, pick(slip, slipping, trial), free);
-            let contact_part = pick(contact, pick(slip, capped, trial), Vec3::zeros());
-            let lubrication_part = pick(contact, pick(slip, slip_lubrication, Vec3::zeros()), free);
-            put(&mut l.shear_contact_force, k, contact_part);
-            put(&mut l.shear_lubrication_force, k, lubrication_part);
-            l.slip[k] = slip;
-            l.nut[k] = nut;
-            shear_force = ft;
-        }
-        put(&mut l.shear_force, k, shear_force);
-        let cn = 3. / 2. * l.nun[k] / u;
-        l.cn[k] = if l.nun[k] > 0. { cn } else { l.cn[k] };
-        if !(T || R || W) {
-            put(&mut l.torque1, k, Vec3::zeros());
-            put(&mut l.torque2, k, Vec3::zeros());
-            continue;
-        }
-        let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
-        if R || W {
-            let rel = get(&l.ang_vel2, k) - get(&l.ang_vel1, k);
-            let twist_vel = normal * dot(&rel, &normal);
-            let roll_vel = rel - twist_vel;
-            // YADE applies the lubrication torques only where u < a.
-            let near = a > u;
-            let log_ratio = l.ln_a[k] - l.ln_u[k];
-            let nun = l.nun[k];
-            if R {
-                let roll = roll_vel * (nun * (3. / 2. * a + 63. / 500. * u) * log_ratio);
-                cr = if near { roll } else { Vec3::zeros() };
+            if norm(&trial) > limit {
+                let capped = trial * (limit / norm(&trial));
+                let slipping = ((capped * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut);
+                (slipping, capped, dus * nut / dt, true)
+            } else {
+                (trial, trial, Vec3::zeros(), false)
             }
-            if W {
-                let twist = twist_vel * (nun * u * log_ratio);
-                ct = if near { twist } else { Vec3::zeros() };
-            }
-        }
-        let arm = cross(&shear_force, &normal);
-        put(&mut l.torque1, k, arm * (-(r1 - pd / 2.)) + cr + ct);
-        put(&mut l.torque2, k, arm * (-(r2 - pd / 2.)) - cr - ct);
+        } else {
+            (free, Vec3::zeros(), free, false)
+        };
+        put(&mut l.shear_contact_force, k, contact_part);
+        put(&mut l.shear_lubrication_force, k, lubrication_part);
+        l.slip[k] = slip;
+        l.nut[k] = nut;
+        shear_force = ft;
     }
+    put(&mut l.shear_force, k, shear_force);
+    let cn = 3. / 2. * l.nun[k] / u;
+    l.cn[k] = if l.nun[k] > 0. { cn } else { l.cn[k] };
+    if !(T || R || W) {
+        put(&mut l.torque1, k, Vec3::zeros());
+        put(&mut l.torque2, k, Vec3::zeros());
+        return;
+    }
+    let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
+    if R || W {
+        let rel = get(&l.ang_vel2, k) - get(&l.ang_vel1, k);
+        let twist_vel = normal * dot(&rel, &normal);
+        let roll_vel = rel - twist_vel;
+        // YADE applies the lubrication torques only where u < a.
+        let near = a > u;
+        let log_ratio = l.ln_a[k] - l.ln_u[k];
+        let nun = l.nun[k];
+        if R {
+            let roll = roll_vel * (nun * (3. / 2. * a + 63. / 500. * u) * log_ratio);
+            cr = if near { roll } else { Vec3::zeros() };
+        }
+        if W {
+            let twist = twist_vel * (nun * u * log_ratio);
+            ct = if near { twist } else { Vec3::zeros() };
+        }
+    }
+    let arm = cross(&shear_force, &normal);
+    put(&mut l.torque1, k, arm * (-(r1 - pd / 2.)) + cr + ct);
+    put(&mut l.torque2, k, arm * (-(r2 - pd / 2.)) - cr - ct);
 }
 
 /// Write the common-path lanes back to their interactions and output records; flag the others
@@ -548,9 +613,10 @@ fn scatter<const T: bool>(
         let normal = get(&l.normal, k);
         let a = (l.radius1[k] + l.radius2[k]) / 2.;
         let s = &mut it.state;
-        s.prev_dot_u = l.prev_dot_u[k];
-        s.prev_un = l.prev_un[k];
-        s.u = l.u[k];
+        let un = -l.penetration_depth[k];
+        s.prev_dot_u = l.new_prev_dot_u[k];
+        s.prev_un = un;
+        s.u = l.new_u[k];
         s.normal_force = normal * l.force[k];
         s.contact = l.contact[k];
         let fc = if s.contact {
@@ -560,7 +626,7 @@ fn scatter<const T: bool>(
         };
         s.normal_contact_force = normal * fc;
         s.normal_lubrication_force = s.normal_force - s.normal_contact_force;
-        s.ue = l.prev_un[k] - s.u;
+        s.ue = un - s.u;
         s.shear_force = get(&l.shear_force, k);
         if T {
             s.shear_contact_force = get(&l.shear_contact_force, k);
