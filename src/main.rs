@@ -401,16 +401,31 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
     }
 }
 
-fn main() -> ExitCode {
-    // The main thread is one of rayon's workers (the only one with RAYON_NUM_THREADS=1): a
-    // single-threaded run then executes every parallel loop inline instead of handing each one
-    // to a pool thread and sleeping until it is done, four thread switches per step.
+/// With one thread (`RAYON_NUM_THREADS=1`, or a one-core machine), make the main thread rayon's
+/// only worker: every parallel loop then runs inline instead of being handed to a pool thread
+/// while the main thread sleeps until it is done (several thread switches per step, about 15%
+/// of a step on bench/paper_n1000). With more threads the pool is rayon's default: a main
+/// thread among the workers measurably slows the two-thread runs there.
+fn single_threaded_pool_inline() {
+    let threads = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads != 1 {
+        return;
+    }
     if let Err(e) = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
         .use_current_thread()
         .build_global()
     {
         eprintln!("warning: rayon thread pool: {e}");
     }
+}
+
+fn main() -> ExitCode {
+    single_threaded_pool_inline();
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {

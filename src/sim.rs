@@ -32,6 +32,9 @@ use crate::vec3::Vec3;
 /// number of threads).
 const PAIR_CHUNK: usize = 256;
 
+/// Candidates per task of the parallel search for new interactions (fixed, as above).
+const CANDIDATE_CHUNK: usize = 2048;
+
 /// A pair's viscous coefficients with its normal (implicit integrator).
 type NormalCoupling = (PairCoupling, Vec3);
 
@@ -309,39 +312,52 @@ impl Simulation {
         {
             self.compact();
         }
-        let p = &self.particles;
-        let mut created = Vec::new();
-        let mut k = 0;
-        for c in &self.neighbors.candidates {
-            let key = (c.i, c.j);
-            while k < self.keys.len() && self.keys[k] < key {
-                k += 1;
-            }
-            if k < self.keys.len() && self.keys[k] == key && self.forces[k].live {
-                continue;
-            }
-            if self.fresh.binary_search_by_key(&key, |it| it.key()).is_ok() {
-                continue;
-            }
-            let (i, j) = (c.i as usize, c.j as usize);
-            let image = p.pos[j] + self.cell.shift_pos(&c.cell_dist);
-            if within_detection(
-                &p.pos[i],
-                &image,
-                p.radius[i],
-                p.radius[j],
-                self.detection_factor,
-            ) {
-                let params = PairParams::from_materials(
-                    &self.material,
-                    p.radius[i],
-                    &self.material,
-                    p.radius[j],
-                    &self.fluid,
-                );
-                created.push(Interaction::new(c.i, c.j, c.cell_dist, params));
-            }
-        }
+        // Fixed chunks of the sorted candidates, each merged with the sorted keys from its own
+        // start: the pairs created come out in key order whatever the number of threads.
+        let (p, cell, keys, forces, fresh) = (
+            &self.particles,
+            &self.cell,
+            &self.keys,
+            &self.forces,
+            &self.fresh,
+        );
+        let all_live = self.dead == 0;
+        let (material, fluid, factor) = (&self.material, &self.fluid, self.detection_factor);
+        let created: Vec<Interaction> = self
+            .neighbors
+            .candidates
+            .par_chunks(CANDIDATE_CHUNK)
+            .flat_map_iter(|chunk| {
+                let first = (chunk[0].i, chunk[0].j);
+                let mut k = keys.partition_point(|key| *key < first);
+                let mut out = Vec::new();
+                for c in chunk {
+                    let key = (c.i, c.j);
+                    while k < keys.len() && keys[k] < key {
+                        k += 1;
+                    }
+                    if k < keys.len() && keys[k] == key && (all_live || forces[k].live) {
+                        continue;
+                    }
+                    if fresh.binary_search_by_key(&key, |it| it.key()).is_ok() {
+                        continue;
+                    }
+                    let (i, j) = (c.i as usize, c.j as usize);
+                    let image = p.pos[j] + cell.shift_pos(&c.cell_dist);
+                    if within_detection(&p.pos[i], &image, p.radius[i], p.radius[j], factor) {
+                        let params = PairParams::from_materials(
+                            material,
+                            p.radius[i],
+                            material,
+                            p.radius[j],
+                            fluid,
+                        );
+                        out.push(Interaction::new(c.i, c.j, c.cell_dist, params));
+                    }
+                }
+                out
+            })
+            .collect();
         if !created.is_empty() {
             self.counters.created += created.len() as u64;
             let fresh = std::mem::take(&mut self.fresh);
