@@ -98,6 +98,9 @@ impl Newton {
             .zip(vel.par_iter_mut())
             .zip(ang_vel.par_iter_mut())
             .enumerate()
+            // A few microseconds of work per thousand bodies: split only where that pays for
+            // waking another thread.
+            .with_min_len(crate::par::MIN_BODIES_PER_TASK)
             .for_each(|(b, ((x, v), w))| {
                 let m = mass[b];
                 let f = force[b];

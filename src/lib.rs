@@ -57,6 +57,7 @@ pub mod neighbors;
 pub mod output;
 pub mod packing;
 pub mod pair;
+pub mod par;
 pub mod particles;
 pub mod point;
 pub mod protocol;

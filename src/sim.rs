@@ -630,31 +630,38 @@ fn pair_forces_batched(
     let mut err = None;
     let mut ended = 0;
     let mut batched = 0;
-    let mut lanes = Box::<Lanes>::default();
-    let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
-    for (b, (inter, out)) in chunks.enumerate() {
-        let mut scalar = [false; BATCH];
-        let scalar = &mut scalar[..inter.len()];
-        batch(law.0, inter, out, p, cell, dt, &mut lanes, scalar);
-        for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
-            if !scalar[k] {
+    LANES.with_borrow_mut(|lanes| {
+        let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
+        for (b, (inter, out)) in chunks.enumerate() {
+            let mut scalar = [false; BATCH];
+            let scalar = &mut scalar[..inter.len()];
+            batch(law.0, inter, out, p, cell, dt, lanes, scalar);
+            for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+                if !scalar[k] {
+                    if it.ended {
+                        f.live = false;
+                    } else {
+                        batched += 1;
+                    }
+                    continue;
+                }
+                if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
+                    err.get_or_insert((first + b * BATCH + k, e));
+                }
                 if it.ended {
                     f.live = false;
-                } else {
-                    batched += 1;
+                    ended += 1;
                 }
-                continue;
-            }
-            if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
-                err.get_or_insert((first + b * BATCH + k, e));
-            }
-            if it.ended {
-                f.live = false;
-                ended += 1;
             }
         }
-    }
+    });
     (ev, err, ended, batched)
+}
+
+thread_local! {
+    /// Each thread's working storage for the batch step (every batch writes the lanes it
+    /// reads, so it is neither cleared nor reallocated between chunks).
+    static LANES: std::cell::RefCell<Box<Lanes>> = std::cell::RefCell::new(Box::default());
 }
 
 /// One interaction's step: geometry, then the law, by the scene's kernel; results go to the
