@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
 # Speed of rheodem against YADE on the paper's dense scene, measured in one invocation.
 #
-#   ci/bench_vs_yade.sh [STEPS]
+#   ci/bench_vs_yade.sh [STEPS] [REPEATS]
 #
 # bench/paper_n1000: N = 1000, phi = 0.60, simple shear at gdot* = 1e-4, eps = 1e-3,
 # keps = 5e4, frictionless, resolution 0, detection factor 2, MaxDist 2, dt = 0.15 t_rot.
 # The same scene and number of steps run in `yade -j1`, `yade -j2`, rheodem on 1 and on 2
-# threads; each engine's own wall time of the stepping loop is used (start-up excluded). Then
-# rheodem alone on N = 250, 4000 and 32000 (scenes made by `rheodem pack`) for the cost per
-# particle-step against N. The last line is
+# threads; each engine's own wall time of the stepping loop is used (start-up excluded). This
+# machine is shared and noisy (the same run varies by 30%), so each of the four runs is repeated
+# REPEATS times (default 3), interleaved, and the fastest of each is kept: the least disturbed
+# estimate of each engine's own speed, taken the same way for YADE and for rheodem. Then
+# rheodem alone on N = 250, 1000, 4000 and 32000 (scenes made by `rheodem pack`) for the cost
+# per particle-step against N, in steady stepping: the first step (which builds the neighbour
+# list and creates every interaction, and is printed apart) is taken out. The last line is
 #   rheodem/yade-j1 speedup: 1 thread X.XX, 2 threads Y.YY
 # Needs Debian's yade (apt-get install -y yade). Timings only; no test depends on them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-400}
+repeats=${2:-3}
 cargo build --release --locked -q
 bin=target/release/rheodem
 work=$(mktemp -d)
@@ -26,17 +31,27 @@ sed "s/^steps = .*/steps = $steps/; s/^record_every = .*/record_every = $steps/"
 wall() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['wall_seconds'])" "$1"; }
 ms() { python3 -c "import sys; print(f'{1e3*float(sys.argv[1])/int(sys.argv[2]):.3f}')" "$1" "$2"; }
 
-for j in 1 2; do
-  python3 ci/yade_guard.py --timeout 1200 --log "$work/yade_j$j.log" -- \
-    yade -n -j$j -x yade_scripts/run.py "$scene_dir/scene.toml" "$work/yade_j$j" >/dev/null
+# best NAME WALL: keep the smaller of the recorded and the new wall time of NAME.
+declare -A fastest
+best() {
+  if [[ -z ${fastest[$1]:-} ]] || python3 -c "import sys; sys.exit(float(sys.argv[1]) >= float(sys.argv[2]))" "$2" "${fastest[$1]}"; then
+    fastest[$1]=$2
+  fi
+}
+for rep in $(seq "$repeats"); do
+  for j in 1 2; do
+    python3 ci/yade_guard.py --timeout 1200 --log "$work/yade_j$j.log" -- \
+      yade -n -j$j -x yade_scripts/run.py "$scene_dir/scene.toml" "$work/yade_j$j" >/dev/null
+    best y$j "$(wall "$work/yade_j$j/run.json")"
+  done
+  for t in 1 2; do
+    RAYON_NUM_THREADS=$t $bin run "$scene_dir/scene.toml" --out "$work/rheodem_t$t" >/dev/null
+    best r$t "$(wall "$work/rheodem_t$t/run.json")"
+  done
 done
-for t in 1 2; do
-  RAYON_NUM_THREADS=$t $bin run "$scene_dir/scene.toml" --out "$work/rheodem_t$t" >/dev/null
-done
-y1=$(wall "$work/yade_j1/run.json"); y2=$(wall "$work/yade_j2/run.json")
-r1=$(wall "$work/rheodem_t1/run.json"); r2=$(wall "$work/rheodem_t2/run.json")
+y1=${fastest[y1]}; y2=${fastest[y2]}; r1=${fastest[r1]}; r2=${fastest[r2]}
 inter=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['interactions_at_end'])" "$work/rheodem_t1/run.json")
-echo "scene: N = 1000, phi = 0.60, $steps steps, $inter interactions at the end"
+echo "scene: N = 1000, phi = 0.60, $steps steps, $inter interactions at the end (fastest of $repeats runs each)"
 echo "yade -j1:          $(ms "$y1" "$steps") ms/step"
 echo "yade -j2:          $(ms "$y2" "$steps") ms/step"
 echo "rheodem 1 thread:  $(ms "$r1" "$steps") ms/step"
@@ -46,16 +61,23 @@ if ! $bin compare "$work/yade_j1/timeseries.csv" "$work/rheodem_t1/timeseries.cs
 fi
 
 echo "cost per particle-step (rheodem, 1 thread):"
+echo "  (steady stepping: the wall time after the first step, which builds the neighbour list and"
+echo "  creates every interaction, over the remaining steps)"
 for n in 250 1000 4000 32000; do
-  s=$(( n >= 32000 ? 100 : (n >= 4000 ? 100 : 200) ))
+  s=$(( n >= 32000 ? 30 : (n >= 4000 ? 100 : (n >= 1000 ? 400 : 1000)) ))
   $bin pack --n $n --phi 0.6 --seed 1 --steps $s --record-every $s --out "$work/p$n" >/dev/null
-  RAYON_NUM_THREADS=1 $bin run "$work/p$n/scene.toml" --out "$work/o$n" >/dev/null
-  python3 - "$work/o$n/run.json" $n $s <<'PY'
-import json, sys
-r = json.load(open(sys.argv[1])); n, s = int(sys.argv[2]), int(sys.argv[3])
-w = r["wall_seconds"]
-print(f"  N = {n:6d}: {1e3*w/s:9.3f} ms/step, {1e6*w/(s*n):6.3f} us/particle-step, "
-      f"{1e9*w/(s*r['interactions_at_end']):6.1f} ns/interaction-step")
+  for rep in $(seq "$repeats"); do
+    RAYON_NUM_THREADS=1 $bin run "$work/p$n/scene.toml" --out "$work/o$n/$rep" >/dev/null
+  done
+  python3 - "$work/o$n" $n $s <<'PY'
+import json, pathlib, sys
+runs = [json.load(open(f)) for f in pathlib.Path(sys.argv[1]).glob("*/run.json")]
+n, s = int(sys.argv[2]), int(sys.argv[3])
+r = min(runs, key=lambda r: r["wall_seconds"] - r["first_step_seconds"])
+first = r["first_step_seconds"]
+w = (r["wall_seconds"] - first) / (s - 1)
+print(f"  N = {n:6d}: {1e3*w:9.3f} ms/step, {1e6*w/n:6.3f} us/particle-step, "
+      f"{1e9*w/r['interactions_at_end']:6.1f} ns/interaction-step (first step {1e3*first:.0f} ms)")
 PY
 done
 python3 - "$y1" "$r1" "$r2" <<'PY'

@@ -315,6 +315,9 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
     let mut last_checkpoint = Instant::now();
     let mut interrupted = false;
     let mut done = false;
+    // Wall time up to the end of this invocation's first step (neighbour list built and every
+    // interaction created there), reported apart from the steady stepping.
+    let mut first_step_seconds = None;
     while !done {
         let (step, time, dt) = (st.sim.iter, st.sim.time, st.sim.dt);
         if step >= st.steps_cap {
@@ -334,7 +337,9 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             }
             break;
         }
-        if let Err(e) = st.sim.step() {
+        let stepped = st.sim.step();
+        first_step_seconds.get_or_insert_with(|| start.elapsed().as_secs_f64());
+        if let Err(e) = stepped {
             return Err(match e {
                 Error::Law { step, source } => Error::Unstable {
                     step,
@@ -454,6 +459,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         "steps": report.steps,
         "dt": st.sim.dt,
         "wall_seconds": report.wall_seconds,
+        "first_step_seconds": first_step_seconds,
         "particles": n,
         "interactions_at_end": report.interactions,
         "interactions_created": st.sim.counters.created,

@@ -718,6 +718,13 @@ fn pair_step(
 
 /// Merge two vectors sorted by key.
 fn merge_sorted(a: Vec<Interaction>, b: Vec<Interaction>) -> Vec<Interaction> {
+    // One side empty (the first step, most compactions): no copy of the other.
+    if a.is_empty() {
+        return b;
+    }
+    if b.is_empty() {
+        return a;
+    }
     let mut out = Vec::with_capacity(a.len() + b.len());
     let mut ia = a.into_iter().peekable();
     let mut ib = b.into_iter().peekable();
