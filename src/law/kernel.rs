@@ -41,7 +41,9 @@
 //! sums, which start from +0, are the same bits either way.
 //!
 //! At most 15 kernels are compiled: with a fluid, tangential × roll × twist, and friction only
-//! with tangential (12); dry, tangential with or without friction, or nothing (3).
+//! with tangential (12); dry, tangential with or without friction, or nothing (3). Each of the 12
+//! with a fluid also has a batch step for resolution 0 ([`super::batch`]: the same operations
+//! over 32 pairs at once, same bits), which the pair loop uses where [`Kernel::batch`] gives one.
 
 use super::batch::BatchStep;
 use super::{BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState};
