@@ -15,9 +15,19 @@ fn bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_rheodem"))
 }
 
+/// The same point sheared to strain 3: long enough (about a second) that a SIGKILL soon after
+/// the first checkpoint finds the run still going, however fast the engine gets on this scene.
+const LONG_POINT: &str =
+    "[suspension]\nn = 60\nphi = 0.45\ngdot_star = 1.0e-3\nstokes = 7.0e-2\nseed = 5\n\
+[protocol]\nstrain = 3.0\naverage_strain = 0.3\ncompression_gain = 4.0e-3\n";
+
 fn write_point(dir: &Path) -> PathBuf {
+    write_point_text(dir, POINT)
+}
+
+fn write_point_text(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("point.toml");
-    std::fs::write(&p, POINT).unwrap();
+    std::fs::write(&p, text).unwrap();
     p
 }
 
@@ -26,7 +36,11 @@ fn read(p: &Path) -> String {
 }
 
 fn uninterrupted(dir: &Path) -> PathBuf {
-    let point = write_point(dir);
+    uninterrupted_point(dir, POINT)
+}
+
+fn uninterrupted_point(dir: &Path, text: &str) -> PathBuf {
+    let point = write_point_text(dir, text);
     let out = dir.join("whole");
     let st = Command::new(bin())
         .arg("run")
@@ -103,8 +117,8 @@ fn interrupted_then_resumed_equals_uninterrupted() {
 #[test]
 fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
     let dir = tempfile::tempdir().unwrap();
-    let whole = uninterrupted(dir.path());
-    let point = write_point(dir.path());
+    let whole = uninterrupted_point(dir.path(), LONG_POINT);
+    let point = write_point_text(dir.path(), LONG_POINT);
     let out = dir.path().join("killed");
     let mut child = Command::new(bin())
         .arg("run")
@@ -123,7 +137,7 @@ fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(250));
+    std::thread::sleep(Duration::from_millis(50));
     child.kill().unwrap(); // SIGKILL
     let status = child.wait().unwrap();
     assert!(!status.success(), "the run was killed before finishing");
