@@ -11,59 +11,16 @@
 //! contact switches, with the counts showing that both paths ran; on a sheared dense scene where
 //! the batch takes nearly every pair; and that resolutions other than 0 never take it.
 
+mod common;
+
 use std::path::Path;
+
+use common::{body_bits, state_bits, vbits};
 
 use rheodem::config::scene::Scene;
 use rheodem::law::kernel::Terms;
-use rheodem::law::{LubricationState, Resolution};
+use rheodem::law::Resolution;
 use rheodem::sim::Simulation;
-use rheodem::vec3::Vec3;
-
-fn vbits(v: &Vec3) -> [u64; 3] {
-    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
-}
-
-fn state_bits(s: &LubricationState) -> Vec<u64> {
-    let mut b = vec![
-        s.u.to_bits(),
-        s.ue.to_bits(),
-        s.prev_un.to_bits(),
-        s.prev_dot_u.to_bits(),
-        s.delta.to_bits(),
-        s.contact as u64,
-        s.slip as u64,
-        s.cn.to_bits(),
-        s.cs.to_bits(),
-    ];
-    for v in [
-        &s.normal_force,
-        &s.normal_contact_force,
-        &s.normal_lubrication_force,
-        &s.shear_force,
-        &s.shear_contact_force,
-        &s.shear_lubrication_force,
-    ] {
-        b.extend_from_slice(&vbits(v));
-    }
-    b
-}
-
-fn body_bits(sim: &Simulation) -> Vec<u64> {
-    let p = &sim.particles;
-    let mut b = Vec::with_capacity(15 * p.len());
-    for k in 0..p.len() {
-        for v in [
-            &p.pos[k],
-            &p.vel[k],
-            &p.ang_vel[k],
-            &p.force[k],
-            &p.torque[k],
-        ] {
-            b.extend_from_slice(&vbits(v));
-        }
-    }
-    b
-}
 
 fn small_scene(name: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))

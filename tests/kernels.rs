@@ -20,7 +20,11 @@
 //! +0 torques and the full kernel's are ±0 (0 crossed with the normal); they are compared as
 //! numbers there, and the per-body torques, which sum them from +0, bit for bit.
 
+mod common;
+
 use std::path::Path;
+
+use common::{body_bits, state_bits, vbits};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -37,36 +41,6 @@ use rheodem::vec3::{cross, norm, Mat3, Vec3};
 
 // ---------------------------------------------------------------------------------------------
 // Bitwise comparison
-
-fn vbits(v: &Vec3) -> [u64; 3] {
-    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
-}
-
-/// Every field of the pair state, as bits.
-fn state_bits(s: &LubricationState) -> Vec<u64> {
-    let mut b = vec![
-        s.u.to_bits(),
-        s.ue.to_bits(),
-        s.prev_un.to_bits(),
-        s.prev_dot_u.to_bits(),
-        s.delta.to_bits(),
-        s.contact as u64,
-        s.slip as u64,
-        s.cn.to_bits(),
-        s.cs.to_bits(),
-    ];
-    for v in [
-        &s.normal_force,
-        &s.normal_contact_force,
-        &s.normal_lubrication_force,
-        &s.shear_force,
-        &s.shear_contact_force,
-        &s.shear_lubrication_force,
-    ] {
-        b.extend_from_slice(&vbits(v));
-    }
-    b
-}
 
 /// One pair: the law's output, its history and its counts, as a kernel leaves them.
 #[derive(Debug, Clone)]
@@ -653,23 +627,6 @@ fn scene_with(base: &Scene, terms: Terms) -> Scene {
         sc.material.friction_angle = 0.0;
     }
     sc
-}
-
-fn body_bits(sim: &Simulation) -> Vec<u64> {
-    let p = &sim.particles;
-    let mut b = Vec::with_capacity(15 * p.len());
-    for k in 0..p.len() {
-        for v in [
-            &p.pos[k],
-            &p.vel[k],
-            &p.ang_vel[k],
-            &p.force[k],
-            &p.torque[k],
-        ] {
-            b.extend_from_slice(&vbits(v));
-        }
-    }
-    b
 }
 
 const BODY_STEPS: usize = 60;

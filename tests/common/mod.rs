@@ -1,0 +1,54 @@
+//! Helpers shared by the integration tests that compare runs bit for bit.
+
+use rheodem::law::LubricationState;
+use rheodem::sim::Simulation;
+use rheodem::vec3::Vec3;
+
+/// The bits of a vector's components.
+pub fn vbits(v: &Vec3) -> [u64; 3] {
+    [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
+}
+
+/// Every field of the pair state, as bits.
+pub fn state_bits(s: &LubricationState) -> Vec<u64> {
+    let mut b = vec![
+        s.u.to_bits(),
+        s.ue.to_bits(),
+        s.prev_un.to_bits(),
+        s.prev_dot_u.to_bits(),
+        s.delta.to_bits(),
+        s.contact as u64,
+        s.slip as u64,
+        s.cn.to_bits(),
+        s.cs.to_bits(),
+    ];
+    for v in [
+        &s.normal_force,
+        &s.normal_contact_force,
+        &s.normal_lubrication_force,
+        &s.shear_force,
+        &s.shear_contact_force,
+        &s.shear_lubrication_force,
+    ] {
+        b.extend_from_slice(&vbits(v));
+    }
+    b
+}
+
+/// Every body's position, velocity, angular velocity, force and torque, as bits.
+pub fn body_bits(sim: &Simulation) -> Vec<u64> {
+    let p = &sim.particles;
+    let mut b = Vec::with_capacity(15 * p.len());
+    for k in 0..p.len() {
+        for v in [
+            &p.pos[k],
+            &p.vel[k],
+            &p.ang_vel[k],
+            &p.force[k],
+            &p.torque[k],
+        ] {
+            b.extend_from_slice(&vbits(v));
+        }
+    }
+    b
+}
