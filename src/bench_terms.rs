@@ -193,24 +193,6 @@ pub struct TermsReport {
     pub measurements: Vec<(usize, &'static str, String, f64, f64)>,
 }
 
-/// Every body's position, velocity, spin, force and torque, as bits.
-fn body_bits(sim: &Simulation) -> Vec<u64> {
-    let p = &sim.particles;
-    let mut b = Vec::with_capacity(15 * p.len());
-    for k in 0..p.len() {
-        for v in [
-            &p.pos[k],
-            &p.vel[k],
-            &p.ang_vel[k],
-            &p.force[k],
-            &p.torque[k],
-        ] {
-            b.extend(v.iter().map(|x| x.to_bits()));
-        }
-    }
-    b
-}
-
 /// Nanoseconds the threads of this process have spent on a CPU (`CLOCK_PROCESS_CPUTIME_ID`).
 #[cfg(unix)]
 fn on_cpu_ns() -> Option<u64> {
@@ -323,7 +305,7 @@ fn run_in_pool(args: &TermsArgs, scene: &Scene, dt: f64) -> Result<TermsReport, 
                 // f64::min ignores a NaN: unknown on-CPU times stay infinite, reported as NaN.
                 best_cpu[k][which] = best_cpu[k][which].min(cpu_ms);
                 measurements.push((round, c.name, kernel.name(), ms, cpu_ms));
-                bits[which] = Some(body_bits(&sim));
+                bits[which] = Some(sim.body_bits());
                 ends[k] = (sim.interactions().len(), sim.contacts());
             }
             identical[k] &= bits[0] == bits[1];

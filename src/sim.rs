@@ -496,6 +496,25 @@ impl Simulation {
         self.dead += main_ended;
     }
 
+    /// Every body's position, velocity, angular velocity, force and torque, as bits (for
+    /// checking that two runs are the same bit for bit).
+    pub fn body_bits(&self) -> Vec<u64> {
+        let p = &self.particles;
+        let mut b = Vec::with_capacity(15 * p.len());
+        for k in 0..p.len() {
+            for v in [
+                &p.pos[k],
+                &p.vel[k],
+                &p.ang_vel[k],
+                &p.force[k],
+                &p.torque[k],
+            ] {
+                b.extend(v.iter().map(|x| x.to_bits()));
+            }
+        }
+        b
+    }
+
     /// Number of interactions in asperity contact.
     pub fn contacts(&self) -> usize {
         self.live_interactions()

@@ -15,7 +15,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{body_bits, state_bits, vbits};
+use common::{body_bits, scene_with, state_bits, vbits};
 
 use rheodem::config::scene::Scene;
 use rheodem::law::kernel::Terms;
@@ -39,17 +39,6 @@ fn contact_scene() -> Scene {
     // Radii 0.04% larger: the closest pairs start just outside the asperity height 2εa.
     for s in &mut sc.spheres {
         s.radius *= 1.0004;
-    }
-    sc
-}
-
-fn with_terms(base: &Scene, terms: Terms) -> Scene {
-    let mut sc = base.clone();
-    sc.law.tangential = terms.tangential;
-    sc.law.roll = terms.roll;
-    sc.law.twist = terms.twist;
-    if !terms.friction {
-        sc.material.friction_angle = 0.0;
     }
     sc
 }
@@ -120,7 +109,7 @@ fn the_batch_equals_the_scalar_kernel_for_every_kernel_with_a_fluid() {
     let mut kernels = 0;
     for terms in Terms::all_kernels().into_iter().filter(|t| t.fluid) {
         kernels += 1;
-        let sc = with_terms(&base, terms);
+        let sc = scene_with(&base, terms);
         assert!(Simulation::from_scene(&sc, 0.0219).kernel.batch().is_some());
         let seen = compare(&sc, 0.0219, 80, &terms.name());
         // Both paths ran: most pair steps in the batch, some through the scalar kernel.

@@ -24,7 +24,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{body_bits, state_bits, vbits};
+use common::{body_bits, scene_with, state_bits, vbits};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -610,22 +610,6 @@ fn friction_scene() -> Scene {
     // Compress ten times faster than the reference run, so that pairs reach asperity contact
     // within the few steps run here.
     sc.cell.vel_grad *= 10.0;
-    sc
-}
-
-/// The scene with exactly `terms`: the switches, η = 0 when dry, the friction angle 0 when
-/// frictionless.
-fn scene_with(base: &Scene, terms: Terms) -> Scene {
-    let mut sc = base.clone();
-    sc.law.tangential = terms.tangential;
-    sc.law.roll = terms.roll;
-    sc.law.twist = terms.twist;
-    if !terms.fluid {
-        sc.fluid.eta = 0.0;
-    }
-    if !terms.friction {
-        sc.material.friction_angle = 0.0;
-    }
     sc
 }
 

@@ -1,5 +1,7 @@
 //! Helpers shared by the integration tests that compare runs bit for bit.
 
+use rheodem::config::scene::Scene;
+use rheodem::law::kernel::Terms;
 use rheodem::law::LubricationState;
 use rheodem::sim::Simulation;
 use rheodem::vec3::Vec3;
@@ -37,18 +39,21 @@ pub fn state_bits(s: &LubricationState) -> Vec<u64> {
 
 /// Every body's position, velocity, angular velocity, force and torque, as bits.
 pub fn body_bits(sim: &Simulation) -> Vec<u64> {
-    let p = &sim.particles;
-    let mut b = Vec::with_capacity(15 * p.len());
-    for k in 0..p.len() {
-        for v in [
-            &p.pos[k],
-            &p.vel[k],
-            &p.ang_vel[k],
-            &p.force[k],
-            &p.torque[k],
-        ] {
-            b.extend_from_slice(&vbits(v));
-        }
+    sim.body_bits()
+}
+
+/// The scene with exactly `terms`: the switches, η = 0 when dry, the friction angle 0 when
+/// frictionless.
+pub fn scene_with(base: &Scene, terms: Terms) -> Scene {
+    let mut sc = base.clone();
+    sc.law.tangential = terms.tangential;
+    sc.law.roll = terms.roll;
+    sc.law.twist = terms.twist;
+    if !terms.fluid {
+        sc.fluid.eta = 0.0;
     }
-    b
+    if !terms.friction {
+        sc.material.friction_angle = 0.0;
+    }
+    sc
 }
