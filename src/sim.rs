@@ -549,6 +549,15 @@ fn for_each_pair_of_body(
     } else {
         &[]
     };
+    if fresh_adj.is_empty() {
+        // Nothing created since the last compaction (most steps): the sorted storage alone.
+        for &(k, _, first) in main {
+            if forces[k as usize].live {
+                visit(false, k as usize, first);
+            }
+        }
+        return;
+    }
     let lo = fresh_adj.partition_point(|e| (e.0 as usize) < b);
     let hi = fresh_adj.partition_point(|e| (e.0 as usize) <= b);
     let extra = &fresh_adj[lo..hi];
