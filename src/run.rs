@@ -65,6 +65,16 @@ pub struct RunReport {
     pub interrupted: bool,
 }
 
+/// The layout of `checkpoint.bin`: raised whenever the state it holds changes shape (2: the
+/// engine counters gained `batched`), so that a checkpoint of another layout is refused with a
+/// message instead of being misread.
+const CHECKPOINT_FORMAT: u32 = 2;
+
+/// The first line of every checkpoint.
+fn checkpoint_header() -> String {
+    format!("rheodem checkpoint format {CHECKPOINT_FORMAT}\n")
+}
+
 /// Everything needed to continue a run.
 #[derive(Serialize, Deserialize)]
 struct Checkpoint {
@@ -153,11 +163,13 @@ impl RunState {
         let tmp = out.join("checkpoint.bin.tmp");
         let f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
         let mut w = std::io::BufWriter::new(f);
+        use std::io::Write;
+        w.write_all(checkpoint_header().as_bytes())
+            .map_err(io_err(&tmp))?;
         bincode::serialize_into(&mut w, &c).map_err(|e| Error::Io {
             path: tmp.display().to_string(),
             source: std::io::Error::other(e.to_string()),
         })?;
-        use std::io::Write;
         w.flush().map_err(io_err(&tmp))?;
         w.get_ref().sync_all().map_err(io_err(&tmp))?;
         std::fs::rename(&tmp, &path).map_err(io_err(&path))
@@ -166,11 +178,31 @@ impl RunState {
     fn restore(out: &Path) -> Result<Self, Error> {
         let path = out.join("checkpoint.bin");
         let f = std::fs::File::open(&path).map_err(io_err(&path))?;
-        let c: Checkpoint =
-            bincode::deserialize_from(std::io::BufReader::new(f)).map_err(|e| Error::Io {
-                path: path.display().to_string(),
-                source: std::io::Error::other(format!("not a rheodem checkpoint: {e}")),
-            })?;
+        let mut r = std::io::BufReader::new(f);
+        let bad = |what: String| Error::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::other(what),
+        };
+        let header = checkpoint_header();
+        let mut found = Vec::with_capacity(header.len());
+        use std::io::BufRead;
+        r.read_until(b'\n', &mut found).map_err(io_err(&path))?;
+        if found != header.as_bytes() {
+            let found = String::from_utf8_lossy(&found);
+            let found = found.trim_end();
+            return Err(bad(if found.starts_with("rheodem checkpoint ") {
+                format!(
+                    "{found}, but this rheodem {} reads format {CHECKPOINT_FORMAT}: run from the \
+                     start, or resume with the version that wrote it",
+                    crate::VERSION
+                )
+            } else {
+                "not a rheodem checkpoint, or one from before checkpoints carried their version"
+                    .into()
+            }));
+        }
+        let c: Checkpoint = bincode::deserialize_from(r)
+            .map_err(|e| bad(format!("damaged rheodem checkpoint: {e}")))?;
         Ok(Self {
             sim: Simulation::from_snapshot(c.sim),
             controller: c.controller,

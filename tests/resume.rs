@@ -153,3 +153,32 @@ fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
     assert!(st.success());
     same_outputs(&whole, &out);
 }
+
+/// A checkpoint of another layout (or not a checkpoint at all) is refused with a one-line error
+/// naming the file and the formats, exit 2, instead of being misread.
+#[test]
+fn a_checkpoint_of_another_format_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // A finished run leaves what a resume reads besides the checkpoint (the derived scene).
+    let out = uninterrupted(dir.path());
+    let point = write_point(dir.path());
+    for (content, expect) in [
+        (&b"rheodem checkpoint format 1\n\0\0\0\0"[..], "format 1"),
+        (&b"\x07\0\0\0garbage"[..], "not a rheodem checkpoint"),
+    ] {
+        std::fs::write(out.join("checkpoint.bin"), content).unwrap();
+        let o = Command::new(bin())
+            .arg("run")
+            .arg(&point)
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet", "--resume"])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("checkpoint.bin"), "{err}");
+        assert!(err.contains(expect), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+}
