@@ -75,23 +75,60 @@ impl Default for PairForces {
     }
 }
 
-/// For each body, the interactions it takes part in, as a compressed row list: entries
-/// `start[b]..start[b+1]` of `entries` are `(interaction index, other body, body is i)` in
-/// increasing interaction index (= increasing `(i, j)` key), so that forces are summed in one
-/// fixed order whatever the threads, without touching the interaction records.
+/// For each body, the interactions it takes part in — the sorted storage and the fresh ones
+/// together — as a compressed row list: each row in `(i, j)` order, whichever storage an
+/// interaction is in, so that a body's sums do not depend on when the storage was compacted.
 #[derive(Debug, Clone, Default)]
 pub struct Adjacency {
     /// Row starts, one per body plus one.
     pub start: Vec<usize>,
-    /// `(interaction index, other body, body is i)`.
-    pub entries: Vec<(u32, u32, bool)>,
+    /// The rows.
+    pub entries: Vec<Entry>,
+}
+
+/// One interaction of a body's row, packed in 32 bits: where it is stored (its index in the
+/// sorted storage, or among the fresh ones) and whether the body is its `i`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Entry(u32);
+
+impl Entry {
+    const FRESH: u32 = 2;
+    const FIRST: u32 = 1;
+
+    fn new(index: usize, fresh: bool, first: bool) -> Self {
+        assert!(index < 1 << 30, "more than 2^30 interactions");
+        let mut bits = (index as u32) << 2;
+        if fresh {
+            bits |= Self::FRESH;
+        }
+        if first {
+            bits |= Self::FIRST;
+        }
+        Self(bits)
+    }
+
+    /// Index in its storage.
+    pub fn index(self) -> usize {
+        (self.0 >> 2) as usize
+    }
+
+    /// Stored among the fresh interactions (created since the last compaction).
+    pub fn fresh(self) -> bool {
+        self.0 & Self::FRESH != 0
+    }
+
+    /// The body is the interaction's `i` (body 1).
+    pub fn first(self) -> bool {
+        self.0 & Self::FIRST != 0
+    }
 }
 
 impl Adjacency {
-    /// Build for `n` bodies.
-    pub fn build(n: usize, inter: &[Interaction]) -> Self {
+    /// Build for `n` bodies from the sorted storage `sorted` and the fresh interactions `fresh`
+    /// (each sorted by key, no key in both).
+    pub fn build(n: usize, sorted: &[Interaction], fresh: &[Interaction]) -> Self {
         let mut start = vec![0usize; n + 1];
-        for it in inter {
+        for it in sorted.iter().chain(fresh) {
             start[it.i as usize + 1] += 1;
             start[it.j as usize + 1] += 1;
         }
@@ -99,13 +136,33 @@ impl Adjacency {
             start[b + 1] += start[b];
         }
         let mut fill = start.clone();
-        let mut entries = vec![(0u32, 0u32, false); start[n]];
-        for (k, it) in inter.iter().enumerate() {
-            entries[fill[it.i as usize]] = (k as u32, it.j, true);
+        let mut entries = vec![Entry(0); start[n]];
+        let mut put = |it: &Interaction, index: usize, fresh: bool| {
+            entries[fill[it.i as usize]] = Entry::new(index, fresh, true);
             fill[it.i as usize] += 1;
-            entries[fill[it.j as usize]] = (k as u32, it.i, false);
+            entries[fill[it.j as usize]] = Entry::new(index, fresh, false);
             fill[it.j as usize] += 1;
+        };
+        // Both storages walked together in key order: every row comes out in key order.
+        let (mut a, mut f) = (0, 0);
+        while a < sorted.len() || f < fresh.len() {
+            if f == fresh.len() || (a < sorted.len() && sorted[a].key() < fresh[f].key()) {
+                put(&sorted[a], a, false);
+                a += 1;
+            } else {
+                put(&fresh[f], f, true);
+                f += 1;
+            }
         }
         Self { start, entries }
+    }
+
+    /// Body `b`'s row (empty for a body beyond the last one built).
+    pub fn row(&self, b: usize) -> &[Entry] {
+        if b + 1 < self.start.len() {
+            &self.entries[self.start[b]..self.start[b + 1]]
+        } else {
+            &[]
+        }
     }
 }

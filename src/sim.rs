@@ -1,8 +1,9 @@
 //! A many-body simulation in a periodic cell: one time step in YADE's order.
 //!
 //! 1. **cell** — `Cell::integrateAndUpdate`, then `flipCell` when asked (YADE's step prologue);
-//! 2. **neighbours** — the Verlet list is rebuilt when needed; candidates not yet interacting are
-//!    tested with the detection distance and become interactions (collider + `Ig2`);
+//! 2. **neighbours** — the Verlet list is rebuilt when needed; candidates not yet interacting
+//!    (listed again after each rebuild and whenever an interaction ends) are tested with the
+//!    detection distance and become interactions (collider + `Ig2`);
 //! 3. **pair forces** — for every interaction, in parallel: geometry (`ScGeom`), then the law;
 //!    each pair writes only its own record;
 //! 4. **gather** — each body sums its pairs' forces and torques in interaction order (bitwise
@@ -17,13 +18,13 @@ use crate::config::scene::Scene;
 use crate::error::{Error, LawError};
 use crate::geometry::within_detection;
 use crate::integrator::{Integrator, Newton};
-use crate::interactions::{Adjacency, Interaction, PairForces};
+use crate::interactions::{Adjacency, Entry, Interaction, PairForces};
 use crate::law::batch::{BatchStep, Lanes, BATCH};
 use crate::law::kernel::{Kernel, PairInput};
 use crate::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, Material, PairParams,
 };
-use crate::neighbors::NeighborList;
+use crate::neighbors::{Candidate, NeighborList};
 use crate::particles::Particles;
 use crate::self_coupling::{PairCoupling, SelfBlock};
 use crate::vec3::Vec3;
@@ -89,7 +90,12 @@ pub struct Simulation {
     dead: usize,
     /// The `(i, j)` keys of `interactions`, dense, for the merge with the candidates.
     keys: Vec<(u32, u32)>,
+    /// Per body, its interactions in both storages, in key order.
     adjacency: Adjacency,
+    /// `adjacency` no longer matches the fresh interactions (some were created or dropped).
+    adjacency_stale: bool,
+    /// The candidates that are not interactions: the only ones stage 2 tests.
+    pending: Pending,
     /// This step's per-pair forces and torques, aligned with `interactions`.
     forces: Vec<PairForces>,
     /// The same for `fresh`.
@@ -150,6 +156,8 @@ impl Simulation {
             dead: 0,
             keys: Vec::new(),
             adjacency: Adjacency::default(),
+            adjacency_stale: true,
+            pending: Pending::default(),
             forces: Vec::new(),
             fresh_forces: Vec::new(),
             newly_ended: (0, 0),
@@ -225,6 +233,8 @@ impl Simulation {
             dead: 0,
             keys: Vec::new(),
             adjacency: Adjacency::default(),
+            adjacency_stale: true,
+            pending: Pending::default(),
             forces: Vec::new(),
             fresh_forces: Vec::new(),
             newly_ended: (0, 0),
@@ -280,7 +290,8 @@ impl Simulation {
         }
         self.interactions = merge_sorted(main, std::mem::take(&mut self.fresh));
         self.dead = 0;
-        self.adjacency = Adjacency::build(self.particles.len(), &self.interactions);
+        self.adjacency = Adjacency::build(self.particles.len(), &self.interactions, &[]);
+        self.adjacency_stale = false;
         self.keys = self.interactions.iter().map(|it| it.key()).collect();
         self.forces.clear();
         self.forces
@@ -305,6 +316,9 @@ impl Simulation {
     }
 
     /// Stage 2: candidates within the detection distance become interactions.
+    ///
+    /// Only the candidates that are not interactions are tested (the pending list); the
+    /// pairs created come out in key order, whatever the number of threads.
     fn detect_new_interactions(&mut self) {
         if self
             .neighbors
@@ -312,60 +326,76 @@ impl Simulation {
         {
             self.compact();
         }
-        // Fixed chunks of the sorted candidates, each merged with the sorted keys from its own
-        // start: the pairs created come out in key order whatever the number of threads.
-        let (p, cell, keys, forces, fresh) = (
-            &self.particles,
-            &self.cell,
-            &self.keys,
-            &self.forces,
-            &self.fresh,
-        );
-        let all_live = self.dead == 0;
-        let (material, fluid, factor) = (&self.material, &self.fluid, self.detection_factor);
+        if self.pending.built_with != Some(self.neighbors.builds) {
+            self.pending.pairs = self.unmatched_candidates();
+            self.pending.built_with = Some(self.neighbors.builds);
+        }
+        let (p, cell, factor) = (&self.particles, &self.cell, self.detection_factor);
+        let (material, fluid) = (&self.material, &self.fluid);
         let created: Vec<Interaction> = self
-            .neighbors
+            .pending
+            .pairs
+            .par_chunks(CANDIDATE_CHUNK)
+            .flat_map_iter(|chunk| {
+                chunk.iter().filter_map(|c| {
+                    let (i, j) = (c.i as usize, c.j as usize);
+                    let image = p.pos[j] + cell.shift_pos(&c.cell_dist);
+                    within_detection(&p.pos[i], &image, p.radius[i], p.radius[j], factor).then(
+                        || {
+                            let params = PairParams::from_materials(
+                                material,
+                                p.radius[i],
+                                material,
+                                p.radius[j],
+                                fluid,
+                            );
+                            Interaction::new(c.i, c.j, c.cell_dist, params)
+                        },
+                    )
+                })
+            })
+            .collect();
+        if !created.is_empty() {
+            self.counters.created += created.len() as u64;
+            let mut made = created.iter().map(|it| it.key()).peekable();
+            self.pending.pairs.retain(|c| {
+                if made.peek() == Some(&(c.i, c.j)) {
+                    made.next();
+                    false
+                } else {
+                    true
+                }
+            });
+            let fresh = std::mem::take(&mut self.fresh);
+            self.fresh = merge_sorted(fresh, created);
+            self.adjacency_stale = true;
+        }
+        if self.fresh.len() + self.dead > self.interactions.len() / 16 + 64 {
+            self.compact();
+        }
+    }
+
+    /// The candidates that are not live interactions, in key order: fixed chunks of the sorted
+    /// candidates, each merged with the sorted keys from its own start.
+    fn unmatched_candidates(&self) -> Vec<Candidate> {
+        let (keys, forces, fresh) = (&self.keys, &self.forces, &self.fresh);
+        let all_live = self.dead == 0;
+        self.neighbors
             .candidates
             .par_chunks(CANDIDATE_CHUNK)
             .flat_map_iter(|chunk| {
                 let first = (chunk[0].i, chunk[0].j);
                 let mut k = keys.partition_point(|key| *key < first);
-                let mut out = Vec::new();
-                for c in chunk {
+                chunk.iter().copied().filter(move |c| {
                     let key = (c.i, c.j);
                     while k < keys.len() && keys[k] < key {
                         k += 1;
                     }
-                    if k < keys.len() && keys[k] == key && (all_live || forces[k].live) {
-                        continue;
-                    }
-                    if fresh.binary_search_by_key(&key, |it| it.key()).is_ok() {
-                        continue;
-                    }
-                    let (i, j) = (c.i as usize, c.j as usize);
-                    let image = p.pos[j] + cell.shift_pos(&c.cell_dist);
-                    if within_detection(&p.pos[i], &image, p.radius[i], p.radius[j], factor) {
-                        let params = PairParams::from_materials(
-                            material,
-                            p.radius[i],
-                            material,
-                            p.radius[j],
-                            fluid,
-                        );
-                        out.push(Interaction::new(c.i, c.j, c.cell_dist, params));
-                    }
-                }
-                out
+                    let in_main = k < keys.len() && keys[k] == key && (all_live || forces[k].live);
+                    !in_main && fresh.binary_search_by_key(&key, |it| it.key()).is_err()
+                })
             })
-            .collect();
-        if !created.is_empty() {
-            self.counters.created += created.len() as u64;
-            let fresh = std::mem::take(&mut self.fresh);
-            self.fresh = merge_sorted(fresh, created);
-        }
-        if self.fresh.len() + self.dead > self.interactions.len() / 16 + 64 {
-            self.compact();
-        }
+            .collect()
     }
 
     /// Stage 3: geometry and law for every interaction, in parallel over fixed chunks; each
@@ -392,36 +422,21 @@ impl Simulation {
         Ok(())
     }
 
-    /// Fresh interactions by body: (body, key, index, body is i), sorted by body then key.
-    fn fresh_by_body(&self) -> Vec<(u32, (u32, u32), u32, bool)> {
-        let mut fresh_adj = Vec::with_capacity(2 * self.fresh.len());
-        for (k, (it, f)) in self.fresh.iter().zip(&self.fresh_forces).enumerate() {
-            if f.live {
-                fresh_adj.push((it.i, it.key(), k as u32, true));
-                fresh_adj.push((it.j, it.key(), k as u32, false));
-            }
-        }
-        fresh_adj.sort_unstable();
-        fresh_adj
-    }
-
-    /// Stage 4: per-body sums over the body's interactions in `(i, j)` order — the sorted
-    /// storage through the adjacency merged with the fresh ones — so that the bits do not depend
-    /// on when the storage was last compacted; for the implicit integrator also the body's
+    /// Stage 4: per-body sums over the body's interactions in `(i, j)` order — its adjacency
+    /// row, which covers the sorted storage and the fresh interactions together (rebuilt when
+    /// fresh ones came or went) — so that the bits do not depend on when the storage was last
+    /// compacted; for the implicit integrator also the body's
     /// self-coupling block ([`crate::self_coupling`]); then the bookkeeping of ended
     /// interactions.
     fn gather_forces(&mut self) {
-        let fresh_adj = self.fresh_by_body();
-        let (forces, adj) = (&self.forces, &self.adjacency);
-        let fresh_forces = &self.fresh_forces;
+        if self.adjacency_stale {
+            self.adjacency =
+                Adjacency::build(self.particles.len(), &self.interactions, &self.fresh);
+            self.adjacency_stale = false;
+        }
+        let adj = &self.adjacency;
+        let (forces, fresh_forces) = (&self.forces[..], &self.fresh_forces[..]);
         let p = &mut self.particles;
-        let pair = |fresh: bool, k: usize| {
-            if fresh {
-                &fresh_forces[k]
-            } else {
-                &forces[k]
-            }
-        };
         match self.integrator {
             Integrator::Leapfrog => p
                 .force
@@ -430,8 +445,8 @@ impl Simulation {
                 .enumerate()
                 .for_each(|(b, (f, t))| {
                     let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-                    for_each_pair_of_body(b, adj, forces, &fresh_adj, |fresh, k, first| {
-                        add_pair_force(&mut fs, &mut ts, pair(fresh, k), first);
+                    for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
+                        add_pair_force(&mut fs, &mut ts, pf, e.first());
                     });
                     *f = fs;
                     *t = ts;
@@ -471,10 +486,11 @@ impl Simulation {
                         let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
                         let mut blk = SelfBlock::default();
                         let arm = radius[b];
-                        for_each_pair_of_body(b, adj, forces, &fresh_adj, |is_fresh, k, first| {
-                            add_pair_force(&mut fs, &mut ts, pair(is_fresh, k), first);
-                            let (c, n) = if is_fresh { &fresh[k] } else { &main[k] };
-                            blk.add(c, n, arm, first);
+                        for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
+                            add_pair_force(&mut fs, &mut ts, pf, e.first());
+                            let k = e.index();
+                            let (c, n) = if e.fresh() { &fresh[k] } else { &main[k] };
+                            blk.add(c, n, arm, e.first());
                         });
                         *f = fs;
                         *t = ts;
@@ -491,6 +507,11 @@ impl Simulation {
                 keep[idx - 1]
             });
             self.fresh_forces.clear();
+            self.adjacency_stale = true;
+        }
+        if main_ended + fresh_ended > 0 {
+            // An ended pair is a candidate again.
+            self.pending.built_with = None;
         }
         self.counters.ended += (main_ended + fresh_ended) as u64;
         self.dead += main_ended;
@@ -535,53 +556,23 @@ fn add_pair_force(fs: &mut Vec3, ts: &mut Vec3, pf: &PairForces, first: bool) {
     }
 }
 
-/// Visit body `b`'s live interactions in `(i, j)` order: the sorted storage (through the
-/// adjacency, skipping dead slots) merged with the fresh ones; `visit(fresh, index, body is i)`.
+/// Visit the live interactions of one body's adjacency row, in its (key) order, with their
+/// forces: `visit(entry, forces)`.
+#[inline]
 fn for_each_pair_of_body(
-    b: usize,
-    adj: &Adjacency,
+    row: &[Entry],
     forces: &[PairForces],
-    fresh_adj: &[(u32, (u32, u32), u32, bool)],
-    mut visit: impl FnMut(bool, usize, bool),
+    fresh_forces: &[PairForces],
+    mut visit: impl FnMut(Entry, &PairForces),
 ) {
-    let main: &[(u32, u32, bool)] = if b + 1 < adj.start.len() {
-        &adj.entries[adj.start[b]..adj.start[b + 1]]
-    } else {
-        &[]
-    };
-    if fresh_adj.is_empty() {
-        // Nothing created since the last compaction (most steps): the sorted storage alone.
-        for &(k, _, first) in main {
-            if forces[k as usize].live {
-                visit(false, k as usize, first);
-            }
-        }
-        return;
-    }
-    let lo = fresh_adj.partition_point(|e| (e.0 as usize) < b);
-    let hi = fresh_adj.partition_point(|e| (e.0 as usize) <= b);
-    let extra = &fresh_adj[lo..hi];
-    let key = |other: u32, first: bool| {
-        if first {
-            (b as u32, other)
+    for &e in row {
+        let pf = if e.fresh() {
+            &fresh_forces[e.index()]
         } else {
-            (other, b as u32)
-        }
-    };
-    let (mut a, mut e) = (0, 0);
-    while a < main.len() || e < extra.len() {
-        let take_main =
-            e == extra.len() || (a < main.len() && key(main[a].1, main[a].2) < extra[e].1);
-        if take_main {
-            let (k, _, first) = main[a];
-            a += 1;
-            if forces[k as usize].live {
-                visit(false, k as usize, first);
-            }
-        } else {
-            let (_, _, k, first) = extra[e];
-            e += 1;
-            visit(true, k as usize, first);
+            &forces[e.index()]
+        };
+        if pf.live {
+            visit(e, pf);
         }
     }
 }
@@ -684,6 +675,16 @@ fn pair_forces_batched(
         }
     });
     (ev, err, ended, batched)
+}
+
+/// The candidates that are not interactions, found again after every neighbour-list build
+/// and whenever an interaction ends; those that become interactions leave it.
+#[derive(Debug, Default)]
+struct Pending {
+    /// Sorted by key.
+    pairs: Vec<Candidate>,
+    /// The neighbour list's build count they were found from (`None`: to be found again).
+    built_with: Option<u64>,
 }
 
 thread_local! {

@@ -128,6 +128,11 @@ fn verlet_list_run_equals_brute_force_every_step() {
         "interactions were created ({})",
         a.counters.created
     );
+    assert!(
+        a.counters.ended > 10,
+        "interactions ended, so their pairs were candidates again ({})",
+        a.counters.ended
+    );
     let keys = |s: &mut Simulation| {
         s.interactions()
             .iter()
