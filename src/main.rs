@@ -401,32 +401,38 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
     }
 }
 
-/// With one thread (`RAYON_NUM_THREADS=1`, or a one-core machine), make the main thread rayon's
-/// only worker: every parallel loop then runs inline instead of being handed to a pool thread
-/// while the main thread sleeps until it is done (several thread switches per step, about 15%
-/// of a step on bench/paper_n1000). With more threads the pool is rayon's default: a main
-/// thread among the workers measurably slows the two-thread runs there.
-fn single_threaded_pool_inline() {
+/// Run the command inside rayon's thread pool, sized by `RAYON_NUM_THREADS` (default: every
+/// core). With one thread the main thread is the pool's only worker, so every parallel loop
+/// runs inline. With more, the whole command runs on one of the pool's workers: each parallel
+/// loop of a step is then split from inside the pool, where the other workers, still looking
+/// for work after the previous loop, take their share at once. Called from outside, every loop
+/// would be handed to the pool while the main thread sleeps until it is done — two thread
+/// wake-ups per loop, several loops per step (about 15% of a one-thread step and 25% of a
+/// two-thread step on bench/paper_n1000).
+fn run_in_pool(cli: Cli) -> Result<ExitCode, Error> {
     let threads = std::env::var("RAYON_NUM_THREADS")
         .ok()
         .and_then(|v| v.trim().parse::<usize>().ok())
         .filter(|&n| n > 0)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads != 1 {
-        return;
+    let builder = rayon::ThreadPoolBuilder::new().num_threads(threads);
+    if threads == 1 {
+        if let Err(e) = builder.use_current_thread().build_global() {
+            eprintln!("warning: rayon thread pool: {e}");
+        }
+        return run(cli);
     }
-    if let Err(e) = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .use_current_thread()
-        .build_global()
-    {
-        eprintln!("warning: rayon thread pool: {e}");
+    match builder.build() {
+        Ok(pool) => pool.install(|| run(cli)),
+        Err(e) => {
+            eprintln!("warning: rayon thread pool: {e}");
+            run(cli)
+        }
     }
 }
 
 fn main() -> ExitCode {
-    single_threaded_pool_inline();
-    match run(Cli::parse()) {
+    match run_in_pool(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
