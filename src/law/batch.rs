@@ -22,7 +22,7 @@
 //! for scenes with a fluid (η > 0) and resolution 0, the paper's case; other scenes use the
 //! scalar kernels throughout.
 
-use super::{LubricationLaw, Resolution};
+use super::{libm_log, LubricationLaw, Resolution};
 use crate::cell::PeriodicCell;
 use crate::interactions::{Interaction, PairForces};
 use crate::particles::Particles;
@@ -205,12 +205,18 @@ macro_rules! by_terms {
 
 /// The batch step with tangential force, roll, twist and friction compiled in as asked (a fluid
 /// always), for the kernel of the same terms: compiled for AVX2 where the processor has it
-/// (four lanes per instruction instead of two; AVX2 without FMA rounds every operation as
-/// SSE2 does, so the bits are the same), else for the baseline instruction set.
+/// (four lanes per instruction instead of two; Rust never fuses a multiply and an add by
+/// itself, so every operation rounds as with SSE2 and the bits are the same) — with FMA too,
+/// and the logarithms inline, where [`libm_log`] reproduces the library's — else for the
+/// baseline instruction set.
 pub fn select(tangential: bool, roll: bool, twist: bool, friction: bool) -> BatchStep {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        if avx2 && std::arch::is_x86_feature_detected!("fma") && libm_log::matches_libm() {
+            return by_terms!(step_avx2_fma, tangential, roll, twist, friction);
+        }
+        if avx2 {
             return by_terms!(step_avx2, tangential, roll, twist, friction);
         }
     }
@@ -235,7 +241,7 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
-    step_body::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar)
+    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2.
@@ -268,13 +274,48 @@ fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
-    step_body::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar)
+    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar)
 }
 
-/// The stages of one batch, inlined into each instruction-set variant.
+/// One batch (see [`BatchStep`]), compiled for AVX2 and FMA, with the logarithms inline
+/// ([`libm_log`]).
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
+fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
+    law: &LubricationLaw,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    dt: f64,
+    lanes: &mut Lanes,
+    scalar: &mut [bool],
+) {
+    // SAFETY: `select` hands this function out only where the processor reports AVX2 and FMA.
+    unsafe { step_body_avx2_fma::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
+    law: &LubricationLaw,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    dt: f64,
+    lanes: &mut Lanes,
+    scalar: &mut [bool],
+) {
+    step_body::<T, R, W, F, true>(law, inter, out, p, cell, dt, lanes, scalar)
+}
+
+/// The stages of one batch, inlined into each instruction-set variant; `L`: the logarithms by
+/// [`libm_log::ln_main`] (bitwise `f64::ln`, without the calls) where it applies.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn step_body<const T: bool, const R: bool, const W: bool, const F: bool>(
+fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L: bool>(
     law: &LubricationLaw,
     inter: &mut [Interaction],
     out: &mut [PairForces],
@@ -297,7 +338,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool>(
     geometry::<T>(lanes, dt);
     normal_theta_step(lanes, law, dt);
     if T || R || W {
-        logarithms::<T>(lanes);
+        logarithms::<T, L>(lanes);
     }
     tangential_and_torques::<T, R, W, F>(lanes, dt);
     scatter::<T>(lanes, inter, out, scalar);
@@ -472,14 +513,47 @@ fn normal_lane<const GENERAL: bool>(
 
 /// ln u, and ln(2a + u) for ν_t.
 #[inline(always)]
-fn logarithms<const T: bool>(l: &mut Lanes) {
+fn logarithms<const T: bool, const L: bool>(l: &mut Lanes) {
+    if !L {
+        for k in 0..BATCH {
+            l.ln_u[k] = l.new_u[k].ln();
+        }
+        if T {
+            for k in 0..BATCH {
+                let a = (l.radius1[k] + l.radius2[k]) / 2.;
+                l.ln_2a_u[k] = (2. * a + l.new_u[k]).ln();
+            }
+        }
+        return;
+    }
+    // glibc's own algorithm inline on its main path, lane by lane; the library for the rest.
+    let mut off_path = false;
     for k in 0..BATCH {
-        l.ln_u[k] = l.new_u[k].ln();
+        let u = l.new_u[k];
+        l.ln_u[k] = libm_log::ln_main(u);
+        off_path |= !libm_log::on_main_path(u);
     }
     if T {
         for k in 0..BATCH {
             let a = (l.radius1[k] + l.radius2[k]) / 2.;
-            l.ln_2a_u[k] = (2. * a + l.new_u[k]).ln();
+            let x = 2. * a + l.new_u[k];
+            l.ln_2a_u[k] = libm_log::ln_main(x);
+            off_path |= !libm_log::on_main_path(x);
+        }
+    }
+    if off_path {
+        for k in 0..BATCH {
+            let u = l.new_u[k];
+            if !libm_log::on_main_path(u) {
+                l.ln_u[k] = u.ln();
+            }
+            if T {
+                let a = (l.radius1[k] + l.radius2[k]) / 2.;
+                let x = 2. * a + u;
+                if !libm_log::on_main_path(x) {
+                    l.ln_2a_u[k] = x.ln();
+                }
+            }
         }
     }
 }

@@ -19,6 +19,7 @@
 
 pub mod batch;
 pub mod kernel;
+pub mod libm_log;
 pub mod normal;
 pub mod tangential;
 
