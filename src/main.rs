@@ -407,8 +407,8 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
 /// loop of a step is then split from inside the pool, where the other workers, still looking
 /// for work after the previous loop, take their share at once. Called from outside, every loop
 /// would be handed to the pool while the main thread sleeps until it is done — two thread
-/// wake-ups per loop, several loops per step (about 15% of a one-thread step and 25% of a
-/// two-thread step on bench/paper_n1000).
+/// wake-ups per loop, several loops per step (about 15% of a one-thread step on
+/// bench/paper_n1000, a few per cent of a two-thread one).
 fn run_in_pool(cli: Cli) -> Result<ExitCode, Error> {
     let threads = std::env::var("RAYON_NUM_THREADS")
         .ok()
