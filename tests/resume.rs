@@ -82,13 +82,14 @@ fn same_outputs(a: &Path, b: &Path) {
 #[test]
 fn interrupted_then_resumed_equals_uninterrupted() {
     let dir = tempfile::tempdir().unwrap();
-    let whole = uninterrupted(dir.path());
-    let point = write_point(dir.path());
+    // The long point (about 0.7 s here): the flag, raised after 0.1 s, finds it running.
+    let whole = uninterrupted_point(dir.path(), LONG_POINT);
+    let point = write_point_text(dir.path(), LONG_POINT);
     let out = dir.path().join("parts");
     let flag = Arc::new(AtomicBool::new(false));
     let setter = flag.clone();
     let t = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(300));
+        std::thread::sleep(Duration::from_millis(100));
         setter.store(true, Ordering::SeqCst);
     });
     let opts = rheodem::run::RunOptions {
