@@ -10,8 +10,10 @@ use crate::law::{LubricationState, PairParams};
 use crate::vec3::Vec3;
 
 /// One real interaction between bodies `i < j` (body `j` through image `cell_dist`): what it
-/// must remember from step to step.
+/// must remember from step to step. Laid out in declaration order (`repr(C)`), so that the
+/// state's observer-only outputs come last in the record (see [`LubricationState`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
 pub struct Interaction {
     /// First body.
     pub i: u32,
@@ -19,15 +21,15 @@ pub struct Interaction {
     pub j: u32,
     /// Image of `j` (YADE `cellDist`).
     pub cell_dist: [i32; 3],
+    /// The law ended the interaction this step.
+    pub ended: bool,
+    /// Contact normal of the last step (the only geometry carried over, for the rotation of
+    /// the tangent plane); `None` before the first computation.
+    pub normal: Option<Vec3>,
     /// Pair parameters (Ip2), fixed at creation.
     pub params: PairParams,
     /// Law state (YADE `LubricationPhys`), including this step's force parts.
     pub state: LubricationState,
-    /// Contact normal of the last step (the only geometry carried over, for the rotation of
-    /// the tangent plane); `None` before the first computation.
-    pub normal: Option<Vec3>,
-    /// The law ended the interaction this step.
-    pub ended: bool,
 }
 
 impl Interaction {

@@ -66,9 +66,10 @@ pub struct RunReport {
 }
 
 /// The layout of `checkpoint.bin`: raised whenever the state it holds changes shape (2: the
-/// engine counters gained `batched`), so that a checkpoint of another layout is refused with a
+/// engine counters gained `batched`; 3: the interaction record laid out with its observer-only
+/// outputs last), so that a checkpoint of another layout is refused with a
 /// message instead of being misread.
-const CHECKPOINT_FORMAT: u32 = 2;
+const CHECKPOINT_FORMAT: u32 = 3;
 
 /// The first line of every checkpoint.
 fn checkpoint_header() -> String {
@@ -369,6 +370,8 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             }
             break;
         }
+        // Force parts are read only on recorded steps, and every step by a time stepper.
+        st.sim.observe_parts = step % scene.run.record_every == 0 || st.stepper.is_some();
         let stepped = st.sim.step();
         first_step_seconds.get_or_insert_with(|| start.elapsed().as_secs_f64());
         if let Err(e) = stepped {

@@ -136,6 +136,13 @@ pub struct Simulation {
     pub events: LawEvents,
     /// Engine counters.
     pub counters: EngineCounters,
+    /// Whether the next steps write every pair's observer-only outputs — the parts of its
+    /// force, its deflection and damping coefficients (read by the stress decomposition, the
+    /// time stepper and the implicit integrator, always written for the latter). On by
+    /// default; a driver that samples stresses only on some steps turns it off for the others
+    /// (the batch step then leaves those outputs as they were: cheaper in memory traffic, and
+    /// the dynamics is the same bit for bit).
+    pub observe_parts: bool,
 }
 
 impl Simulation {
@@ -177,6 +184,7 @@ impl Simulation {
             time: 0.0,
             events: LawEvents::default(),
             counters: EngineCounters::default(),
+            observe_parts: true,
         }
     }
 
@@ -254,6 +262,7 @@ impl Simulation {
             time: s.time,
             events: s.events,
             counters: s.counters,
+            observe_parts: true,
         };
         sim.compact();
         debug_assert_eq!(sim.adjacency.start.len(), n + 1);
@@ -407,8 +416,25 @@ impl Simulation {
             .resize(self.fresh.len(), PairForces::default());
         let (p, cell, dt) = (&self.particles, &self.cell, self.dt);
         let law = (&self.law, &self.kernel);
-        let main = pair_forces(&mut self.interactions, &mut self.forces, p, cell, law, dt);
-        let fresh = pair_forces(&mut self.fresh, &mut self.fresh_forces, p, cell, law, dt);
+        let observe = self.observe_parts || self.integrator == Integrator::Implicit;
+        let main = pair_forces(
+            &mut self.interactions,
+            &mut self.forces,
+            p,
+            cell,
+            law,
+            dt,
+            observe,
+        );
+        let fresh = pair_forces(
+            &mut self.fresh,
+            &mut self.fresh_forces,
+            p,
+            cell,
+            law,
+            dt,
+            observe,
+        );
         self.events.add(&main.0);
         self.events.add(&fresh.0);
         self.newly_ended = (main.2, fresh.2);
@@ -586,6 +612,7 @@ fn pair_forces(
     cell: &PeriodicCell,
     law: (&LubricationLaw, &Kernel),
     dt: f64,
+    observe: bool,
 ) -> ChunkResult {
     inter
         .par_chunks_mut(PAIR_CHUNK)
@@ -593,7 +620,8 @@ fn pair_forces(
         .enumerate()
         .map(|(c, (inter, out))| {
             if let Some(batch) = law.1.batch() {
-                return pair_forces_batched(batch, c * PAIR_CHUNK, inter, out, p, cell, law, dt);
+                let (first, at) = (c * PAIR_CHUNK, (dt, observe));
+                return pair_forces_batched(batch, first, inter, out, p, cell, law, at);
             }
             let mut ev = LawEvents::default();
             let mut err = None;
@@ -643,7 +671,7 @@ fn pair_forces_batched(
     p: &Particles,
     cell: &PeriodicCell,
     law: (&LubricationLaw, &Kernel),
-    dt: f64,
+    (dt, observe): (f64, bool),
 ) -> ChunkResult {
     let mut ev = LawEvents::default();
     let mut err = None;
@@ -654,7 +682,7 @@ fn pair_forces_batched(
         for (b, (inter, out)) in chunks.enumerate() {
             let mut scalar = [false; BATCH];
             let scalar = &mut scalar[..inter.len()];
-            batch(law.0, inter, out, p, cell, dt, lanes, scalar);
+            batch(law.0, inter, out, p, cell, dt, lanes, scalar, observe);
             for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
                 if !scalar[k] {
                     if it.ended {

@@ -165,3 +165,49 @@ fn the_comparison_sees_one_ulp() {
     }
     assert!(differ);
 }
+
+/// Steps nobody observes may skip the observer-only outputs (`Simulation::observe_parts`):
+/// the bodies keep the same bits every step, and on an observed step every pair's state and
+/// the stress decomposition are those of a run that writes them every step — on the contact
+/// scene, where the parts change fast.
+#[test]
+fn unobserved_steps_change_nothing_but_the_skipped_outputs() {
+    let sc = contact_scene();
+    let mut always = Simulation::from_scene(&sc, 0.02);
+    let mut sometimes = Simulation::from_scene(&sc, 0.02);
+    let mut skipped_differ = false;
+    for step in 0..120 {
+        sometimes.observe_parts = step % 10 == 0;
+        always.step().expect("step");
+        sometimes.step().expect("step");
+        assert_eq!(
+            always.body_bits(),
+            sometimes.body_bits(),
+            "bodies at step {step}"
+        );
+        let states = |s: &Simulation| {
+            s.live_interactions()
+                .map(|it| state_bits(&it.state))
+                .collect::<Vec<_>>()
+        };
+        if sometimes.observe_parts {
+            assert_eq!(states(&always), states(&sometimes), "states at step {step}");
+            let stress = |s: &mut Simulation| {
+                s.compact();
+                rheodem::stress::stresses(&s.cell, &s.particles, s.live_interactions())
+            };
+            assert_eq!(
+                stress(&mut always),
+                stress(&mut sometimes),
+                "stress at step {step}"
+            );
+        } else {
+            skipped_differ |= states(&always) != states(&sometimes);
+        }
+    }
+    assert!(
+        skipped_differ,
+        "unobserved steps really skip the outputs (else this test shows nothing)"
+    );
+    assert!(always.contacts() > 0, "the scene reached asperity contact");
+}

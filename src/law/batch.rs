@@ -180,6 +180,7 @@ pub type BatchStep = fn(
     f64,
     &mut Lanes,
     &mut [bool],
+    bool,
 );
 
 /// The batch step of each combination of terms, for `$step` (a generic function of the four
@@ -240,8 +241,9 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
     dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
+    observe: bool,
 ) {
-    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar)
+    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar, observe)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2.
@@ -256,9 +258,10 @@ fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
+    observe: bool,
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2.
-    unsafe { step_body_avx2::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar) }
+    unsafe { step_body_avx2::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar, observe) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -273,8 +276,9 @@ fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
+    observe: bool,
 ) {
-    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar)
+    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar, observe)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2 and FMA, with the logarithms inline
@@ -290,9 +294,12 @@ fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
     dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
+    observe: bool,
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2 and FMA.
-    unsafe { step_body_avx2_fma::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar) }
+    unsafe {
+        step_body_avx2_fma::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar, observe)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -307,8 +314,9 @@ fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool
     dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
+    observe: bool,
 ) {
-    step_body::<T, R, W, F, true>(law, inter, out, p, cell, dt, lanes, scalar)
+    step_body::<T, R, W, F, true>(law, inter, out, p, cell, dt, lanes, scalar, observe)
 }
 
 /// The stages of one batch, inlined into each instruction-set variant; `L`: the logarithms by
@@ -324,6 +332,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
     dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
+    observe: bool,
 ) {
     let n = inter.len();
     assert!(n <= BATCH && out.len() == n && scalar.len() == n);
@@ -341,7 +350,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
         logarithms::<T, L>(lanes);
     }
     tangential_and_torques::<T, R, W, F>(lanes, dt);
-    scatter::<T>(lanes, inter, out, scalar);
+    scatter::<T>(lanes, inter, out, scalar, observe);
 }
 
 /// Load the lanes: bodies, images, history and parameters of every interaction; a lane the
@@ -677,6 +686,7 @@ fn scatter<const T: bool>(
     inter: &mut [Interaction],
     out: &mut [PairForces],
     scalar: &mut [bool],
+    observe: bool,
 ) {
     for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
         if !l.fast[k] {
@@ -693,26 +703,30 @@ fn scatter<const T: bool>(
         s.u = l.new_u[k];
         s.normal_force = normal * l.force[k];
         s.contact = l.contact[k];
-        let fc = if s.contact {
-            l.keps[k] * (s.u - 2. * l.eps[k] * a)
-        } else {
-            0.
-        };
-        s.normal_contact_force = normal * fc;
-        s.normal_lubrication_force = s.normal_force - s.normal_contact_force;
-        s.ue = un - s.u;
         s.shear_force = get(&l.shear_force, k);
         if T {
-            s.shear_contact_force = get(&l.shear_contact_force, k);
-            s.shear_lubrication_force = get(&l.shear_lubrication_force, k);
-            s.cs = l.nut[k];
             s.slip = l.slip[k];
-        } else {
-            s.shear_contact_force = Vec3::zeros();
-            s.shear_lubrication_force = Vec3::zeros();
         }
-        s.cn = l.cn[k];
         it.normal = Some(normal);
+        if observe {
+            let fc = if s.contact {
+                l.keps[k] * (s.u - 2. * l.eps[k] * a)
+            } else {
+                0.
+            };
+            s.normal_contact_force = normal * fc;
+            s.normal_lubrication_force = s.normal_force - s.normal_contact_force;
+            s.ue = un - s.u;
+            if T {
+                s.shear_contact_force = get(&l.shear_contact_force, k);
+                s.shear_lubrication_force = get(&l.shear_lubrication_force, k);
+                s.cs = l.nut[k];
+            } else {
+                s.shear_contact_force = Vec3::zeros();
+                s.shear_lubrication_force = Vec3::zeros();
+            }
+            s.cn = l.cn[k];
+        }
         *f = PairForces {
             force1: s.normal_force + s.shear_force,
             torque1: get(&l.torque1, k),

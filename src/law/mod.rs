@@ -270,32 +270,39 @@ impl LawEvents {
 }
 
 /// Per-pair state carried from step to step (YADE's `LubricationPhys`), plus this step's outputs.
+///
+/// Laid out in declaration order (`repr(C)`): first what the law reads back or the engine
+/// needs every step, then the outputs only observers read (the parts of the force for the
+/// stress decomposition, the deflection and the damping coefficients), which the batch step
+/// leaves unwritten on steps nobody observes ([`crate::sim::Simulation::observe_parts`]) —
+/// whole cache lines of the record then stay untouched.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
 pub struct LubricationState {
     /// Gap u between the (undeformed-minus-deflection) surfaces at the end of the step [m];
     /// −1 marks an interaction that has not been integrated yet.
     pub u: f64,
-    /// Surface deflection ue = un − u [m].
-    pub ue: f64,
     /// Undeformed gap un of the previous step [m] (resolution 0).
     pub prev_un: f64,
     /// Resolution-dependent memory of u̇ for the θ-method.
     pub prev_dot_u: f64,
     /// δ = ln(u/a) (resolutions 1 and 2).
     pub delta: f64,
+    /// Normal force on body 1 [N].
+    pub normal_force: Vec3,
+    /// Tangential force on body 1 [N].
+    pub shear_force: Vec3,
     /// The surfaces touch through their asperities: u < 2εa.
     pub contact: bool,
     /// The tangential contact force is at the Coulomb limit.
     pub slip: bool,
-    /// Normal force on body 1 [N].
-    pub normal_force: Vec3,
-    /// Its asperity-contact part [N].
+    /// Surface deflection ue = un − u [m].
+    pub ue: f64,
+    /// The asperity-contact part of the normal force [N].
     pub normal_contact_force: Vec3,
     /// Its lubrication part [N].
     pub normal_lubrication_force: Vec3,
-    /// Tangential force on body 1 [N].
-    pub shear_force: Vec3,
-    /// Its contact part [N].
+    /// The contact part of the tangential force [N].
     pub shear_contact_force: Vec3,
     /// Its lubrication part [N].
     pub shear_lubrication_force: Vec3,
