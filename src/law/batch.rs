@@ -384,7 +384,6 @@ fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCe
         let (s, q) = (&it.state, &it.params);
         l.u[k] = s.u;
         l.prev_dot_u[k] = s.prev_dot_u;
-        l.cn[k] = s.cn;
         l.kn[k] = q.kn;
         l.ks[k] = q.ks;
         l.keps[k] = q.keps;
@@ -648,8 +647,8 @@ fn tangential_lane<
         shear_force = ft;
     }
     put(&mut l.shear_force, k, shear_force);
-    let cn = 3. / 2. * l.nun[k] / u;
-    l.cn[k] = if l.nun[k] > 0. { cn } else { l.cn[k] };
+    // Kept by the pair where ν_n = 0 (written back in `scatter` only where ν_n > 0).
+    l.cn[k] = 3. / 2. * l.nun[k] / u;
     if !(T || R || W) {
         put(&mut l.torque1, k, Vec3::zeros());
         put(&mut l.torque2, k, Vec3::zeros());
@@ -725,7 +724,9 @@ fn scatter<const T: bool>(
                 s.shear_contact_force = Vec3::zeros();
                 s.shear_lubrication_force = Vec3::zeros();
             }
-            s.cn = l.cn[k];
+            if l.nun[k] > 0. {
+                s.cn = l.cn[k];
+            }
         }
         *f = PairForces {
             force1: s.normal_force + s.shear_force,
