@@ -341,27 +341,28 @@ impl Simulation {
         }
         let (p, cell, factor) = (&self.particles, &self.cell, self.detection_factor);
         let (material, fluid) = (&self.material, &self.fluid);
-        let created: Vec<Interaction> = self
-            .pending
-            .pairs
+        let pending = &self.pending.pairs;
+        // Which pending pairs are within the detection distance (in key order), then their
+        // interactions, written in parallel straight into one vector of the right length.
+        let found: Vec<u32> = pending
             .par_chunks(CANDIDATE_CHUNK)
-            .flat_map_iter(|chunk| {
-                chunk.iter().filter_map(|c| {
+            .enumerate()
+            .flat_map_iter(|(n, chunk)| {
+                chunk.iter().enumerate().filter_map(move |(k, c)| {
                     let (i, j) = (c.i as usize, c.j as usize);
                     let image = p.pos[j] + cell.shift_pos(&c.cell_dist);
-                    within_detection(&p.pos[i], &image, p.radius[i], p.radius[j], factor).then(
-                        || {
-                            let params = PairParams::from_materials(
-                                material,
-                                p.radius[i],
-                                material,
-                                p.radius[j],
-                                fluid,
-                            );
-                            Interaction::new(c.i, c.j, c.cell_dist, params)
-                        },
-                    )
+                    within_detection(&p.pos[i], &image, p.radius[i], p.radius[j], factor)
+                        .then_some((n * CANDIDATE_CHUNK + k) as u32)
                 })
+            })
+            .collect();
+        let created: Vec<Interaction> = found
+            .par_iter()
+            .map(|&k| {
+                let c = &pending[k as usize];
+                let (ri, rj) = (p.radius[c.i as usize], p.radius[c.j as usize]);
+                let params = PairParams::from_materials(material, ri, material, rj, fluid);
+                Interaction::new(c.i, c.j, c.cell_dist, params)
             })
             .collect();
         if !created.is_empty() {
