@@ -6,7 +6,7 @@
 //! lives from the step its centres come within the detection distance until the law ends it
 //! (YADE's `Interaction` with `ScGeom` and `LubricationPhys`).
 
-use crate::law::{LubricationState, PairParams};
+use crate::law::{LubricationState, StoredParams};
 use crate::vec3::Vec3;
 
 /// One real interaction between bodies `i < j` (body `j` through image `cell_dist`): what it
@@ -26,15 +26,16 @@ pub struct Interaction {
     /// Contact normal of the last step (the only geometry carried over, for the rotation of
     /// the tangent plane); `None` before the first computation.
     pub normal: Option<Vec3>,
-    /// Pair parameters (Ip2), fixed at creation.
-    pub params: PairParams,
+    /// Pair parameters (Ip2), fixed at creation: the part the record keeps
+    /// ([`crate::law::PairParams::of_pair`] makes the rest).
+    pub params: StoredParams,
     /// Law state (YADE `LubricationPhys`), including this step's force parts.
     pub state: LubricationState,
 }
 
 impl Interaction {
     /// A new interaction, to be computed for the first time this step.
-    pub fn new(i: u32, j: u32, cell_dist: [i32; 3], params: PairParams) -> Self {
+    pub fn new(i: u32, j: u32, cell_dist: [i32; 3], params: StoredParams) -> Self {
         Self {
             i,
             j,

@@ -44,7 +44,7 @@
 //! the contact-stiffness limit the time step keeps anyway.
 
 use crate::interactions::Interaction;
-use crate::law::{LubricationLaw, Resolution};
+use crate::law::{LubricationLaw, PairParams, Resolution, SharedParams};
 use crate::vec3::Vec3;
 
 /// One pair's viscous coefficients.
@@ -60,9 +60,17 @@ pub struct PairCoupling {
 
 impl PairCoupling {
     /// The coefficients of interaction `it` after this step's law, whose state holds the gap,
-    /// ν_t and the contact/slip flags (`radius1`, `radius2` the bodies' radii).
-    pub fn of(law: &LubricationLaw, it: &Interaction, radius1: f64, radius2: f64, dt: f64) -> Self {
-        let (p, s) = (&it.params, &it.state);
+    /// ν_t and the contact/slip flags (`radius1`, `radius2` the bodies' radii, `shared` the
+    /// parameters all pairs share).
+    pub fn of(
+        law: &LubricationLaw,
+        shared: &SharedParams,
+        it: &Interaction,
+        (radius1, radius2): (f64, f64),
+        dt: f64,
+    ) -> Self {
+        let p = &PairParams::of_pair(&it.params, radius1, radius2, shared);
+        let s = &it.state;
         if it.normal.is_none() {
             return Self::default();
         }

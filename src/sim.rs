@@ -23,6 +23,7 @@ use crate::law::batch::{BatchStep, Lanes, BATCH};
 use crate::law::kernel::{Kernel, PairInput};
 use crate::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, Material, PairParams,
+    SharedParams, StoredParams,
 };
 use crate::neighbors::{Candidate, NeighborList};
 use crate::particles::Particles;
@@ -361,7 +362,7 @@ impl Simulation {
             .map(|&k| {
                 let c = &pending[k as usize];
                 let (ri, rj) = (p.radius[c.i as usize], p.radius[c.j as usize]);
-                let params = PairParams::from_materials(material, ri, material, rj, fluid);
+                let params = StoredParams::of(material, ri, rj, fluid);
                 Interaction::new(c.i, c.j, c.cell_dist, params)
             })
             .collect();
@@ -416,7 +417,8 @@ impl Simulation {
         self.fresh_forces
             .resize(self.fresh.len(), PairForces::default());
         let (p, cell, dt) = (&self.particles, &self.cell, self.dt);
-        let law = (&self.law, &self.kernel);
+        let shared = SharedParams::new(&self.material, &self.fluid);
+        let law = (&self.law, &shared, &self.kernel);
         let observe = self.observe_parts || self.integrator == Integrator::Implicit;
         let main = pair_forces(
             &mut self.interactions,
@@ -482,17 +484,13 @@ impl Simulation {
                 // Each pair's viscous coefficients, in storage order, then summed per body in
                 // the same pass and order as the forces.
                 let (law, dt, radius) = (&self.law, self.dt, &p.radius);
+                let shared = SharedParams::new(&self.material, &self.fluid);
                 let coupling = |it: &Interaction| {
                     if it.ended {
                         (PairCoupling::default(), Vec3::zeros())
                     } else {
-                        let c = PairCoupling::of(
-                            law,
-                            it,
-                            radius[it.i as usize],
-                            radius[it.j as usize],
-                            dt,
-                        );
+                        let radii = (radius[it.i as usize], radius[it.j as usize]);
+                        let c = PairCoupling::of(law, &shared, it, radii, dt);
                         (c, it.normal.unwrap_or_else(Vec3::zeros))
                     }
                 };
@@ -611,7 +609,7 @@ fn pair_forces(
     out: &mut [PairForces],
     p: &Particles,
     cell: &PeriodicCell,
-    law: (&LubricationLaw, &Kernel),
+    law: LawParts<'_>,
     dt: f64,
     observe: bool,
 ) -> ChunkResult {
@@ -620,7 +618,7 @@ fn pair_forces(
         .zip(out.par_chunks_mut(PAIR_CHUNK))
         .enumerate()
         .map(|(c, (inter, out))| {
-            if let Some(batch) = law.1.batch() {
+            if let Some(batch) = law.2.batch() {
                 let (first, at) = (c * PAIR_CHUNK, (dt, observe));
                 return pair_forces_batched(batch, first, inter, out, p, cell, law, at);
             }
@@ -655,6 +653,9 @@ fn pair_forces(
         )
 }
 
+/// The law's settings, the parameters every pair shares, and the scene's kernel.
+type LawParts<'a> = (&'a LubricationLaw, &'a SharedParams, &'a Kernel);
+
 /// What the pair loop over one storage (or one chunk of it) reports: warning counts, the first
 /// law error with its index, how many interactions the law ended, how many pair steps the
 /// batch step took.
@@ -671,7 +672,7 @@ fn pair_forces_batched(
     out: &mut [PairForces],
     p: &Particles,
     cell: &PeriodicCell,
-    law: (&LubricationLaw, &Kernel),
+    law: LawParts<'_>,
     (dt, observe): (f64, bool),
 ) -> ChunkResult {
     let mut ev = LawEvents::default();
@@ -683,7 +684,9 @@ fn pair_forces_batched(
         for (b, (inter, out)) in chunks.enumerate() {
             let mut scalar = [false; BATCH];
             let scalar = &mut scalar[..inter.len()];
-            batch(law.0, inter, out, p, cell, dt, lanes, scalar, observe);
+            batch(
+                law.0, law.1, inter, out, p, cell, dt, lanes, scalar, observe,
+            );
             for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
                 if !scalar[k] {
                     if it.ended {
@@ -729,7 +732,7 @@ fn pair_step(
     out: &mut PairForces,
     p: &Particles,
     cell: &PeriodicCell,
-    (law, kernel): (&LubricationLaw, &Kernel),
+    (law, shared, kernel): LawParts<'_>,
     dt: f64,
     events: &mut LawEvents,
 ) -> Result<(), LawError> {
@@ -749,14 +752,8 @@ fn pair_step(
         cell_dist: it.cell_dist,
         dt,
     };
-    match kernel.step(
-        law,
-        &input,
-        &it.params,
-        &mut it.state,
-        &mut it.normal,
-        events,
-    )? {
+    let params = PairParams::of_pair(&it.params, input.radius1, input.radius2, shared);
+    match kernel.step(law, &input, &params, &mut it.state, &mut it.normal, events)? {
         LawOutcome::Applied {
             force1,
             torque1,

@@ -22,7 +22,7 @@
 //! for scenes with a fluid (η > 0) and resolution 0, the paper's case; other scenes use the
 //! scalar kernels throughout.
 
-use super::{libm_log, LubricationLaw, Resolution};
+use super::{libm_log, LubricationLaw, Resolution, SharedParams};
 use crate::cell::PeriodicCell;
 use crate::interactions::{Interaction, PairForces};
 use crate::particles::Particles;
@@ -173,6 +173,7 @@ impl Default for Lanes {
 /// for every live interaction the batch left to the scalar kernel (untouched).
 pub type BatchStep = fn(
     &LubricationLaw,
+    &SharedParams,
     &mut [Interaction],
     &mut [PairForces],
     &Particles,
@@ -234,6 +235,7 @@ pub fn select_portable(tangential: bool, roll: bool, twist: bool, friction: bool
 #[allow(clippy::too_many_arguments)]
 fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
     law: &LubricationLaw,
+    shared: &SharedParams,
     inter: &mut [Interaction],
     out: &mut [PairForces],
     p: &Particles,
@@ -243,7 +245,7 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
     scalar: &mut [bool],
     observe: bool,
 ) {
-    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar, observe)
+    step_body::<T, R, W, F, false>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2.
@@ -251,6 +253,7 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
 #[allow(clippy::too_many_arguments)]
 fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     law: &LubricationLaw,
+    shared: &SharedParams,
     inter: &mut [Interaction],
     out: &mut [PairForces],
     p: &Particles,
@@ -261,7 +264,9 @@ fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     observe: bool,
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2.
-    unsafe { step_body_avx2::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar, observe) }
+    unsafe {
+        step_body_avx2::<T, R, W, F>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -269,6 +274,7 @@ fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
 #[allow(clippy::too_many_arguments)]
 fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     law: &LubricationLaw,
+    shared: &SharedParams,
     inter: &mut [Interaction],
     out: &mut [PairForces],
     p: &Particles,
@@ -278,7 +284,7 @@ fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     scalar: &mut [bool],
     observe: bool,
 ) {
-    step_body::<T, R, W, F, false>(law, inter, out, p, cell, dt, lanes, scalar, observe)
+    step_body::<T, R, W, F, false>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2 and FMA, with the logarithms inline
@@ -287,6 +293,7 @@ fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
 #[allow(clippy::too_many_arguments)]
 fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
     law: &LubricationLaw,
+    shared: &SharedParams,
     inter: &mut [Interaction],
     out: &mut [PairForces],
     p: &Particles,
@@ -298,7 +305,9 @@ fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2 and FMA.
     unsafe {
-        step_body_avx2_fma::<T, R, W, F>(law, inter, out, p, cell, dt, lanes, scalar, observe)
+        step_body_avx2_fma::<T, R, W, F>(
+            law, shared, inter, out, p, cell, dt, lanes, scalar, observe,
+        )
     }
 }
 
@@ -307,6 +316,7 @@ fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
 #[allow(clippy::too_many_arguments)]
 fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
     law: &LubricationLaw,
+    shared: &SharedParams,
     inter: &mut [Interaction],
     out: &mut [PairForces],
     p: &Particles,
@@ -316,7 +326,7 @@ fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool
     scalar: &mut [bool],
     observe: bool,
 ) {
-    step_body::<T, R, W, F, true>(law, inter, out, p, cell, dt, lanes, scalar, observe)
+    step_body::<T, R, W, F, true>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
 }
 
 /// The stages of one batch, inlined into each instruction-set variant; `L`: the logarithms by
@@ -325,6 +335,7 @@ fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool
 #[allow(clippy::too_many_arguments)]
 fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L: bool>(
     law: &LubricationLaw,
+    shared: &SharedParams,
     inter: &mut [Interaction],
     out: &mut [PairForces],
     p: &Particles,
@@ -343,7 +354,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
         }
         return;
     }
-    gather(lanes, inter, p, cell);
+    gather(lanes, inter, p, cell, shared);
     geometry::<T>(lanes, dt);
     normal_theta_step(lanes, law, dt);
     if T || R || W {
@@ -356,7 +367,13 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
 /// Load the lanes: bodies, images, history and parameters of every interaction; a lane the
 /// batch cannot take (ended, new, or never integrated) is marked off the common path.
 #[inline(always)]
-fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCell) {
+fn gather(
+    l: &mut Lanes,
+    inter: &[Interaction],
+    p: &Particles,
+    cell: &PeriodicCell,
+    shared: &SharedParams,
+) {
     for (k, it) in inter.iter().enumerate() {
         let on_path = !it.ended && it.normal.is_some() && it.state.u != -1.;
         l.on_path[k] = on_path;
@@ -384,13 +401,15 @@ fn gather(l: &mut Lanes, inter: &[Interaction], p: &Particles, cell: &PeriodicCe
         let (s, q) = (&it.state, &it.params);
         l.u[k] = s.u;
         l.prev_dot_u[k] = s.prev_dot_u;
+        // The pair's parameters as `PairParams::of_pair` makes them.
+        let a = (p.radius[i] + p.radius[j]) / 2.;
         l.kn[k] = q.kn;
         l.ks[k] = q.ks;
-        l.keps[k] = q.keps;
-        l.nun[k] = q.nun;
-        l.eta[k] = q.eta;
-        l.eps[k] = q.eps;
-        l.mum[k] = q.mum;
+        l.keps[k] = q.kn * shared.keps;
+        l.nun[k] = PI * shared.eta * a * a;
+        l.eta[k] = shared.eta;
+        l.eps[k] = shared.eps;
+        l.mum[k] = shared.mum;
         l.ln_a[k] = q.ln_a;
     }
     for k in inter.len()..BATCH {

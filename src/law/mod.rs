@@ -82,8 +82,6 @@ pub struct PairParams {
     pub ks: f64,
     /// Asperity stiffness keps·kn [N/m].
     pub keps: f64,
-    /// Hertz coefficient 4/3 E* √R* [N/m^1.5] (exposed by YADE, unused by the law).
-    pub kno: f64,
     /// Friction coefficient μ = tan(min(friction angles)) [-].
     pub mum: f64,
     /// Mean radius a = (R₁ + R₂)/2 [m].
@@ -99,7 +97,8 @@ pub struct PairParams {
 }
 
 impl PairParams {
-    /// Mirrors `Ip2_FrictMat_FrictMat_LubricationPhys::go` (YADE `pkg/dem/Lubrication.cpp`).
+    /// Mirrors `Ip2_FrictMat_FrictMat_LubricationPhys::go` (YADE `pkg/dem/Lubrication.cpp`;
+    /// its Hertz coefficient `kno` is left out: the law never reads it).
     pub fn from_materials(
         m1: &Material,
         r1: f64,
@@ -109,9 +108,6 @@ impl PairParams {
     ) -> Self {
         let (ea, eb, va, vb) = (m1.young, m2.young, m1.poisson, m2.poisson);
         let (da, db) = (r1, r2);
-        let e_star = ea * eb / ((1. - va.powi(2)) * eb + (1. - vb.powi(2)) * ea);
-        let r_star = da * db / (da + db);
-        let kno = 4. / 3. * e_star * r_star.sqrt();
         let kn = 2. * ea * da * eb * db / (ea * da + eb * db);
         let ks = 2. * ea * da * va * eb * db * vb / (ea * da * va + eb * db * vb);
         let a = (da + db) / 2.;
@@ -119,13 +115,85 @@ impl PairParams {
             kn,
             ks,
             keps: kn * fluid.keps,
-            kno,
             mum: m1.friction_angle.min(m2.friction_angle).tan(),
             a,
             nun: std::f64::consts::PI * fluid.eta * a * a,
             eta: fluid.eta,
             eps: fluid.eps,
             ln_a: a.ln(),
+        }
+    }
+
+    /// What an interaction keeps of them ([`StoredParams`]).
+    pub fn stored(&self) -> StoredParams {
+        StoredParams {
+            kn: self.kn,
+            ks: self.ks,
+            ln_a: self.ln_a,
+        }
+    }
+
+    /// The parameters of a pair of spheres of one material, from what its interaction keeps:
+    /// bit for bit those of [`PairParams::from_materials`] (the same operations on the same
+    /// numbers).
+    #[inline]
+    pub fn of_pair(stored: &StoredParams, r1: f64, r2: f64, shared: &SharedParams) -> Self {
+        let a = (r1 + r2) / 2.;
+        Self {
+            kn: stored.kn,
+            ks: stored.ks,
+            keps: stored.kn * shared.keps,
+            mum: shared.mum,
+            a,
+            nun: std::f64::consts::PI * shared.eta * a * a,
+            eta: shared.eta,
+            eps: shared.eps,
+            ln_a: stored.ln_a,
+        }
+    }
+}
+
+/// The part of a pair's parameters an interaction keeps in its record: those that cost a
+/// division or a logarithm to make. The rest follows from the radii and [`SharedParams`]
+/// ([`PairParams::of_pair`]); a leaner record is less memory to stream every step.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct StoredParams {
+    /// Normal stiffness kn [N/m].
+    pub kn: f64,
+    /// Tangential stiffness ks [N/m].
+    pub ks: f64,
+    /// ln a [-].
+    pub ln_a: f64,
+}
+
+impl StoredParams {
+    /// For spheres of radii `r1`, `r2` and one material (Ip2, as [`PairParams::from_materials`]).
+    pub fn of(material: &Material, r1: f64, r2: f64, fluid: &FluidParams) -> Self {
+        PairParams::from_materials(material, r1, material, r2, fluid).stored()
+    }
+}
+
+/// The pair parameters every pair of one material and fluid shares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SharedParams {
+    /// Asperity stiffness as a multiple of kn [-].
+    pub keps: f64,
+    /// Friction coefficient μ = tan(friction angle) [-].
+    pub mum: f64,
+    /// Viscosity η [Pa·s].
+    pub eta: f64,
+    /// Roughness ε [-].
+    pub eps: f64,
+}
+
+impl SharedParams {
+    /// Of `material` in `fluid`.
+    pub fn new(material: &Material, fluid: &FluidParams) -> Self {
+        Self {
+            keps: fluid.keps,
+            mum: material.friction_angle.min(material.friction_angle).tan(),
+            eta: fluid.eta,
+            eps: fluid.eps,
         }
     }
 }
@@ -461,5 +529,36 @@ impl LubricationLaw {
             events.zero_gap += 1;
         }
         Ok(true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// What an interaction keeps, with the shared parameters, gives back every pair
+        /// parameter bit for bit.
+        #[test]
+        fn of_pair_rebuilds_from_materials_exactly(
+            r1 in 1e-6f64..1e3,
+            r2 in 1e-6f64..1e3,
+            young in 1e-3f64..1e12,
+            poisson in 0.0f64..0.49,
+            friction_angle in 0.0f64..1.5,
+            eta in 0.0f64..1e3,
+            eps in 0.0f64..0.1,
+            keps in 0.0f64..1e6,
+        ) {
+            let m = Material { young, poisson, density: 1.0, friction_angle };
+            let fluid = FluidParams { eta, eps, keps };
+            let full = PairParams::from_materials(&m, r1, &m, r2, &fluid);
+            let rebuilt = PairParams::of_pair(&full.stored(), r1, r2, &SharedParams::new(&m, &fluid));
+            let bits = |p: &PairParams| {
+                [p.kn, p.ks, p.keps, p.mum, p.a, p.nun, p.eta, p.eps, p.ln_a].map(f64::to_bits)
+            };
+            prop_assert_eq!(bits(&full), bits(&rebuilt));
+        }
     }
 }
