@@ -67,9 +67,10 @@ pub struct RunReport {
 
 /// The layout of `checkpoint.bin`: raised whenever the state it holds changes shape (2: the
 /// engine counters gained `batched`; 3: the interaction record laid out with its observer-only
-/// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters), so that a checkpoint of another layout is refused with a
+/// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters; 5: the normal force
+/// among the observer-only outputs), so that a checkpoint of another layout is refused with a
 /// message instead of being misread.
-const CHECKPOINT_FORMAT: u32 = 4;
+const CHECKPOINT_FORMAT: u32 = 5;
 
 /// The first line of every checkpoint.
 fn checkpoint_header() -> String {

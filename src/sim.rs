@@ -137,9 +137,10 @@ pub struct Simulation {
     pub events: LawEvents,
     /// Engine counters.
     pub counters: EngineCounters,
-    /// Whether the next steps write every pair's observer-only outputs — the parts of its
-    /// force, its deflection and damping coefficients (read by the stress decomposition, the
-    /// time stepper and the implicit integrator, always written for the latter). On by
+    /// Whether the next steps write every pair's observer-only outputs — its normal force and
+    /// the parts of its force, its deflection and damping coefficients (read by the stress
+    /// decomposition, the time stepper and the implicit integrator, always written for the
+    /// latter). On by
     /// default; a driver that samples stresses only on some steps turns it off for the others
     /// (the batch step then leaves those outputs as they were: cheaper in memory traffic, and
     /// the dynamics is the same bit for bit).

@@ -719,7 +719,7 @@ fn scatter<const T: bool>(
         s.prev_dot_u = l.new_prev_dot_u[k];
         s.prev_un = un;
         s.u = l.new_u[k];
-        s.normal_force = normal * l.force[k];
+        let normal_force = normal * l.force[k];
         s.contact = l.contact[k];
         s.shear_force = get(&l.shear_force, k);
         if T {
@@ -727,6 +727,7 @@ fn scatter<const T: bool>(
         }
         it.normal = Some(normal);
         if observe {
+            s.normal_force = normal_force;
             let fc = if s.contact {
                 l.keps[k] * (s.u - 2. * l.eps[k] * a)
             } else {
@@ -748,7 +749,7 @@ fn scatter<const T: bool>(
             }
         }
         *f = PairForces {
-            force1: s.normal_force + s.shear_force,
+            force1: normal_force + s.shear_force,
             torque1: get(&l.torque1, k),
             torque2: get(&l.torque2, k),
             live: true,

@@ -339,9 +339,9 @@ impl LawEvents {
 
 /// Per-pair state carried from step to step (YADE's `LubricationPhys`), plus this step's outputs.
 ///
-/// Laid out in declaration order (`repr(C)`): first what the law reads back or the engine
-/// needs every step, then the outputs only observers read (the parts of the force for the
-/// stress decomposition, the deflection and the damping coefficients), which the batch step
+/// Laid out in declaration order (`repr(C)`): first what the law reads back, then the outputs
+/// only observers read (the normal force and the parts of the force for the stress
+/// decomposition, the deflection and the damping coefficients), which the batch step
 /// leaves unwritten on steps nobody observes ([`crate::sim::Simulation::observe_parts`]) —
 /// whole cache lines of the record then stay untouched.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -356,8 +356,6 @@ pub struct LubricationState {
     pub prev_dot_u: f64,
     /// δ = ln(u/a) (resolutions 1 and 2).
     pub delta: f64,
-    /// Normal force on body 1 [N].
-    pub normal_force: Vec3,
     /// Tangential force on body 1 [N].
     pub shear_force: Vec3,
     /// The surfaces touch through their asperities: u < 2εa.
@@ -366,6 +364,8 @@ pub struct LubricationState {
     pub slip: bool,
     /// Surface deflection ue = un − u [m].
     pub ue: f64,
+    /// Normal force on body 1 [N].
+    pub normal_force: Vec3,
     /// The asperity-contact part of the normal force [N].
     pub normal_contact_force: Vec3,
     /// Its lubrication part [N].
