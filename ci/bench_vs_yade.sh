@@ -8,7 +8,7 @@
 # The same scene and number of steps run in `yade -j1`, `yade -j2`, rheodem on 1 and on 2
 # threads; each engine's own wall time of the stepping loop is used (start-up excluded). This
 # machine is shared and noisy (the same run varies by 30%), so each of the four runs is repeated
-# REPEATS times (default 3), interleaved, and the fastest of each is kept: the least disturbed
+# REPEATS times (default 5), interleaved, and the fastest of each is kept: the least disturbed
 # estimate of each engine's own speed, taken the same way for YADE and for rheodem. Then
 # rheodem alone on N = 250, 1000, 4000 and 32000 (scenes made by `rheodem pack`) for the cost
 # per particle-step against N, in steady stepping: the first step (which builds the neighbour
@@ -18,7 +18,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-400}
-repeats=${2:-3}
+repeats=${2:-5}
 cargo build --release --locked -q
 bin=target/release/rheodem
 work=$(mktemp -d)
