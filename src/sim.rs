@@ -103,6 +103,8 @@ pub struct Simulation {
     fresh_forces: Vec<PairForces>,
     /// Interactions the law ended this step (in the sorted storage, among the fresh ones).
     newly_ended: (usize, usize),
+    /// Their keys.
+    ended_keys: Vec<(u32, u32)>,
     /// Candidate pairs.
     pub neighbors: NeighborList,
     /// The law.
@@ -170,6 +172,7 @@ impl Simulation {
             forces: Vec::new(),
             fresh_forces: Vec::new(),
             newly_ended: (0, 0),
+            ended_keys: Vec::new(),
             neighbors: NeighborList::new(scene.detection_factor, skin),
             law: scene.law,
             kernel: Kernel::select(&scene.law, &scene.fluid, &scene.material),
@@ -248,6 +251,7 @@ impl Simulation {
             forces: Vec::new(),
             fresh_forces: Vec::new(),
             newly_ended: (0, 0),
+            ended_keys: Vec::new(),
             neighbors: NeighborList::new(s.detection_factor, s.skin),
             law: s.law,
             kernel: Kernel::select(&s.law, &s.fluid, &s.material),
@@ -441,7 +445,9 @@ impl Simulation {
         );
         self.events.add(&main.0);
         self.events.add(&fresh.0);
-        self.newly_ended = (main.2, fresh.2);
+        self.newly_ended = (main.2.len(), fresh.2.len());
+        self.ended_keys = main.2;
+        self.ended_keys.extend_from_slice(&fresh.2);
         self.counters.batched += main.3 + fresh.3;
         if let Some((_, source)) = main.1.or(fresh.1) {
             return Err(Error::Law {
@@ -535,9 +541,10 @@ impl Simulation {
             self.fresh_forces.clear();
             self.adjacency_stale = true;
         }
-        if main_ended + fresh_ended > 0 {
+        if main_ended + fresh_ended > 0 && self.pending.built_with == Some(self.neighbors.builds) {
             // An ended pair is a candidate again.
-            self.pending.built_with = None;
+            self.pending
+                .reinstate(&self.ended_keys, &self.neighbors.candidates);
         }
         self.counters.ended += (main_ended + fresh_ended) as u64;
         self.dead += main_ended;
@@ -625,7 +632,7 @@ fn pair_forces(
             }
             let mut ev = LawEvents::default();
             let mut err = None;
-            let mut ended = 0;
+            let mut ended = Vec::new();
             for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
                 if it.ended {
                     f.live = false;
@@ -636,20 +643,21 @@ fn pair_forces(
                 }
                 if it.ended {
                     f.live = false;
-                    ended += 1;
+                    ended.push(it.key());
                 }
             }
             (ev, err, ended, 0)
         })
         .reduce(
-            || (LawEvents::default(), None, 0, 0),
-            |(mut a, ea, na, ba), (b, eb, nb, bb)| {
+            || (LawEvents::default(), None, Vec::new(), 0),
+            |(mut a, ea, mut na, ba), (b, eb, nb, bb)| {
                 a.add(&b);
                 let e = match (ea, eb) {
                     (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
                     (x, y) => x.or(y),
                 };
-                (a, e, na + nb, ba + bb)
+                na.extend(nb);
+                (a, e, na, ba + bb)
             },
         )
 }
@@ -658,9 +666,9 @@ fn pair_forces(
 type LawParts<'a> = (&'a LubricationLaw, &'a SharedParams, &'a Kernel);
 
 /// What the pair loop over one storage (or one chunk of it) reports: warning counts, the first
-/// law error with its index, how many interactions the law ended, how many pair steps the
-/// batch step took.
-type ChunkResult = (LawEvents, Option<(usize, LawError)>, usize, u64);
+/// law error with its index, the keys of the interactions the law ended, how many pair steps
+/// the batch step took.
+type ChunkResult = (LawEvents, Option<(usize, LawError)>, Vec<(u32, u32)>, u64);
 
 /// One chunk of the pair loop through the kernel's batch step ([`crate::law::batch`]): batches
 /// of [`BATCH`] interactions, then the scalar kernel for the pairs a batch left off its common
@@ -678,7 +686,7 @@ fn pair_forces_batched(
 ) -> ChunkResult {
     let mut ev = LawEvents::default();
     let mut err = None;
-    let mut ended = 0;
+    let mut ended = Vec::new();
     let mut batched = 0;
     LANES.with_borrow_mut(|lanes| {
         let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
@@ -702,7 +710,7 @@ fn pair_forces_batched(
                 }
                 if it.ended {
                     f.live = false;
-                    ended += 1;
+                    ended.push(it.key());
                 }
             }
         }
@@ -718,6 +726,37 @@ struct Pending {
     pairs: Vec<Candidate>,
     /// The neighbour list's build count they were found from (`None`: to be found again).
     built_with: Option<u64>,
+}
+
+impl Pending {
+    /// The interactions of `keys` have ended: their candidates (in `candidates`, sorted) are
+    /// pending again, in order — what listing the unmatched candidates afresh would give.
+    fn reinstate(&mut self, keys: &[(u32, u32)], candidates: &[Candidate]) {
+        let mut back: Vec<Candidate> = keys
+            .iter()
+            .flat_map(|&key| {
+                let lo = candidates.partition_point(|c| (c.i, c.j) < key);
+                candidates[lo..]
+                    .iter()
+                    .take_while(move |c| (c.i, c.j) == key)
+            })
+            .copied()
+            .collect();
+        if back.is_empty() {
+            return;
+        }
+        back.sort_unstable();
+        // One merge of the two sorted lists.
+        let old = std::mem::take(&mut self.pairs);
+        self.pairs.reserve(old.len() + back.len());
+        let (mut a, mut b) = (old.into_iter().peekable(), back.into_iter().peekable());
+        while let (Some(x), Some(y)) = (a.peek(), b.peek()) {
+            let next = if x <= y { a.next() } else { b.next() };
+            self.pairs.extend(next);
+        }
+        self.pairs.extend(a);
+        self.pairs.extend(b);
+    }
 }
 
 thread_local! {
