@@ -19,7 +19,7 @@ use crate::error::{Error, LawError};
 use crate::geometry::within_detection;
 use crate::integrator::{Integrator, Newton};
 use crate::interactions::{Adjacency, Entry, Interaction, PairForces};
-use crate::law::batch::{BatchStep, Lanes, BATCH};
+use crate::law::batch::{BatchContext, BatchStep, Lanes, BATCH};
 use crate::law::kernel::{Kernel, PairInput};
 use crate::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, Material, PairParams,
@@ -688,14 +688,20 @@ fn pair_forces_batched(
     let mut err = None;
     let mut ended = Vec::new();
     let mut batched = 0;
+    let cx = BatchContext {
+        law: law.0,
+        shared: law.1,
+        particles: p,
+        cell,
+        dt,
+        observe,
+    };
     LANES.with_borrow_mut(|lanes| {
         let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
         for (b, (inter, out)) in chunks.enumerate() {
             let mut scalar = [false; BATCH];
             let scalar = &mut scalar[..inter.len()];
-            batch(
-                law.0, law.1, inter, out, p, cell, dt, lanes, scalar, observe,
-            );
+            batch(&cx, inter, out, lanes, scalar);
             for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
                 if !scalar[k] {
                     if it.ended {

@@ -168,21 +168,30 @@ impl Default for Lanes {
     }
 }
 
-/// The signature of a batch step: the law, up to [`BATCH`] interactions with their output
-/// records, the bodies, the cell, dt, and the lanes to work in. On return `scalar[k]` is true
-/// for every live interaction the batch left to the scalar kernel (untouched).
-pub type BatchStep = fn(
-    &LubricationLaw,
-    &SharedParams,
-    &mut [Interaction],
-    &mut [PairForces],
-    &Particles,
-    &PeriodicCell,
-    f64,
-    &mut Lanes,
-    &mut [bool],
-    bool,
-);
+/// What every batch of a step reads: the law, the parameters all pairs share, the bodies, the
+/// cell, dt, and whether the observer-only outputs are written this step
+/// ([`crate::sim::Simulation::observe_parts`]).
+#[derive(Clone, Copy)]
+pub struct BatchContext<'a> {
+    /// The law's settings.
+    pub law: &'a LubricationLaw,
+    /// The parameters every pair shares.
+    pub shared: &'a SharedParams,
+    /// The bodies.
+    pub particles: &'a Particles,
+    /// The cell.
+    pub cell: &'a PeriodicCell,
+    /// Time step [s].
+    pub dt: f64,
+    /// Write the observer-only outputs.
+    pub observe: bool,
+}
+
+/// The signature of a batch step: the step's context, up to [`BATCH`] interactions with their
+/// output records, and the lanes to work in. On return `scalar[k]` is true for every live
+/// interaction the batch left to the scalar kernel (untouched).
+pub type BatchStep =
+    fn(&BatchContext<'_>, &mut [Interaction], &mut [PairForces], &mut Lanes, &mut [bool]);
 
 /// The batch step of each combination of terms, for `$step` (a generic function of the four
 /// const parameters).
@@ -232,121 +241,80 @@ pub fn select_portable(tangential: bool, roll: bool, twist: bool, friction: bool
 }
 
 /// One batch (see [`BatchStep`]), baseline instruction set.
-#[allow(clippy::too_many_arguments)]
 fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
-    law: &LubricationLaw,
-    shared: &SharedParams,
+    cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
-    p: &Particles,
-    cell: &PeriodicCell,
-    dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
-    observe: bool,
 ) {
-    step_body::<T, R, W, F, false>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
+    step_body::<T, R, W, F, false>(cx, inter, out, lanes, scalar)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
 fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
-    law: &LubricationLaw,
-    shared: &SharedParams,
+    cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
-    p: &Particles,
-    cell: &PeriodicCell,
-    dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
-    observe: bool,
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2.
-    unsafe {
-        step_body_avx2::<T, R, W, F>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
-    }
+    unsafe { step_body_avx2::<T, R, W, F>(cx, inter, out, lanes, scalar) }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
 fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
-    law: &LubricationLaw,
-    shared: &SharedParams,
+    cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
-    p: &Particles,
-    cell: &PeriodicCell,
-    dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
-    observe: bool,
 ) {
-    step_body::<T, R, W, F, false>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
+    step_body::<T, R, W, F, false>(cx, inter, out, lanes, scalar)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2 and FMA, with the logarithms inline
 /// ([`libm_log`]).
 #[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
 fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
-    law: &LubricationLaw,
-    shared: &SharedParams,
+    cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
-    p: &Particles,
-    cell: &PeriodicCell,
-    dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
-    observe: bool,
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2 and FMA.
-    unsafe {
-        step_body_avx2_fma::<T, R, W, F>(
-            law, shared, inter, out, p, cell, dt, lanes, scalar, observe,
-        )
-    }
+    unsafe { step_body_avx2_fma::<T, R, W, F>(cx, inter, out, lanes, scalar) }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
-    law: &LubricationLaw,
-    shared: &SharedParams,
+    cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
-    p: &Particles,
-    cell: &PeriodicCell,
-    dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
-    observe: bool,
 ) {
-    step_body::<T, R, W, F, true>(law, shared, inter, out, p, cell, dt, lanes, scalar, observe)
+    step_body::<T, R, W, F, true>(cx, inter, out, lanes, scalar)
 }
 
 /// The stages of one batch, inlined into each instruction-set variant; `L`: the logarithms by
 /// [`libm_log::ln_main`] (bitwise `f64::ln`, without the calls) where it applies.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L: bool>(
-    law: &LubricationLaw,
-    shared: &SharedParams,
+    cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
-    p: &Particles,
-    cell: &PeriodicCell,
-    dt: f64,
     lanes: &mut Lanes,
     scalar: &mut [bool],
-    observe: bool,
 ) {
     let n = inter.len();
     assert!(n <= BATCH && out.len() == n && scalar.len() == n);
+    let (law, dt) = (cx.law, cx.dt);
     // The common path starts at depth 0 of the sub-stepping, which needs max_sub_steps ≥ 0.
     if law.resolution != Resolution::Exact || law.max_sub_steps < 0 {
         for (s, it) in scalar.iter_mut().zip(inter.iter()) {
@@ -354,26 +322,21 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
         }
         return;
     }
-    gather(lanes, inter, p, cell, shared);
+    gather(lanes, inter, cx);
     geometry::<T>(lanes, dt);
     normal_theta_step(lanes, law, dt);
     if T || R || W {
         logarithms::<T, L>(lanes);
     }
     tangential_and_torques::<T, R, W, F>(lanes, dt);
-    scatter::<T>(lanes, inter, out, scalar, observe);
+    scatter::<T>(lanes, inter, out, scalar, cx.observe);
 }
 
 /// Load the lanes: bodies, images, history and parameters of every interaction; a lane the
 /// batch cannot take (ended, new, or never integrated) is marked off the common path.
 #[inline(always)]
-fn gather(
-    l: &mut Lanes,
-    inter: &[Interaction],
-    p: &Particles,
-    cell: &PeriodicCell,
-    shared: &SharedParams,
-) {
+fn gather(l: &mut Lanes, inter: &[Interaction], cx: &BatchContext<'_>) {
+    let (p, cell, shared) = (cx.particles, cx.cell, cx.shared);
     for (k, it) in inter.iter().enumerate() {
         let on_path = !it.ended && it.normal.is_some() && it.state.u != -1.;
         l.on_path[k] = on_path;

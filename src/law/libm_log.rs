@@ -229,7 +229,7 @@ pub fn matches_libm() -> bool {
 }
 
 /// The inputs [`matches_libm`] compares on.
-pub fn sample_inputs() -> impl Iterator<Item = f64> {
+fn sample_inputs() -> impl Iterator<Item = f64> {
     let per_entry = (0..128u64).flat_map(|i| {
         [-30i64, -7, -1, 0, 1, 5, 40]
             .into_iter()

@@ -191,6 +191,7 @@ impl SharedParams {
     pub fn new(material: &Material, fluid: &FluidParams) -> Self {
         Self {
             keps: fluid.keps,
+            // from_materials' min of the two angles, with both the same (a NaN angle too).
             mum: material.friction_angle.min(material.friction_angle).tan(),
             eta: fluid.eta,
             eps: fluid.eps,
