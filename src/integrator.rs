@@ -9,12 +9,9 @@
 //! spinning at −γ̇/2 about z.
 //! A velocity gradient set by the user takes effect at the start of this stage.
 
-use rayon::prelude::*;
-
 use crate::cell::PeriodicCell;
-use crate::particles::Particles;
 use crate::self_coupling::SelfBlock;
-use crate::vec3::{mat_vec, Mat3};
+use crate::vec3::{mat_vec, Mat3, Vec3};
 
 /// How velocities are updated from the forces of the step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -64,74 +61,90 @@ impl Newton {
         }
     }
 
-    /// Integrate every sphere over `dt` with the forces and torques of the step; with
-    /// `self_blocks` (one per body) the velocity increments are those of
-    /// [`SelfBlock::solve`] instead of the explicit ones. With `torques = false` (the scene's
-    /// kernel makes no torque) the angular velocities change only by the homothetic spin.
-    pub fn step(
-        &mut self,
-        cell: &mut PeriodicCell,
-        p: &mut Particles,
-        dt: f64,
-        self_blocks: Option<&[SelfBlock]>,
-        torques: bool,
-    ) {
+    /// Start the integration of a step: a pending velocity gradient takes effect, and what
+    /// every sphere's update shares is worked out once. Each sphere is then moved by
+    /// [`BodyUpdate::advance`] (in any order: they are independent), and the step is closed
+    /// by [`Newton::finish`].
+    pub fn begin(&self, cell: &mut PeriodicCell, dt: f64, torques: bool) -> BodyUpdate {
         cell.commit_vel_grad();
         let d_vel_grad = cell.vel_grad - self.prev_vel_grad;
-        let changed = d_vel_grad != Mat3::zeros();
-        let convective = self.homo_deform > 1;
-        let homothetic = self.homo_deform > 0;
-        let prev = self.prev_vel_grad;
         let r = (d_vel_grad - d_vel_grad.transpose()) * 0.5;
-        let d_spin = crate::vec3::Vec3::new(-r[(1, 2)], r[(0, 2)], -r[(0, 1)]);
-        let Particles {
-            mass,
-            inertia,
-            pos,
-            vel,
-            ang_vel,
-            force,
-            torque,
-            ..
-        } = p;
-        pos.par_iter_mut()
-            .zip(vel.par_iter_mut())
-            .zip(ang_vel.par_iter_mut())
-            .enumerate()
-            // A few microseconds of work per thousand bodies: split only where that pays for
-            // waking another thread.
-            .with_min_len(crate::par::MIN_BODIES_PER_TASK)
-            .for_each(|(b, ((x, v), w))| {
-                let m = mass[b];
-                let f = force[b];
-                let mut accel = crate::vec3::Vec3::new(f.x / m, f.y / m, f.z / m);
-                if convective {
-                    accel += mat_vec(&prev, v);
-                }
-                let t = torque[b];
-                let i = inertia[b];
-                let ang_accel = crate::vec3::Vec3::new(t.x / i, t.y / i, t.z / i);
-                match self_blocks {
-                    None => {
-                        *v += accel * dt;
-                        if torques {
-                            *w += ang_accel * dt;
-                        }
-                    }
-                    Some(blocks) => {
-                        let (dv, dw) = blocks[b].solve(m, i, dt, accel * dt, ang_accel * dt);
-                        *v += dv;
-                        *w += dw;
-                    }
-                }
-                if homothetic && changed {
-                    *v += mat_vec(&d_vel_grad, x);
-                }
-                *x += *v * dt;
-                if homothetic && changed {
-                    *w += d_spin;
-                }
-            });
+        BodyUpdate {
+            dt,
+            prev_vel_grad: self.prev_vel_grad,
+            d_vel_grad,
+            d_spin: Vec3::new(-r[(1, 2)], r[(0, 2)], -r[(0, 1)]),
+            convective: self.homo_deform > 1,
+            homothetic_change: self.homo_deform > 0 && d_vel_grad != Mat3::zeros(),
+            torques,
+        }
+    }
+
+    /// Close the step: remember its velocity gradient (YADE `prevVelGrad`).
+    pub fn finish(&mut self, cell: &PeriodicCell) {
         self.prev_vel_grad = cell.vel_grad;
+    }
+}
+
+/// One step's update of a sphere from its force and torque (made by [`Newton::begin`]).
+#[derive(Debug, Clone, Copy)]
+pub struct BodyUpdate {
+    dt: f64,
+    /// L of the previous step, for the convective term.
+    prev_vel_grad: Mat3,
+    /// ΔL, the change of the velocity gradient since the previous step.
+    d_vel_grad: Mat3,
+    /// The spin of that change, (−R₁₂, R₀₂, −R₀₁) with R = ½(ΔL − ΔLᵀ).
+    d_spin: Vec3,
+    /// homoDeform = 2: the convective term L_prev v.
+    convective: bool,
+    /// homoDeform ≥ 1 and L changed: the homothetic velocity and spin.
+    homothetic_change: bool,
+    /// The kernel makes torques (otherwise ω changes only by the homothetic spin).
+    torques: bool,
+}
+
+impl BodyUpdate {
+    /// Move one sphere of mass `mass` and inertia `inertia` under `force` and `torque`; with a
+    /// `block` (the implicit integrator) the velocity increments are those of
+    /// [`SelfBlock::solve`] instead of the explicit ones.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance(
+        &self,
+        (mass, inertia): (f64, f64),
+        force: Vec3,
+        torque: Vec3,
+        block: Option<&SelfBlock>,
+        x: &mut Vec3,
+        v: &mut Vec3,
+        w: &mut Vec3,
+    ) {
+        let dt = self.dt;
+        let mut accel = Vec3::new(force.x / mass, force.y / mass, force.z / mass);
+        if self.convective {
+            accel += mat_vec(&self.prev_vel_grad, v);
+        }
+        let ang_accel = Vec3::new(torque.x / inertia, torque.y / inertia, torque.z / inertia);
+        match block {
+            None => {
+                *v += accel * dt;
+                if self.torques {
+                    *w += ang_accel * dt;
+                }
+            }
+            Some(block) => {
+                let (dv, dw) = block.solve(mass, inertia, dt, accel * dt, ang_accel * dt);
+                *v += dv;
+                *w += dw;
+            }
+        }
+        if self.homothetic_change {
+            *v += mat_vec(&self.d_vel_grad, x);
+        }
+        *x += *v * dt;
+        if self.homothetic_change {
+            *w += self.d_spin;
+        }
     }
 }

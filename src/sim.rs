@@ -7,8 +7,10 @@
 //! 3. **pair forces** — for every interaction, in parallel: geometry (`ScGeom`), then the law;
 //!    each pair writes only its own record;
 //! 4. **gather** — each body sums its pairs' forces and torques in interaction order (bitwise
-//!    the same for any number of threads); interactions the law ended are dropped;
-//! 5. **integration** — the NewtonIntegrator (a pending velocity gradient takes effect first);
+//!    the same for any number of threads);
+//! 5. **integration** — the NewtonIntegrator (a pending velocity gradient takes effect first),
+//!    in the same pass over the bodies as the gather; then interactions the law ended are
+//!    dropped;
 //! 6. **observables** — sampled by the caller after the step, as YADE's recorder does.
 
 use rayon::prelude::*;
@@ -199,14 +201,8 @@ impl Simulation {
         self.update_cell(dt);
         self.detect_new_interactions();
         self.compute_pair_forces()?;
-        self.gather_forces();
-        let blocks = match self.integrator {
-            Integrator::Leapfrog => None,
-            Integrator::Implicit => Some(&self.self_blocks[..]),
-        };
-        let torques = self.kernel.terms().is_none_or(|t| t.any_torque());
-        self.newton
-            .step(&mut self.cell, &mut self.particles, dt, blocks, torques);
+        self.gather_and_integrate(dt);
+        self.drop_ended();
         self.time += dt;
         self.iter += 1;
         Ok(())
@@ -425,18 +421,9 @@ impl Simulation {
         let shared = SharedParams::new(&self.material, &self.fluid);
         let law = (&self.law, &shared, &self.kernel);
         let observe = self.observe_parts || self.integrator == Integrator::Implicit;
-        let main = pair_forces(
-            &mut self.interactions,
-            &mut self.forces,
-            p,
-            cell,
-            law,
-            dt,
-            observe,
-        );
-        let fresh = pair_forces(
-            &mut self.fresh,
-            &mut self.fresh_forces,
+        let (main, fresh) = pair_forces(
+            (&mut self.interactions, &mut self.forces),
+            (&mut self.fresh, &mut self.fresh_forces),
             p,
             cell,
             law,
@@ -458,39 +445,53 @@ impl Simulation {
         Ok(())
     }
 
-    /// Stage 4: per-body sums over the body's interactions in `(i, j)` order — its adjacency
-    /// row, which covers the sorted storage and the fresh interactions together (rebuilt when
-    /// fresh ones came or went) — so that the bits do not depend on when the storage was last
-    /// compacted; for the implicit integrator also the body's
-    /// self-coupling block ([`crate::self_coupling`]); then the bookkeeping of ended
-    /// interactions.
-    fn gather_forces(&mut self) {
+    /// Stages 4 and 5, one pass over the bodies: each body sums its pairs' forces and torques
+    /// over its adjacency row, in `(i, j)` order — the row covers the sorted storage and the
+    /// fresh interactions together (rebuilt when fresh ones came or went), so that the bits do
+    /// not depend on when the storage was last compacted — then the integrator moves it
+    /// ([`crate::integrator::BodyUpdate::advance`]; a pending velocity gradient takes effect
+    /// first). For the implicit integrator the body's self-coupling block
+    /// ([`crate::self_coupling`]) is summed in the same pass and order. A body's sums read only
+    /// the pairs' forces, never another body's motion, so the two stages can share the pass.
+    fn gather_and_integrate(&mut self, dt: f64) {
         if self.adjacency_stale {
             self.adjacency =
                 Adjacency::build(self.particles.len(), &self.interactions, &self.fresh);
             self.adjacency_stale = false;
         }
+        let torques = self.kernel.terms().is_none_or(|t| t.any_torque());
+        let update = self.newton.begin(&mut self.cell, dt, torques);
         let adj = &self.adjacency;
         let (forces, fresh_forces) = (&self.forces[..], &self.fresh_forces[..]);
-        let p = &mut self.particles;
+        let Particles {
+            radius,
+            mass,
+            inertia,
+            pos,
+            vel,
+            ang_vel,
+            force,
+            torque,
+        } = &mut self.particles;
+        let bodies = pos
+            .par_iter_mut()
+            .zip(vel.par_iter_mut())
+            .zip(ang_vel.par_iter_mut())
+            .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
+            .enumerate();
         match self.integrator {
-            Integrator::Leapfrog => p
-                .force
-                .par_iter_mut()
-                .zip(p.torque.par_iter_mut())
-                .enumerate()
-                .for_each(|(b, (f, t))| {
-                    let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-                    for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
-                        add_pair_force(&mut fs, &mut ts, pf, e.first());
-                    });
-                    *f = fs;
-                    *t = ts;
-                }),
+            Integrator::Leapfrog => bodies.for_each(|(b, (((x, v), w), (f, t)))| {
+                let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
+                for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
+                    add_pair_force(&mut fs, &mut ts, pf, e.first());
+                });
+                (*f, *t) = (fs, ts);
+                update.advance((mass[b], inertia[b]), fs, ts, None, x, v, w);
+            }),
             Integrator::Implicit => {
                 // Each pair's viscous coefficients, in storage order, then summed per body in
                 // the same pass and order as the forces.
-                let (law, dt, radius) = (&self.law, self.dt, &p.radius);
+                let (law, radius) = (&self.law, &*radius);
                 let shared = SharedParams::new(&self.material, &self.fluid);
                 let coupling = |it: &Interaction| {
                     if it.ended {
@@ -509,12 +510,8 @@ impl Simulation {
                 self.fresh.par_iter().map(coupling).collect_into_vec(fresh);
                 let (main, fresh) = (&*main, &*fresh);
                 self.self_blocks.resize(radius.len(), SelfBlock::default());
-                p.force
-                    .par_iter_mut()
-                    .zip(p.torque.par_iter_mut())
-                    .zip(self.self_blocks.par_iter_mut())
-                    .enumerate()
-                    .for_each(|(b, ((f, t), block))| {
+                bodies.zip(self.self_blocks.par_iter_mut()).for_each(
+                    |((b, (((x, v), w), (f, t))), block)| {
                         let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
                         let mut blk = SelfBlock::default();
                         let arm = radius[b];
@@ -524,12 +521,19 @@ impl Simulation {
                             let (c, n) = if e.fresh() { &fresh[k] } else { &main[k] };
                             blk.add(c, n, arm, e.first());
                         });
-                        *f = fs;
-                        *t = ts;
-                        *block = blk;
-                    });
+                        (*f, *t, *block) = (fs, ts, blk);
+                        let body = (mass[b], inertia[b]);
+                        update.advance(body, fs, ts, Some(block), x, v, w);
+                    },
+                );
             }
         }
+        self.newton.finish(&self.cell);
+    }
+
+    /// The bookkeeping of the interactions the law ended this step: ended fresh ones leave
+    /// their storage, ended sorted ones become dead slots, their pairs are candidates again.
+    fn drop_ended(&mut self) {
         let (main_ended, fresh_ended) = self.newly_ended;
         if fresh_ended > 0 {
             let keep: Vec<bool> = self.fresh_forces.iter().map(|f| f.live).collect();
@@ -610,56 +614,96 @@ fn for_each_pair_of_body(
     }
 }
 
-/// The pair loop over one storage, in fixed chunks: warning counts, the first law error, and
-/// how many interactions the law ended. `law` is the law's settings with the scene's kernel.
+/// The pair loop over both storages (the sorted one, then the fresh interactions), in fixed
+/// chunks, as one parallel loop: for each storage the warning counts, the first law error,
+/// and the interactions the law ended. `law` is the law's settings with the scene's kernel.
 fn pair_forces(
-    inter: &mut [Interaction],
-    out: &mut [PairForces],
+    main: PairChunk<'_>,
+    fresh: PairChunk<'_>,
     p: &Particles,
     cell: &PeriodicCell,
     law: LawParts<'_>,
     dt: f64,
     observe: bool,
-) -> ChunkResult {
+) -> (ChunkResult, ChunkResult) {
+    let none = || (LawEvents::default(), None, Vec::new(), 0);
+    storage_chunks(main, false)
+        .chain(storage_chunks(fresh, true))
+        .map(|(is_fresh, first, (inter, out))| {
+            let r = pair_forces_chunk(first, inter, out, p, cell, law, (dt, observe));
+            if is_fresh {
+                (none(), r)
+            } else {
+                (r, none())
+            }
+        })
+        .reduce(
+            || (none(), none()),
+            |(am, af), (bm, bf)| (combine(am, bm), combine(af, bf)),
+        )
+}
+
+/// One storage's interactions and their output records in the pair loop's fixed chunks, each
+/// with whether the storage is the fresh one and the index of its first interaction.
+fn storage_chunks<'a>(
+    (inter, out): (&'a mut [Interaction], &'a mut [PairForces]),
+    is_fresh: bool,
+) -> impl IndexedParallelIterator<Item = (bool, usize, PairChunk<'a>)> {
     inter
         .par_chunks_mut(PAIR_CHUNK)
         .zip(out.par_chunks_mut(PAIR_CHUNK))
         .enumerate()
-        .map(|(c, (inter, out))| {
-            if let Some(batch) = law.2.batch() {
-                let (first, at) = (c * PAIR_CHUNK, (dt, observe));
-                return pair_forces_batched(batch, first, inter, out, p, cell, law, at);
-            }
-            let mut ev = LawEvents::default();
-            let mut err = None;
-            let mut ended = Vec::new();
-            for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
-                if it.ended {
-                    f.live = false;
-                    continue;
-                }
-                if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
-                    err.get_or_insert((c * PAIR_CHUNK + k, e));
-                }
-                if it.ended {
-                    f.live = false;
-                    ended.push(it.key());
-                }
-            }
-            (ev, err, ended, 0)
-        })
-        .reduce(
-            || (LawEvents::default(), None, Vec::new(), 0),
-            |(mut a, ea, mut na, ba), (b, eb, nb, bb)| {
-                a.add(&b);
-                let e = match (ea, eb) {
-                    (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
-                    (x, y) => x.or(y),
-                };
-                na.extend(nb);
-                (a, e, na, ba + bb)
-            },
-        )
+        .map(move |(c, chunk)| (is_fresh, c * PAIR_CHUNK, chunk))
+}
+
+/// A chunk of interactions with their output records.
+type PairChunk<'a> = (&'a mut [Interaction], &'a mut [PairForces]);
+
+/// Two chunk results of one storage, `a` before `b`: the counts added, the first error kept,
+/// the ended keys in storage order.
+fn combine(a: ChunkResult, b: ChunkResult) -> ChunkResult {
+    let (mut ev, ea, mut ended, ba) = a;
+    let (eb_ev, eb, nb, bb) = b;
+    ev.add(&eb_ev);
+    let err = match (ea, eb) {
+        (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+        (x, y) => x.or(y),
+    };
+    ended.extend(nb);
+    (ev, err, ended, ba + bb)
+}
+
+/// One chunk of the pair loop, its first interaction at index `first` of its storage: through
+/// the kernel's batch step where it has one, else pair by pair.
+fn pair_forces_chunk(
+    first: usize,
+    inter: &mut [Interaction],
+    out: &mut [PairForces],
+    p: &Particles,
+    cell: &PeriodicCell,
+    law: LawParts<'_>,
+    (dt, observe): (f64, bool),
+) -> ChunkResult {
+    if let Some(batch) = law.2.batch() {
+        return pair_forces_batched(batch, first, inter, out, p, cell, law, (dt, observe));
+    }
+    let mut ev = LawEvents::default();
+    let mut err = None;
+    let mut ended = Vec::new();
+    for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+        if it.ended {
+            f.live = false;
+            continue;
+        }
+        if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
+            err.get_or_insert((first + k, e));
+        }
+        if it.ended {
+            f.live = false;
+            ended.push(it.key());
+        }
+    }
+    (ev, err, ended, 0)
 }
 
 /// The law's settings, the parameters every pair shares, and the scene's kernel.
