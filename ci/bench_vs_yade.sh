@@ -12,7 +12,10 @@
 # estimate of each engine's own speed, taken the same way for YADE and for rheodem. Then
 # rheodem alone on N = 250, 1000, 4000 and 32000 (scenes made by `rheodem pack`) for the cost
 # per particle-step against N, in steady stepping: the first step (which builds the neighbour
-# list and creates every interaction, and is printed apart) is taken out. The last line is
+# list and creates every interaction, and is printed apart) is taken out. Then
+# `rheodem bench scaling`: the 2-thread / 1-thread ratio of an ideal parallel loop (independent
+# arithmetic in the pair loop's shape, nothing shared) at that moment, the ceiling for
+# rheodem's own ratio on this machine. The last line is
 #   rheodem/yade-j1 speedup: 1 thread X.XX, 2 threads Y.YY
 # Needs Debian's yade (apt-get install -y yade). Timings only; no test depends on them.
 set -euo pipefail
@@ -60,6 +63,10 @@ if ! $bin compare "$work/yade_j1/timeseries.csv" "$work/rheodem_t1/timeseries.cs
   echo "note: rheodem and yade timeseries differ beyond 1e-6 on this scene"
 fi
 
+# What the second core gives an ideal parallel loop at this moment (no shared data, no
+# sequential part): the ceiling against which to read rheodem's 2-thread / 1-thread ratio.
+scaling=$($bin bench scaling --repeats "$repeats")
+
 echo "cost per particle-step (rheodem, 1 thread):"
 echo "  (steady stepping: the wall time after the first step, which builds the neighbour list and"
 echo "  creates every interaction, over the remaining steps)"
@@ -80,6 +87,7 @@ print(f"  N = {n:6d}: {1e3*w:9.3f} ms/step, {1e6*w/n:6.3f} us/particle-step, "
       f"{1e9*w/r['interactions_at_end']:6.1f} ns/interaction-step (first step {1e3*first:.0f} ms)")
 PY
 done
+echo "$scaling"
 python3 - "$y1" "$r1" "$r2" <<'PY'
 import sys
 y1, r1, r2 = map(float, sys.argv[1:])

@@ -54,6 +54,10 @@ pub enum BenchCommand {
     /// per step of a dense scene, with the full kernel and with the scene's specialised kernel:
     /// a table, OUT/configurations.csv, OUT/term_costs.csv and OUT/measurements.csv.
     Terms(TermsArgs),
+    /// The two-thread speedup this machine gives right now to an ideal parallel loop
+    /// (independent arithmetic, no shared data): the yardstick for the engine's 2-thread /
+    /// 1-thread ratio ([`crate::bench_scaling`]).
+    Scaling(crate::bench_scaling::ScalingArgs),
 }
 
 /// Options of `rheodem bench terms`.
@@ -90,6 +94,7 @@ pub fn run_bench(args: BenchArgs) -> Result<(), Error> {
             }
             Ok(())
         }
+        BenchCommand::Scaling(a) => crate::bench_scaling::run_scaling(&a),
     }
 }
 

@@ -43,6 +43,7 @@
 //! Units: whatever consistent system the input uses (YADE documents SI).
 
 pub mod analysis;
+pub mod bench_scaling;
 pub mod bench_terms;
 pub mod cell;
 pub mod charts;

@@ -130,7 +130,8 @@ enum Command {
     /// Charts for choosing a normal resolution and time step: work-precision diagrams and
     /// stability maps of the pair law (CSV, PNG and SVG).
     Chart(rheodem::charts::command::ChartArgs),
-    /// Benchmarks: `bench terms`, the cost of each optional term of the law on a dense scene.
+    /// Benchmarks: `bench terms`, the cost of each optional term of the law on a dense scene;
+    /// `bench scaling`, the two-thread speedup of an ideal parallel loop on this machine.
     Bench(rheodem::bench_terms::BenchArgs),
 }
 
