@@ -6,12 +6,13 @@
 //! lives from the step its centres come within the detection distance until the law ends it
 //! (YADE's `Interaction` with `ScGeom` and `LubricationPhys`).
 
-use crate::law::{LubricationState, StoredParams};
+use crate::law::{PairHistory, StoredParams};
 use crate::vec3::Vec3;
 
 /// One real interaction between bodies `i < j` (body `j` through image `cell_dist`): what it
-/// must remember from step to step. Laid out in declaration order (`repr(C)`), so that the
-/// state's observer-only outputs come last in the record (see [`LubricationState`]).
+/// must remember from step to step — and nothing else: this step's outputs that only observers
+/// read ([`crate::law::PairObservables`]) live in an array of their own beside the records
+/// ([`crate::sim::Simulation::live_pairs`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct Interaction {
@@ -29,8 +30,8 @@ pub struct Interaction {
     /// Pair parameters (Ip2), fixed at creation: the part the record keeps
     /// ([`crate::law::PairParams::of_pair`] makes the rest).
     pub params: StoredParams,
-    /// Law state (YADE `LubricationPhys`), including this step's force parts.
-    pub state: LubricationState,
+    /// What the law reads back of its state (YADE `LubricationPhys`).
+    pub state: PairHistory,
 }
 
 impl Interaction {
@@ -41,7 +42,7 @@ impl Interaction {
             j,
             cell_dist,
             params,
-            state: LubricationState::new(),
+            state: PairHistory::new(),
             normal: None,
             ended: false,
         }

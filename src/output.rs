@@ -89,7 +89,7 @@ pub fn timeseries_row(sim: &Simulation, step: u64, time: f64, dt: f64) -> Vec<St
     row.push(fmt_f64(porosity(&sim.cell, &sim.particles)));
     row.push(sim.interaction_count().to_string());
     row.push(sim.contacts().to_string());
-    let s = stresses(&sim.cell, &sim.particles, sim.live_interactions());
+    let s = stresses(&sim.cell, &sim.particles, sim.live_pairs());
     for (_, m) in s.named() {
         push_mat(&mut row, m);
     }

@@ -68,9 +68,10 @@ pub struct RunReport {
 /// The layout of `checkpoint.bin`: raised whenever the state it holds changes shape (2: the
 /// engine counters gained `batched`; 3: the interaction record laid out with its observer-only
 /// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters; 5: the normal force
-/// among the observer-only outputs), so that a checkpoint of another layout is refused with a
-/// message instead of being misread.
-const CHECKPOINT_FORMAT: u32 = 5;
+/// among the observer-only outputs; 6: those outputs in an array of their own beside the
+/// records), so that a checkpoint of another layout is refused with a message instead of being
+/// misread.
+const CHECKPOINT_FORMAT: u32 = 6;
 
 /// The first line of every checkpoint.
 fn checkpoint_header() -> String {
@@ -235,8 +236,8 @@ pub(crate) fn blow_up(sim: &Simulation) -> Option<String> {
     }) {
         return Some(format!("body {b} has a non-finite position or velocity"));
     }
-    for it in sim.live_interactions() {
-        let un = it.state.u + it.state.ue;
+    for (it, obs) in sim.live_pairs() {
+        let un = it.state.u + obs.ue;
         let rmin = p.radius[it.i as usize].min(p.radius[it.j as usize]);
         if un < -rmin {
             return Some(format!(
@@ -405,7 +406,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
                 let shear = c.phase == Phase::Shear;
                 row.push((shear as u8).to_string());
                 row.push(crate::pair::fmt_f64(c.strain));
-                let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_interactions());
+                let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_pairs());
                 let flat = |m: &crate::vec3::Mat3| {
                     let mut a = [0.0; 9];
                     for i in 0..3 {

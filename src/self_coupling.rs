@@ -44,7 +44,7 @@
 //! the contact-stiffness limit the time step keeps anyway.
 
 use crate::interactions::Interaction;
-use crate::law::{LubricationLaw, PairParams, Resolution, SharedParams};
+use crate::law::{LubricationLaw, PairObservables, PairParams, Resolution, SharedParams};
 use crate::vec3::Vec3;
 
 /// One pair's viscous coefficients.
@@ -59,13 +59,14 @@ pub struct PairCoupling {
 }
 
 impl PairCoupling {
-    /// The coefficients of interaction `it` after this step's law, whose state holds the gap,
-    /// ν_t and the contact/slip flags (`radius1`, `radius2` the bodies' radii, `shared` the
-    /// parameters all pairs share).
+    /// The coefficients of interaction `it` after this step's law, whose state holds the gap
+    /// and the contact/slip flags, and its outputs `obs` ν_t (`radius1`, `radius2` the bodies'
+    /// radii, `shared` the parameters all pairs share).
     pub fn of(
         law: &LubricationLaw,
         shared: &SharedParams,
         it: &Interaction,
+        obs: &PairObservables,
         (radius1, radius2): (f64, f64),
         dt: f64,
     ) -> Self {
@@ -83,8 +84,8 @@ impl PairCoupling {
             0.
         } else if s.contact && !s.slip {
             dt * p.ks
-        } else if s.cs > 0. {
-            dt * p.ks * s.cs / (s.cs + p.ks * dt)
+        } else if obs.cs > 0. {
+            dt * p.ks * obs.cs / (obs.cs + p.ks * dt)
         } else {
             0.
         };

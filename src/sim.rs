@@ -24,8 +24,8 @@ use crate::interactions::{Adjacency, Entry, Interaction, PairForces};
 use crate::law::batch::{BatchContext, BatchStep, Lanes, BATCH};
 use crate::law::kernel::{Kernel, PairInput};
 use crate::law::{
-    BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, Material, PairParams,
-    SharedParams, StoredParams,
+    BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material,
+    PairObservables, PairParams, SharedParams, StoredParams,
 };
 use crate::neighbors::{Candidate, NeighborList};
 use crate::particles::Particles;
@@ -63,6 +63,7 @@ pub struct Snapshot {
     cell: PeriodicCell,
     particles: Particles,
     interactions: Vec<Interaction>,
+    observed: Vec<PairObservables>,
     law: LubricationLaw,
     fluid: FluidParams,
     material: Material,
@@ -89,6 +90,11 @@ pub struct Simulation {
     interactions: Vec<Interaction>,
     /// Interactions created since the last compaction, sorted by `(i, j)`.
     fresh: Vec<Interaction>,
+    /// The observer-only outputs of `interactions`, aligned with them (kept apart so that the
+    /// pair loop of a step nobody observes streams the records alone).
+    observed: Vec<PairObservables>,
+    /// The same for `fresh`.
+    fresh_observed: Vec<PairObservables>,
     /// Dead slots in `interactions`.
     dead: usize,
     /// The `(i, j)` keys of `interactions`, dense, for the merge with the candidates.
@@ -166,6 +172,8 @@ impl Simulation {
             particles,
             interactions: Vec::new(),
             fresh: Vec::new(),
+            observed: Vec::new(),
+            fresh_observed: Vec::new(),
             dead: 0,
             keys: Vec::new(),
             adjacency: Adjacency::default(),
@@ -215,6 +223,7 @@ impl Simulation {
             cell: self.cell.clone(),
             particles: self.particles.clone(),
             interactions: self.interactions.clone(),
+            observed: self.observed.clone(),
             law: self.law,
             fluid: self.fluid,
             material: self.material,
@@ -239,6 +248,8 @@ impl Simulation {
             particles: s.particles,
             interactions: Vec::new(),
             fresh: s.interactions,
+            observed: Vec::new(),
+            fresh_observed: s.observed,
             dead: 0,
             keys: Vec::new(),
             adjacency: Adjacency::default(),
@@ -277,12 +288,28 @@ impl Simulation {
         &self.interactions
     }
 
+    /// The live interactions sorted by `(i, j)` with their law states whole — history and
+    /// observer-only outputs joined (compacts the storage first).
+    pub fn states(&mut self) -> Vec<(Interaction, LubricationState)> {
+        self.compact();
+        let joined = self.interactions.iter().zip(&self.observed);
+        joined
+            .map(|(it, o)| (it.clone(), LubricationState::join(&it.state, o)))
+            .collect()
+    }
+
     /// Every live interaction, in a fixed order (the sorted storage, then the fresh ones).
     pub fn live_interactions(&self) -> impl Iterator<Item = &Interaction> {
-        self.interactions
-            .iter()
-            .chain(self.fresh.iter())
-            .filter(|it| !it.ended)
+        self.live_pairs().map(|(it, _)| it)
+    }
+
+    /// Every live interaction with its observer-only outputs of the last step that wrote
+    /// them (every step with [`Simulation::observe_parts`] on), in the same order as
+    /// [`Simulation::live_interactions`].
+    pub fn live_pairs(&self) -> impl Iterator<Item = (&Interaction, &PairObservables)> {
+        let main = self.interactions.iter().zip(&self.observed);
+        let fresh = self.fresh.iter().zip(&self.fresh_observed);
+        main.chain(fresh).filter(|(it, _)| !it.ended)
     }
 
     /// Number of live interactions.
@@ -295,11 +322,18 @@ impl Simulation {
         if self.fresh.is_empty() && self.dead == 0 {
             return;
         }
-        let mut main = std::mem::take(&mut self.interactions);
+        let mut main = (
+            std::mem::take(&mut self.interactions),
+            std::mem::take(&mut self.observed),
+        );
         if self.dead > 0 {
-            main.retain(|it| !it.ended);
+            retain_live(&mut main, |it| !it.ended);
         }
-        self.interactions = merge_sorted(main, std::mem::take(&mut self.fresh));
+        let fresh = (
+            std::mem::take(&mut self.fresh),
+            std::mem::take(&mut self.fresh_observed),
+        );
+        (self.interactions, self.observed) = merge_sorted(main, fresh);
         self.dead = 0;
         self.adjacency = Adjacency::build(self.particles.len(), &self.interactions, &[]);
         self.adjacency_stale = false;
@@ -378,8 +412,12 @@ impl Simulation {
                     true
                 }
             });
-            let fresh = std::mem::take(&mut self.fresh);
-            self.fresh = merge_sorted(fresh, created);
+            let fresh = (
+                std::mem::take(&mut self.fresh),
+                std::mem::take(&mut self.fresh_observed),
+            );
+            let observed = vec![PairObservables::default(); created.len()];
+            (self.fresh, self.fresh_observed) = merge_sorted(fresh, (created, observed));
             self.adjacency_stale = true;
         }
         if self.fresh.len() + self.dead > self.interactions.len() / 16 + 64 {
@@ -422,8 +460,12 @@ impl Simulation {
         let law = (&self.law, &shared, &self.kernel);
         let observe = self.observe_parts || self.integrator == Integrator::Implicit;
         let (main, fresh) = pair_forces(
-            (&mut self.interactions, &mut self.forces),
-            (&mut self.fresh, &mut self.fresh_forces),
+            (&mut self.interactions, &mut self.forces, &mut self.observed),
+            (
+                &mut self.fresh,
+                &mut self.fresh_forces,
+                &mut self.fresh_observed,
+            ),
             p,
             cell,
             law,
@@ -493,21 +535,26 @@ impl Simulation {
                 // the same pass and order as the forces.
                 let (law, radius) = (&self.law, &*radius);
                 let shared = SharedParams::new(&self.material, &self.fluid);
-                let coupling = |it: &Interaction| {
+                let coupling = |(it, obs): (&Interaction, &PairObservables)| {
                     if it.ended {
                         (PairCoupling::default(), Vec3::zeros())
                     } else {
                         let radii = (radius[it.i as usize], radius[it.j as usize]);
-                        let c = PairCoupling::of(law, &shared, it, radii, dt);
+                        let c = PairCoupling::of(law, &shared, it, obs, radii, dt);
                         (c, it.normal.unwrap_or_else(Vec3::zeros))
                     }
                 };
                 let (main, fresh) = &mut self.couplings;
                 self.interactions
                     .par_iter()
+                    .zip(&self.observed)
                     .map(coupling)
                     .collect_into_vec(main);
-                self.fresh.par_iter().map(coupling).collect_into_vec(fresh);
+                self.fresh
+                    .par_iter()
+                    .zip(&self.fresh_observed)
+                    .map(coupling)
+                    .collect_into_vec(fresh);
                 let (main, fresh) = (&*main, &*fresh);
                 self.self_blocks.resize(radius.len(), SelfBlock::default());
                 bodies.zip(self.self_blocks.par_iter_mut()).for_each(
@@ -537,11 +584,16 @@ impl Simulation {
         let (main_ended, fresh_ended) = self.newly_ended;
         if fresh_ended > 0 {
             let keep: Vec<bool> = self.fresh_forces.iter().map(|f| f.live).collect();
+            let mut fresh = (
+                std::mem::take(&mut self.fresh),
+                std::mem::take(&mut self.fresh_observed),
+            );
             let mut idx = 0;
-            self.fresh.retain(|_| {
+            retain_live(&mut fresh, |_| {
                 idx += 1;
                 keep[idx - 1]
             });
+            (self.fresh, self.fresh_observed) = fresh;
             self.fresh_forces.clear();
             self.adjacency_stale = true;
         }
@@ -629,8 +681,8 @@ fn pair_forces(
     let none = || (LawEvents::default(), None, Vec::new(), 0);
     storage_chunks(main, false)
         .chain(storage_chunks(fresh, true))
-        .map(|(is_fresh, first, (inter, out))| {
-            let r = pair_forces_chunk(first, inter, out, p, cell, law, (dt, observe));
+        .map(|(is_fresh, first, chunk)| {
+            let r = pair_forces_chunk(first, chunk, p, cell, law, (dt, observe));
             if is_fresh {
                 (none(), r)
             } else {
@@ -646,18 +698,23 @@ fn pair_forces(
 /// One storage's interactions and their output records in the pair loop's fixed chunks, each
 /// with whether the storage is the fresh one and the index of its first interaction.
 fn storage_chunks<'a>(
-    (inter, out): (&'a mut [Interaction], &'a mut [PairForces]),
+    (inter, out, obs): PairChunk<'a>,
     is_fresh: bool,
 ) -> impl IndexedParallelIterator<Item = (bool, usize, PairChunk<'a>)> {
     inter
         .par_chunks_mut(PAIR_CHUNK)
         .zip(out.par_chunks_mut(PAIR_CHUNK))
+        .zip(obs.par_chunks_mut(PAIR_CHUNK))
         .enumerate()
-        .map(move |(c, chunk)| (is_fresh, c * PAIR_CHUNK, chunk))
+        .map(move |(c, ((inter, out), obs))| (is_fresh, c * PAIR_CHUNK, (inter, out, obs)))
 }
 
-/// A chunk of interactions with their output records.
-type PairChunk<'a> = (&'a mut [Interaction], &'a mut [PairForces]);
+/// A chunk of interactions with their output records and observer-only outputs.
+type PairChunk<'a> = (
+    &'a mut [Interaction],
+    &'a mut [PairForces],
+    &'a mut [PairObservables],
+);
 
 /// Two chunk results of one storage, `a` before `b`: the counts added, the first error kept,
 /// the ended keys in storage order.
@@ -677,25 +734,26 @@ fn combine(a: ChunkResult, b: ChunkResult) -> ChunkResult {
 /// the kernel's batch step where it has one, else pair by pair.
 fn pair_forces_chunk(
     first: usize,
-    inter: &mut [Interaction],
-    out: &mut [PairForces],
+    (inter, out, obs): PairChunk<'_>,
     p: &Particles,
     cell: &PeriodicCell,
     law: LawParts<'_>,
     (dt, observe): (f64, bool),
 ) -> ChunkResult {
     if let Some(batch) = law.2.batch() {
-        return pair_forces_batched(batch, first, inter, out, p, cell, law, (dt, observe));
+        let chunk = (inter, out, obs);
+        return pair_forces_batched(batch, first, chunk, p, cell, law, (dt, observe));
     }
     let mut ev = LawEvents::default();
     let mut err = None;
     let mut ended = Vec::new();
-    for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+    let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
+    for (k, ((it, f), o)) in records.enumerate() {
         if it.ended {
             f.live = false;
             continue;
         }
-        if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
+        if let Err(e) = pair_step(it, f, o, p, cell, law, dt, &mut ev) {
             err.get_or_insert((first + k, e));
         }
         if it.ended {
@@ -721,8 +779,7 @@ type ChunkResult = (LawEvents, Option<(usize, LawError)>, Vec<(u32, u32)>, u64);
 fn pair_forces_batched(
     batch: BatchStep,
     first: usize,
-    inter: &mut [Interaction],
-    out: &mut [PairForces],
+    (inter, out, obs): PairChunk<'_>,
     p: &Particles,
     cell: &PeriodicCell,
     law: LawParts<'_>,
@@ -742,11 +799,12 @@ fn pair_forces_batched(
     };
     LANES.with_borrow_mut(|lanes| {
         let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
-        for (b, (inter, out)) in chunks.enumerate() {
+        for (b, ((inter, out), obs)) in chunks.zip(obs.chunks_mut(BATCH)).enumerate() {
             let mut scalar = [false; BATCH];
             let scalar = &mut scalar[..inter.len()];
-            batch(&cx, inter, out, lanes, scalar);
-            for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+            batch(&cx, inter, out, obs, lanes, scalar);
+            let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
+            for (k, ((it, f), o)) in records.enumerate() {
                 if !scalar[k] {
                     if it.ended {
                         f.live = false;
@@ -755,7 +813,7 @@ fn pair_forces_batched(
                     }
                     continue;
                 }
-                if let Err(e) = pair_step(it, f, p, cell, law, dt, &mut ev) {
+                if let Err(e) = pair_step(it, f, o, p, cell, law, dt, &mut ev) {
                     err.get_or_insert((first + b * BATCH + k, e));
                 }
                 if it.ended {
@@ -817,9 +875,11 @@ thread_local! {
 
 /// One interaction's step: geometry, then the law, by the scene's kernel; results go to the
 /// history and to `out`.
+#[allow(clippy::too_many_arguments)]
 fn pair_step(
     it: &mut Interaction,
     out: &mut PairForces,
+    obs: &mut PairObservables,
     p: &Particles,
     cell: &PeriodicCell,
     (law, shared, kernel): LawParts<'_>,
@@ -843,7 +903,11 @@ fn pair_step(
         dt,
     };
     let params = PairParams::of_pair(&it.params, input.radius1, input.radius2, shared);
-    match kernel.step(law, &input, &params, &mut it.state, &mut it.normal, events)? {
+    // The law works on its whole state: the record's history joined with the outputs.
+    let mut state = LubricationState::join(&it.state, obs);
+    let outcome = kernel.step(law, &input, &params, &mut state, &mut it.normal, events);
+    (it.state, *obs) = state.split();
+    match outcome? {
         LawOutcome::Applied {
             force1,
             torque1,
@@ -862,30 +926,53 @@ fn pair_step(
 }
 
 /// Merge two vectors sorted by key.
-fn merge_sorted(a: Vec<Interaction>, b: Vec<Interaction>) -> Vec<Interaction> {
+fn merge_sorted(a: Records, b: Records) -> Records {
+    debug_assert!(a.0.len() == a.1.len() && b.0.len() == b.1.len());
     // One side empty (the first step, most compactions): no copy of the other.
-    if a.is_empty() {
+    if a.0.is_empty() {
         return b;
     }
-    if b.is_empty() {
+    if b.0.is_empty() {
         return a;
     }
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let mut ia = a.into_iter().peekable();
-    let mut ib = b.into_iter().peekable();
+    let n = a.0.len() + b.0.len();
+    let mut out = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut ia = a.0.into_iter().zip(a.1).peekable();
+    let mut ib = b.0.into_iter().zip(b.1).peekable();
     loop {
-        match (ia.peek(), ib.peek()) {
+        let next = match (ia.peek(), ib.peek()) {
             (Some(x), Some(y)) => {
-                if x.key() <= y.key() {
-                    out.push(ia.next().expect("peeked"));
+                if x.0.key() <= y.0.key() {
+                    ia.next()
                 } else {
-                    out.push(ib.next().expect("peeked"));
+                    ib.next()
                 }
             }
-            (Some(_), None) => out.extend(ia.by_ref()),
-            (None, Some(_)) => out.extend(ib.by_ref()),
+            (Some(_), None) => ia.next(),
+            (None, Some(_)) => ib.next(),
             (None, None) => break,
-        }
+        };
+        let (it, o) = next.expect("peeked");
+        out.0.push(it);
+        out.1.push(o);
     }
     out
+}
+
+/// Interaction records with their observer-only outputs, aligned.
+type Records = (Vec<Interaction>, Vec<PairObservables>);
+
+/// Keep the records (and their outputs) for which `keep` holds, in order.
+fn retain_live(r: &mut Records, mut keep: impl FnMut(&Interaction) -> bool) {
+    let mut k = 0;
+    let flags: Vec<bool> = r.0.iter().map(&mut keep).collect();
+    r.0.retain(|_| {
+        k += 1;
+        flags[k - 1]
+    });
+    k = 0;
+    r.1.retain(|_| {
+        k += 1;
+        flags[k - 1]
+    });
 }

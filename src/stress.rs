@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use crate::cell::PeriodicCell;
 use crate::interactions::Interaction;
+use crate::law::PairObservables;
 use crate::particles::Particles;
 use crate::vec3::{mat_vec, Mat3, Vec3};
 use std::f64::consts::PI;
@@ -59,17 +60,17 @@ fn outer(a: &Vec3, b: &Vec3) -> Mat3 {
     a * b.transpose()
 }
 
-/// All stress parts at the current state, summed over `inter` in its order.
+/// All stress parts at the current state, summed over `inter` — interactions with their
+/// observer-only outputs ([`crate::sim::Simulation::live_pairs`]) — in its order.
 pub fn stresses<'a>(
     cell: &PeriodicCell,
     p: &Particles,
-    inter: impl Iterator<Item = &'a Interaction>,
+    inter: impl Iterator<Item = (&'a Interaction, &'a PairObservables)>,
 ) -> StressParts {
     let v = cell.volume();
     let mut s = [Mat3::zeros(); 4];
-    for it in inter {
+    for (it, st) in inter {
         let branch = p.pos[it.j as usize] + cell.shift_pos(&it.cell_dist) - p.pos[it.i as usize];
-        let st = &it.state;
         s[0] += outer(&st.normal_contact_force, &branch);
         s[1] += outer(&st.shear_contact_force, &branch);
         s[2] += outer(&st.normal_lubrication_force, &branch);

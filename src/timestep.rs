@@ -127,8 +127,8 @@ impl StiffnessTimeStepper {
         let mut kr = vec![Vec3::zeros(); n];
         let mut c = vec![Vec3::zeros(); n];
         let mut cr = vec![Vec3::zeros(); n];
-        for it in sim.live_interactions() {
-            if crate::vec3::norm_squared(&it.state.normal_force) == 0. {
+        for (it, obs) in sim.live_pairs() {
+            if crate::vec3::norm_squared(&obs.normal_force) == 0. {
                 continue;
             }
             let nrm = it.normal.unwrap_or_else(Vec3::zeros);
@@ -143,7 +143,7 @@ impl StiffnessTimeStepper {
             kr[i] += rdiag * sim.particles.radius[i].powi(2);
             kr[j] += rdiag * sim.particles.radius[j].powi(2);
             if self.visc_el {
-                let (cn, cs) = (it.state.cn, it.state.cs);
+                let (cn, cs) = (obs.cn, obs.cs);
                 let vd = n2 * (cn - cs) + Vec3::repeat(cs);
                 let vr = perp * cs;
                 c[i] += vd;

@@ -19,7 +19,7 @@ use common::{body_bits, scene_with, state_bits, vbits};
 
 use rheodem::config::scene::Scene;
 use rheodem::law::kernel::Terms;
-use rheodem::law::Resolution;
+use rheodem::law::{LubricationState, Resolution};
 use rheodem::sim::Simulation;
 
 fn small_scene(name: &str) -> Scene {
@@ -83,19 +83,11 @@ fn compare(sc: &Scene, dt: f64, steps: usize, what: &str) -> Seen {
         seen.contacts += batch.contacts() as u64;
         seen.slips += batch.live_interactions().filter(|it| it.state.slip).count() as u64;
     }
-    let (x, y) = (
-        batch.interactions().to_vec(),
-        scalar.interactions().to_vec(),
-    );
+    let (x, y) = (batch.states(), scalar.states());
     assert_eq!(x.len(), y.len(), "{what}");
-    for (p, q) in x.iter().zip(&y) {
+    for ((p, ps), (q, qs)) in x.iter().zip(&y) {
         assert_eq!(p.key(), q.key(), "{what}");
-        assert_eq!(
-            state_bits(&p.state),
-            state_bits(&q.state),
-            "{what}: pair {:?}",
-            p.key()
-        );
+        assert_eq!(state_bits(ps), state_bits(qs), "{what}: pair {:?}", p.key());
         assert_eq!(p.normal.map(|n| vbits(&n)), q.normal.map(|n| vbits(&n)));
     }
     assert_eq!(scalar.counters.batched, 0);
@@ -186,15 +178,15 @@ fn unobserved_steps_change_nothing_but_the_skipped_outputs() {
             "bodies at step {step}"
         );
         let states = |s: &Simulation| {
-            s.live_interactions()
-                .map(|it| state_bits(&it.state))
+            s.live_pairs()
+                .map(|(it, obs)| state_bits(&LubricationState::join(&it.state, obs)))
                 .collect::<Vec<_>>()
         };
         if sometimes.observe_parts {
             assert_eq!(states(&always), states(&sometimes), "states at step {step}");
             let stress = |s: &mut Simulation| {
                 s.compact();
-                rheodem::stress::stresses(&s.cell, &s.particles, s.live_interactions())
+                rheodem::stress::stresses(&s.cell, &s.particles, s.live_pairs())
             };
             assert_eq!(
                 stress(&mut always),

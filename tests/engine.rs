@@ -163,8 +163,8 @@ fn one_and_two_threads_give_identical_bits() {
     assert_eq!(one.particles.pos, two.particles.pos);
     assert_eq!(one.particles.vel, two.particles.vel);
     assert_eq!(one.particles.ang_vel, two.particles.ang_vel);
-    let s1 = rheodem::stress::stresses(&one.cell, &one.particles, one.live_interactions());
-    let s2 = rheodem::stress::stresses(&two.cell, &two.particles, two.live_interactions());
+    let s1 = rheodem::stress::stresses(&one.cell, &one.particles, one.live_pairs());
+    let s2 = rheodem::stress::stresses(&two.cell, &two.particles, two.live_pairs());
     assert_eq!(s1, s2);
 }
 
@@ -223,14 +223,10 @@ fn a_flipped_cell_is_the_same_physics() {
         .map(|(a, b)| (a - b).norm())
         .fold(0.0, f64::max);
     assert!(dmax < 1e-9, "positions agree: {dmax}");
-    let s1 = rheodem::stress::stresses(&plain.cell, &plain.particles, plain.live_interactions())
+    let s1 = rheodem::stress::stresses(&plain.cell, &plain.particles, plain.live_pairs())
         .total_interparticle();
-    let s2 = rheodem::stress::stresses(
-        &flipped.cell,
-        &flipped.particles,
-        flipped.live_interactions(),
-    )
-    .total_interparticle();
+    let s2 = rheodem::stress::stresses(&flipped.cell, &flipped.particles, flipped.live_pairs())
+        .total_interparticle();
     assert!(
         (s1 - s2).norm() <= 1e-8 * s1.norm(),
         "stress continuous across the flip"

@@ -646,13 +646,13 @@ fn every_kernel_equals_the_full_kernel_in_a_many_body_run() {
             assert_eq!(full.events, kern.events, "kernel {}", terms.name());
             max_contacts = max_contacts.max(kern.contacts());
         }
-        let (fi, ki) = (full.interactions().to_vec(), kern.interactions().to_vec());
+        let (fi, ki) = (full.states(), kern.states());
         assert_eq!(fi.len(), ki.len());
-        for (x, y) in fi.iter().zip(&ki) {
+        for ((x, xs), (y, ys)) in fi.iter().zip(&ki) {
             assert_eq!(x.key(), y.key());
             assert_eq!(
-                state_bits(&x.state),
-                state_bits(&y.state),
+                state_bits(xs),
+                state_bits(ys),
                 "kernel {}: pair {:?}",
                 terms.name(),
                 x.key()

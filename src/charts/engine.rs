@@ -446,9 +446,9 @@ pub fn unphysical(sim: &Simulation, gdot: f64, ke0: f64) -> Option<String> {
     if let Some(why) = crate::run::blow_up(sim) {
         return Some(why);
     }
-    for it in sim.live_interactions() {
+    for (it, obs) in sim.live_pairs() {
         let st = &it.state;
-        if !(st.u.is_finite() && st.normal_force.iter().all(|x| x.is_finite())) {
+        if !(st.u.is_finite() && obs.normal_force.iter().all(|x| x.is_finite())) {
             return Some(format!(
                 "bodies {} and {}: non-finite gap or force",
                 it.i, it.j
@@ -546,7 +546,7 @@ pub struct LawChange {
 
 fn sample(sim: &mut Simulation, strain: f64, contacts_too: bool) -> Sample {
     sim.compact();
-    let s = stresses(&sim.cell, &sim.particles, sim.live_interactions());
+    let s = stresses(&sim.cell, &sim.particles, sim.live_pairs());
     let flat = |m: &Mat3| std::array::from_fn::<f64, 9, _>(|k| m[(k / 3, k % 3)]);
     Sample {
         strain,

@@ -22,7 +22,7 @@
 //! for scenes with a fluid (η > 0) and resolution 0, the paper's case; other scenes use the
 //! scalar kernels throughout.
 
-use super::{libm_log, LubricationLaw, Resolution, SharedParams};
+use super::{libm_log, LubricationLaw, PairObservables, Resolution, SharedParams};
 use crate::cell::PeriodicCell;
 use crate::interactions::{Interaction, PairForces};
 use crate::particles::Particles;
@@ -188,10 +188,16 @@ pub struct BatchContext<'a> {
 }
 
 /// The signature of a batch step: the step's context, up to [`BATCH`] interactions with their
-/// output records, and the lanes to work in. On return `scalar[k]` is true for every live
+/// output records and observer-only outputs, and the lanes to work in. On return `scalar[k]` is true for every live
 /// interaction the batch left to the scalar kernel (untouched).
-pub type BatchStep =
-    fn(&BatchContext<'_>, &mut [Interaction], &mut [PairForces], &mut Lanes, &mut [bool]);
+pub type BatchStep = fn(
+    &BatchContext<'_>,
+    &mut [Interaction],
+    &mut [PairForces],
+    &mut [PairObservables],
+    &mut Lanes,
+    &mut [bool],
+);
 
 /// The batch step of each combination of terms, for `$step` (a generic function of the four
 /// const parameters).
@@ -245,10 +251,11 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool>(
     cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
-    step_body::<T, R, W, F, false>(cx, inter, out, lanes, scalar)
+    step_body::<T, R, W, F, false>(cx, inter, out, obs, lanes, scalar)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2.
@@ -257,11 +264,12 @@ fn step_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2.
-    unsafe { step_body_avx2::<T, R, W, F>(cx, inter, out, lanes, scalar) }
+    unsafe { step_body_avx2::<T, R, W, F>(cx, inter, out, obs, lanes, scalar) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -270,10 +278,11 @@ fn step_body_avx2<const T: bool, const R: bool, const W: bool, const F: bool>(
     cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
-    step_body::<T, R, W, F, false>(cx, inter, out, lanes, scalar)
+    step_body::<T, R, W, F, false>(cx, inter, out, obs, lanes, scalar)
 }
 
 /// One batch (see [`BatchStep`]), compiled for AVX2 and FMA, with the logarithms inline
@@ -283,11 +292,12 @@ fn step_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool>(
     cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
     // SAFETY: `select` hands this function out only where the processor reports AVX2 and FMA.
-    unsafe { step_body_avx2_fma::<T, R, W, F>(cx, inter, out, lanes, scalar) }
+    unsafe { step_body_avx2_fma::<T, R, W, F>(cx, inter, out, obs, lanes, scalar) }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -296,10 +306,11 @@ fn step_body_avx2_fma<const T: bool, const R: bool, const W: bool, const F: bool
     cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
-    step_body::<T, R, W, F, true>(cx, inter, out, lanes, scalar)
+    step_body::<T, R, W, F, true>(cx, inter, out, obs, lanes, scalar)
 }
 
 /// The stages of one batch, inlined into each instruction-set variant; `L`: the logarithms by
@@ -309,11 +320,12 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
     cx: &BatchContext<'_>,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     lanes: &mut Lanes,
     scalar: &mut [bool],
 ) {
     let n = inter.len();
-    assert!(n <= BATCH && out.len() == n && scalar.len() == n);
+    assert!(n <= BATCH && out.len() == n && obs.len() == n && scalar.len() == n);
     let (law, dt) = (cx.law, cx.dt);
     // The common path starts at depth 0 of the sub-stepping, which needs max_sub_steps ≥ 0.
     if law.resolution != Resolution::Exact || law.max_sub_steps < 0 {
@@ -329,7 +341,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
         logarithms::<T, L>(lanes);
     }
     tangential_and_torques::<T, R, W, F>(lanes, dt);
-    scatter::<T>(lanes, inter, out, scalar, cx.observe);
+    scatter::<T>(lanes, inter, out, obs, scalar, cx.observe);
 }
 
 /// Load the lanes: bodies, images, history and parameters of every interaction; a lane the
@@ -666,10 +678,12 @@ fn scatter<const T: bool>(
     l: &Lanes,
     inter: &mut [Interaction],
     out: &mut [PairForces],
+    obs: &mut [PairObservables],
     scalar: &mut [bool],
     observe: bool,
 ) {
-    for (k, (it, f)) in inter.iter_mut().zip(out.iter_mut()).enumerate() {
+    let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
+    for (k, ((it, f), o)) in records.enumerate() {
         if !l.fast[k] {
             scalar[k] = !it.ended;
             continue;
@@ -690,25 +704,25 @@ fn scatter<const T: bool>(
         }
         it.normal = Some(normal);
         if observe {
-            s.normal_force = normal_force;
+            o.normal_force = normal_force;
             let fc = if s.contact {
                 l.keps[k] * (s.u - 2. * l.eps[k] * a)
             } else {
                 0.
             };
-            s.normal_contact_force = normal * fc;
-            s.normal_lubrication_force = s.normal_force - s.normal_contact_force;
-            s.ue = un - s.u;
+            o.normal_contact_force = normal * fc;
+            o.normal_lubrication_force = o.normal_force - o.normal_contact_force;
+            o.ue = un - s.u;
             if T {
-                s.shear_contact_force = get(&l.shear_contact_force, k);
-                s.shear_lubrication_force = get(&l.shear_lubrication_force, k);
-                s.cs = l.nut[k];
+                o.shear_contact_force = get(&l.shear_contact_force, k);
+                o.shear_lubrication_force = get(&l.shear_lubrication_force, k);
+                o.cs = l.nut[k];
             } else {
-                s.shear_contact_force = Vec3::zeros();
-                s.shear_lubrication_force = Vec3::zeros();
+                o.shear_contact_force = Vec3::zeros();
+                o.shear_lubrication_force = Vec3::zeros();
             }
             if l.nun[k] > 0. {
-                s.cn = l.cn[k];
+                o.cn = l.cn[k];
             }
         }
         *f = PairForces {

@@ -338,13 +338,12 @@ impl LawEvents {
     }
 }
 
-/// Per-pair state carried from step to step (YADE's `LubricationPhys`), plus this step's outputs.
-///
-/// Laid out in declaration order (`repr(C)`): first what the law reads back, then the outputs
-/// only observers read (the normal force and the parts of the force for the stress
-/// decomposition, the deflection and the damping coefficients), which the batch step
-/// leaves unwritten on steps nobody observes ([`crate::sim::Simulation::observe_parts`]) —
-/// whole cache lines of the record then stay untouched.
+/// Per-pair state carried from step to step (YADE's `LubricationPhys`), plus this step's outputs:
+/// first what the law reads back ([`PairHistory`]), then the outputs only observers read
+/// ([`PairObservables`]: the normal force and the parts of the force for the stress
+/// decomposition, the deflection and the damping coefficients), which the batch step leaves
+/// unwritten on steps nobody observes ([`crate::sim::Simulation::observe_parts`]). The engine
+/// stores the two parts apart.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct LubricationState {
@@ -407,6 +406,118 @@ impl LubricationState {
 impl Default for LubricationState {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+/// The part of a [`LubricationState`] the law reads back on the next step: what an
+/// interaction of the many-body engine carries in its record ([`crate::interactions`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
+pub struct PairHistory {
+    /// Gap u at the end of the step [m]; −1: not integrated yet.
+    pub u: f64,
+    /// Undeformed gap un of the previous step [m] (resolution 0).
+    pub prev_un: f64,
+    /// Resolution-dependent memory of u̇ for the θ-method.
+    pub prev_dot_u: f64,
+    /// δ = ln(u/a) (resolutions 1 and 2).
+    pub delta: f64,
+    /// Tangential force on body 1 [N].
+    pub shear_force: Vec3,
+    /// The surfaces touch through their asperities.
+    pub contact: bool,
+    /// The tangential contact force is at the Coulomb limit.
+    pub slip: bool,
+}
+
+/// The part of a [`LubricationState`] only observers read (the stress decomposition, the time
+/// stepper, the implicit integrator): the engine keeps it in an array of its own beside the
+/// interaction records, so that a step nobody observes streams half the bytes per pair.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[repr(C)]
+pub struct PairObservables {
+    /// Surface deflection ue = un − u [m].
+    pub ue: f64,
+    /// Normal force on body 1 [N].
+    pub normal_force: Vec3,
+    /// The asperity-contact part of the normal force [N].
+    pub normal_contact_force: Vec3,
+    /// Its lubrication part [N].
+    pub normal_lubrication_force: Vec3,
+    /// The contact part of the tangential force [N].
+    pub shear_contact_force: Vec3,
+    /// Its lubrication part [N].
+    pub shear_lubrication_force: Vec3,
+    /// Normal damping coefficient 3/2 ν_n/u [N·s/m].
+    pub cn: f64,
+    /// Tangential damping coefficient ν_t [N·s/m].
+    pub cs: f64,
+}
+
+impl PairHistory {
+    /// A freshly created interaction's ([`LubricationState::new`]).
+    pub fn new() -> Self {
+        LubricationState::new().split().0
+    }
+}
+
+impl Default for PairHistory {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Default for PairObservables {
+    fn default() -> Self {
+        LubricationState::new().split().1
+    }
+}
+
+impl LubricationState {
+    /// The state as its two parts.
+    pub fn split(&self) -> (PairHistory, PairObservables) {
+        (
+            PairHistory {
+                u: self.u,
+                prev_un: self.prev_un,
+                prev_dot_u: self.prev_dot_u,
+                delta: self.delta,
+                shear_force: self.shear_force,
+                contact: self.contact,
+                slip: self.slip,
+            },
+            PairObservables {
+                ue: self.ue,
+                normal_force: self.normal_force,
+                normal_contact_force: self.normal_contact_force,
+                normal_lubrication_force: self.normal_lubrication_force,
+                shear_contact_force: self.shear_contact_force,
+                shear_lubrication_force: self.shear_lubrication_force,
+                cn: self.cn,
+                cs: self.cs,
+            },
+        )
+    }
+
+    /// The state from its two parts.
+    pub fn join(h: &PairHistory, o: &PairObservables) -> Self {
+        Self {
+            u: h.u,
+            prev_un: h.prev_un,
+            prev_dot_u: h.prev_dot_u,
+            delta: h.delta,
+            shear_force: h.shear_force,
+            contact: h.contact,
+            slip: h.slip,
+            ue: o.ue,
+            normal_force: o.normal_force,
+            normal_contact_force: o.normal_contact_force,
+            normal_lubrication_force: o.normal_lubrication_force,
+            shear_contact_force: o.shear_contact_force,
+            shear_lubrication_force: o.shear_lubrication_force,
+            cn: o.cn,
+            cs: o.cs,
+        }
     }
 }
 
