@@ -1,8 +1,10 @@
 //! The interactions: the only owner of per-pair history.
 //!
 //! One contiguous vector, sorted by `(i, j)`, holds every real interaction with its geometry of
-//! the last step (the previous normal, for the tangent-plane rotation), its law state (gap
-//! memory, shear force) and this step's results. Neighbour-list rebuilds never touch it: a pair
+//! the last step (the previous normal, for the tangent-plane rotation) and the law state it
+//! reads back (gap memory, shear force); this step's forces ([`PairForces`]) and the outputs
+//! only observers read ([`crate::law::PairObservables`]) are kept beside it, aligned with it.
+//! Neighbour-list rebuilds never touch it: a pair
 //! lives from the step its centres come within the detection distance until the law ends it
 //! (YADE's `Interaction` with `ScGeom` and `LubricationPhys`).
 
