@@ -58,25 +58,29 @@ impl Interaction {
 
 /// What one interaction contributes to its bodies this step, stored apart from the history so
 /// that the per-body gather reads a small contiguous array.
+///
+/// Laid out (`repr(C)`) with what body `j` takes first: the gather reads a body's pairs as `i`
+/// one after the other, but its pairs as `j` from all over the array, and those 48 bytes then
+/// span one cache line more often than two. An interaction the law has ended gives zeros
+/// ([`PairForces::default`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct PairForces {
     /// Total force on `i` (on `j` it is the opposite) [N].
     pub force1: Vec3,
-    /// Torque on `i` [N·m].
-    pub torque1: Vec3,
     /// Torque on `j` [N·m].
     pub torque2: Vec3,
-    /// Whether the interaction is alive (false once the law has ended it).
-    pub live: bool,
+    /// Torque on `i` [N·m].
+    pub torque1: Vec3,
 }
 
 impl Default for PairForces {
+    /// Zeros: what an ended interaction gives.
     fn default() -> Self {
         Self {
             force1: Vec3::zeros(),
-            torque1: Vec3::zeros(),
             torque2: Vec3::zeros(),
-            live: true,
+            torque1: Vec3::zeros(),
         }
     }
 }

@@ -428,7 +428,7 @@ impl Simulation {
     /// The candidates that are not live interactions, in key order: fixed chunks of the sorted
     /// candidates, each merged with the sorted keys from its own start.
     fn unmatched_candidates(&self) -> Vec<Candidate> {
-        let (keys, forces, fresh) = (&self.keys, &self.forces, &self.fresh);
+        let (keys, main, fresh) = (&self.keys, &self.interactions, &self.fresh);
         let all_live = self.dead == 0;
         self.neighbors
             .candidates
@@ -441,7 +441,7 @@ impl Simulation {
                     while k < keys.len() && keys[k] < key {
                         k += 1;
                     }
-                    let in_main = k < keys.len() && keys[k] == key && (all_live || forces[k].live);
+                    let in_main = k < keys.len() && keys[k] == key && (all_live || !main[k].ended);
                     !in_main && fresh.binary_search_by_key(&key, |it| it.key()).is_err()
                 })
             })
@@ -583,16 +583,11 @@ impl Simulation {
     fn drop_ended(&mut self) {
         let (main_ended, fresh_ended) = self.newly_ended;
         if fresh_ended > 0 {
-            let keep: Vec<bool> = self.fresh_forces.iter().map(|f| f.live).collect();
             let mut fresh = (
                 std::mem::take(&mut self.fresh),
                 std::mem::take(&mut self.fresh_observed),
             );
-            let mut idx = 0;
-            retain_live(&mut fresh, |_| {
-                idx += 1;
-                keep[idx - 1]
-            });
+            retain_live(&mut fresh, |it| !it.ended);
             (self.fresh, self.fresh_observed) = fresh;
             self.fresh_forces.clear();
             self.adjacency_stale = true;
@@ -645,8 +640,9 @@ fn add_pair_force(fs: &mut Vec3, ts: &mut Vec3, pf: &PairForces, first: bool) {
     }
 }
 
-/// Visit the live interactions of one body's adjacency row, in its (key) order, with their
-/// forces: `visit(entry, forces)`.
+/// Visit the interactions of one body's adjacency row, in its (key) order, with their forces:
+/// `visit(entry, forces)`. An interaction the law has ended gives zeros, which leave a sum that
+/// starts at +0 unchanged bit for bit (such a sum is never −0), as skipping it would.
 #[inline]
 fn for_each_pair_of_body(
     row: &[Entry],
@@ -660,9 +656,7 @@ fn for_each_pair_of_body(
         } else {
             &forces[e.index()]
         };
-        if pf.live {
-            visit(e, pf);
-        }
+        visit(e, pf);
     }
 }
 
@@ -750,14 +744,14 @@ fn pair_forces_chunk(
     let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
     for (k, ((it, f), o)) in records.enumerate() {
         if it.ended {
-            f.live = false;
+            *f = PairForces::default();
             continue;
         }
         if let Err(e) = pair_step(it, f, o, p, cell, law, dt, &mut ev) {
             err.get_or_insert((first + k, e));
         }
         if it.ended {
-            f.live = false;
+            *f = PairForces::default();
             ended.push(it.key());
         }
     }
@@ -807,7 +801,7 @@ fn pair_forces_batched(
             for (k, ((it, f), o)) in records.enumerate() {
                 if !scalar[k] {
                     if it.ended {
-                        f.live = false;
+                        *f = PairForces::default();
                     } else {
                         batched += 1;
                     }
@@ -817,7 +811,7 @@ fn pair_forces_batched(
                     err.get_or_insert((first + b * BATCH + k, e));
                 }
                 if it.ended {
-                    f.live = false;
+                    *f = PairForces::default();
                     ended.push(it.key());
                 }
             }
@@ -917,7 +911,6 @@ fn pair_step(
                 force1,
                 torque1,
                 torque2,
-                live: true,
             };
         }
         LawOutcome::Ended => it.ended = true,

@@ -729,7 +729,6 @@ fn scatter<const T: bool>(
             force1: normal_force + s.shear_force,
             torque1: get(&l.torque1, k),
             torque2: get(&l.torque2, k),
-            live: true,
         };
     }
 }
