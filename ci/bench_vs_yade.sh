@@ -8,20 +8,21 @@
 # The same scene and number of steps run in `yade -j1`, `yade -j2`, rheodem on 1 and on 2
 # threads; each engine's own wall time of the stepping loop is used (start-up excluded). This
 # machine is shared and noisy (the same run varies by 30%), so each of the four runs is repeated
-# REPEATS times (default 5), interleaved, and the fastest of each is kept: the least disturbed
+# REPEATS times (default 8), interleaved, and the fastest of each is kept: the least disturbed
 # estimate of each engine's own speed, taken the same way for YADE and for rheodem. Then
 # rheodem alone on N = 250, 1000, 4000 and 32000 (scenes made by `rheodem pack`) for the cost
 # per particle-step against N, in steady stepping: the first step (which builds the neighbour
-# list and creates every interaction, and is printed apart) is taken out. Then
-# `rheodem bench scaling`: the 2-thread / 1-thread ratio of an ideal parallel loop (independent
-# arithmetic in the pair loop's shape, nothing shared) at that moment, the ceiling for
-# rheodem's own ratio on this machine. The last line is
+# list and creates every interaction, and is printed apart) is taken out. Each round of the
+# N = 1000 runs also runs `rheodem bench scaling` once: an ideal parallel loop (independent
+# arithmetic in the pair loop's shape, nothing shared) on 1 and 2 threads, whose fastest ratio
+# is printed beside rheodem's as the ceiling the machine allowed in those rounds. The last line
+# is
 #   rheodem/yade-j1 speedup: 1 thread X.XX, 2 threads Y.YY
 # Needs Debian's yade (apt-get install -y yade). Timings only; no test depends on them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 steps=${1:-400}
-repeats=${2:-5}
+repeats=${2:-8}
 cargo build --release --locked -q
 bin=target/release/rheodem
 work=$(mktemp -d)
@@ -51,6 +52,10 @@ for rep in $(seq "$repeats"); do
     RAYON_NUM_THREADS=$t $bin run "$scene_dir/scene.toml" --out "$work/rheodem_t$t" >/dev/null
     best r$t "$(wall "$work/rheodem_t$t/run.json")"
   done
+  # The ideal loop in the same rounds as the engines, so that it meets the same noise.
+  ideal=$($bin bench scaling --repeats 1 | head -n1)
+  best i1 "$(sed -E 's/.*1 thread ([0-9.]+) ms.*/\1/' <<<"$ideal")"
+  best i2 "$(sed -E 's/.*2 threads ([0-9.]+) ms.*/\1/' <<<"$ideal")"
 done
 y1=${fastest[y1]}; y2=${fastest[y2]}; r1=${fastest[r1]}; r2=${fastest[r2]}
 inter=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['interactions_at_end'])" "$work/rheodem_t1/run.json")
@@ -62,10 +67,6 @@ echo "rheodem 2 threads: $(ms "$r2" "$steps") ms/step"
 if ! $bin compare "$work/yade_j1/timeseries.csv" "$work/rheodem_t1/timeseries.csv" --rtol 1e-6 >/dev/null; then
   echo "note: rheodem and yade timeseries differ beyond 1e-6 on this scene"
 fi
-
-# What the second core gives an ideal parallel loop at this moment (no shared data, no
-# sequential part): the ceiling against which to read rheodem's 2-thread / 1-thread ratio.
-scaling=$($bin bench scaling --repeats "$repeats")
 
 echo "cost per particle-step (rheodem, 1 thread):"
 echo "  (steady stepping: the wall time after the first step, which builds the neighbour list and"
@@ -87,10 +88,11 @@ print(f"  N = {n:6d}: {1e3*w:9.3f} ms/step, {1e6*w/n:6.3f} us/particle-step, "
       f"{1e9*w/r['interactions_at_end']:6.1f} ns/interaction-step (first step {1e3*first:.0f} ms)")
 PY
 done
-echo "$scaling"
-python3 - "$y1" "$r1" "$r2" <<'PY'
+python3 - "$y1" "$r1" "$r2" "${fastest[i1]}" "${fastest[i2]}" <<'PY'
 import sys
-y1, r1, r2 = map(float, sys.argv[1:])
+y1, r1, r2, i1, i2 = map(float, sys.argv[1:])
+print(f"ideal parallel loop 2 threads / 1 thread: {i1/i2:.2f} "
+      f"(`rheodem bench scaling`, in the same rounds: what the second core gives at best now)")
 print(f"rheodem 2 threads / 1 thread: {r1/r2:.2f}")
 print(f"rheodem/yade-j1 speedup: 1 thread {y1/r1:.2f}, 2 threads {y1/r2:.2f}")
 PY
