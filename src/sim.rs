@@ -738,24 +738,37 @@ fn pair_forces_chunk(
         let chunk = (inter, out, obs);
         return pair_forces_batched(batch, first, chunk, p, cell, law, (dt, observe));
     }
-    let mut ev = LawEvents::default();
-    let mut err = None;
-    let mut ended = Vec::new();
+    let mut acc = (LawEvents::default(), None, Vec::new(), 0);
     let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
     for (k, ((it, f), o)) in records.enumerate() {
         if it.ended {
             *f = PairForces::default();
             continue;
         }
-        if let Err(e) = pair_step(it, f, o, p, cell, law, dt, &mut ev) {
-            err.get_or_insert((first + k, e));
-        }
-        if it.ended {
-            *f = PairForces::default();
-            ended.push(it.key());
-        }
+        scalar_pair(first + k, (it, f, o), p, cell, law, dt, &mut acc);
     }
-    (ev, err, ended, 0)
+    acc
+}
+
+/// One live interaction (at `index` of its storage) through the scalar kernel, into the
+/// chunk's result: the first law error, and the key of an interaction the law ended (whose
+/// forces are then zeros).
+fn scalar_pair(
+    index: usize,
+    (it, f, o): (&mut Interaction, &mut PairForces, &mut PairObservables),
+    p: &Particles,
+    cell: &PeriodicCell,
+    law: LawParts<'_>,
+    dt: f64,
+    (ev, err, ended, _): &mut ChunkResult,
+) {
+    if let Err(e) = pair_step(it, f, o, p, cell, law, dt, ev) {
+        err.get_or_insert((index, e));
+    }
+    if it.ended {
+        *f = PairForces::default();
+        ended.push(it.key());
+    }
 }
 
 /// The law's settings, the parameters every pair shares, and the scene's kernel.
@@ -779,10 +792,7 @@ fn pair_forces_batched(
     law: LawParts<'_>,
     (dt, observe): (f64, bool),
 ) -> ChunkResult {
-    let mut ev = LawEvents::default();
-    let mut err = None;
-    let mut ended = Vec::new();
-    let mut batched = 0;
+    let mut acc = (LawEvents::default(), None, Vec::new(), 0);
     let cx = BatchContext {
         law: law.0,
         shared: law.1,
@@ -803,21 +813,16 @@ fn pair_forces_batched(
                     if it.ended {
                         *f = PairForces::default();
                     } else {
-                        batched += 1;
+                        acc.3 += 1;
                     }
                     continue;
                 }
-                if let Err(e) = pair_step(it, f, o, p, cell, law, dt, &mut ev) {
-                    err.get_or_insert((first + b * BATCH + k, e));
-                }
-                if it.ended {
-                    *f = PairForces::default();
-                    ended.push(it.key());
-                }
+                let index = first + b * BATCH + k;
+                scalar_pair(index, (it, f, o), p, cell, law, dt, &mut acc);
             }
         }
     });
-    (ev, err, ended, batched)
+    acc
 }
 
 /// The candidates that are not interactions, found again after every neighbour-list build
