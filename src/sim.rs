@@ -14,6 +14,7 @@
 //! 6. **observables** — sampled by the caller after the step, as YADE's recorder does.
 
 use rayon::prelude::*;
+use std::sync::Mutex;
 
 use crate::cell::{int_mat_vec, inverse_flip, PeriodicCell};
 use crate::config::scene::Scene;
@@ -35,6 +36,10 @@ use crate::vec3::Vec3;
 /// Interactions per task of the parallel pair loop (fixed, so that nothing depends on the
 /// number of threads).
 const PAIR_CHUNK: usize = 256;
+
+/// Bodies per task of the gather, and the granularity of the sections of bodies that each
+/// thread starts on (the pair loop's sections follow them).
+const BODY_BLOCK: usize = 32;
 
 /// Candidates per task of the parallel search for new interactions (fixed, as above).
 const CANDIDATE_CHUNK: usize = 2048;
@@ -459,6 +464,7 @@ impl Simulation {
         let shared = SharedParams::new(&self.material, &self.fluid);
         let law = (&self.law, &shared, &self.kernel);
         let observe = self.observe_parts || self.integrator == Integrator::Implicit;
+        let sections = crate::par::sections(self.particles.len(), BODY_BLOCK);
         let (main, fresh) = pair_forces(
             (&mut self.interactions, &mut self.forces, &mut self.observed),
             (
@@ -466,11 +472,11 @@ impl Simulation {
                 &mut self.fresh_forces,
                 &mut self.fresh_observed,
             ),
+            &sections,
             p,
             cell,
             law,
-            dt,
-            observe,
+            (dt, observe),
         );
         self.events.add(&main.0);
         self.events.add(&fresh.0);
@@ -515,66 +521,88 @@ impl Simulation {
             force,
             torque,
         } = &mut self.particles;
-        let bodies = pos
-            .par_iter_mut()
-            .zip(vel.par_iter_mut())
-            .zip(ang_vel.par_iter_mut())
-            .zip(force.par_iter_mut().zip(torque.par_iter_mut()))
-            .enumerate();
-        match self.integrator {
-            Integrator::Leapfrog => bodies.for_each(|(b, (((x, v), w), (f, t)))| {
+        // For the implicit integrator, each pair's viscous coefficients first, in storage
+        // order; they are summed per body in the same pass and order as the forces.
+        let implicit = self.integrator == Integrator::Implicit;
+        if implicit {
+            let (law, radius) = (&self.law, &*radius);
+            let shared = SharedParams::new(&self.material, &self.fluid);
+            let coupling = |(it, obs): (&Interaction, &PairObservables)| {
+                if it.ended {
+                    (PairCoupling::default(), Vec3::zeros())
+                } else {
+                    let radii = (radius[it.i as usize], radius[it.j as usize]);
+                    let c = PairCoupling::of(law, &shared, it, obs, radii, dt);
+                    (c, it.normal.unwrap_or_else(Vec3::zeros))
+                }
+            };
+            let (main, fresh) = &mut self.couplings;
+            self.interactions
+                .par_iter()
+                .zip(&self.observed)
+                .map(coupling)
+                .collect_into_vec(main);
+            self.fresh
+                .par_iter()
+                .zip(&self.fresh_observed)
+                .map(coupling)
+                .collect_into_vec(fresh);
+            self.self_blocks.resize(radius.len(), SelfBlock::default());
+        }
+        let (main, fresh) = (&self.couplings.0, &self.couplings.1);
+        // Blocks of bodies in the same sections as the pair loop's chunks: a thread sums mostly
+        // the forces it has just computed.
+        let n = pos.len();
+        let mut self_blocks = self.self_blocks.chunks_mut(BODY_BLOCK);
+        let blocks: Vec<_> = pos
+            .chunks_mut(BODY_BLOCK)
+            .zip(vel.chunks_mut(BODY_BLOCK))
+            .zip(ang_vel.chunks_mut(BODY_BLOCK))
+            .zip(
+                force
+                    .chunks_mut(BODY_BLOCK)
+                    .zip(torque.chunks_mut(BODY_BLOCK)),
+            )
+            .map(|block| {
+                let sb = if implicit { self_blocks.next() } else { None };
+                Mutex::new(Some((block, sb)))
+            })
+            .collect();
+        let bounds: Vec<usize> = crate::par::sections(n, BODY_BLOCK)
+            .iter()
+            .map(|b| b.div_ceil(BODY_BLOCK))
+            .collect();
+        crate::par::for_each_in_sections(&bounds, |k| {
+            let taken = blocks[k].lock().expect("block").take();
+            let ((((x, v), w), (f, t)), mut sb) = taken.expect("each block runs once");
+            let block = x.iter_mut().zip(v).zip(w).zip(f.iter_mut().zip(t));
+            for (o, (((x, v), w), (f, t))) in block.enumerate() {
+                let b = k * BODY_BLOCK + o;
                 let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-                for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
-                    add_pair_force(&mut fs, &mut ts, pf, e.first());
-                });
-                (*f, *t) = (fs, ts);
-                update.advance((mass[b], inertia[b]), fs, ts, None, x, v, w);
-            }),
-            Integrator::Implicit => {
-                // Each pair's viscous coefficients, in storage order, then summed per body in
-                // the same pass and order as the forces.
-                let (law, radius) = (&self.law, &*radius);
-                let shared = SharedParams::new(&self.material, &self.fluid);
-                let coupling = |(it, obs): (&Interaction, &PairObservables)| {
-                    if it.ended {
-                        (PairCoupling::default(), Vec3::zeros())
-                    } else {
-                        let radii = (radius[it.i as usize], radius[it.j as usize]);
-                        let c = PairCoupling::of(law, &shared, it, obs, radii, dt);
-                        (c, it.normal.unwrap_or_else(Vec3::zeros))
+                let self_block = match sb.as_deref_mut() {
+                    None => {
+                        for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
+                            add_pair_force(&mut fs, &mut ts, pf, e.first());
+                        });
+                        None
                     }
-                };
-                let (main, fresh) = &mut self.couplings;
-                self.interactions
-                    .par_iter()
-                    .zip(&self.observed)
-                    .map(coupling)
-                    .collect_into_vec(main);
-                self.fresh
-                    .par_iter()
-                    .zip(&self.fresh_observed)
-                    .map(coupling)
-                    .collect_into_vec(fresh);
-                let (main, fresh) = (&*main, &*fresh);
-                self.self_blocks.resize(radius.len(), SelfBlock::default());
-                bodies.zip(self.self_blocks.par_iter_mut()).for_each(
-                    |((b, (((x, v), w), (f, t))), block)| {
-                        let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-                        let mut blk = SelfBlock::default();
-                        let arm = radius[b];
+                    Some(sb) => {
+                        let (mut blk, arm) = (SelfBlock::default(), radius[b]);
                         for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
                             add_pair_force(&mut fs, &mut ts, pf, e.first());
                             let k = e.index();
                             let (c, n) = if e.fresh() { &fresh[k] } else { &main[k] };
                             blk.add(c, n, arm, e.first());
                         });
-                        (*f, *t, *block) = (fs, ts, blk);
-                        let body = (mass[b], inertia[b]);
-                        update.advance(body, fs, ts, Some(block), x, v, w);
-                    },
-                );
+                        sb[o] = blk;
+                        Some(&sb[o])
+                    }
+                };
+                (*f, *t) = (fs, ts);
+                let body = (mass[b], inertia[b]);
+                update.advance(body, fs, ts, self_block, x, v, w);
             }
-        }
+        });
         self.newton.finish(&self.cell);
     }
 
@@ -663,30 +691,51 @@ fn for_each_pair_of_body(
 /// The pair loop over both storages (the sorted one, then the fresh interactions), in fixed
 /// chunks, as one parallel loop: for each storage the warning counts, the first law error,
 /// and the interactions the law ended. `law` is the law's settings with the scene's kernel.
+/// Each thread starts on the chunks whose first bodies are in its section of the bodies
+/// (`body_sections`, [`crate::par::for_each_in_sections`]), the same section whose bodies it
+/// then gathers and moves: from step to step a thread keeps its records, its bodies and their
+/// forces in its own core's cache (on two threads a tenth off the step).
 fn pair_forces(
     main: PairChunk<'_>,
     fresh: PairChunk<'_>,
+    body_sections: &[usize],
     p: &Particles,
     cell: &PeriodicCell,
     law: LawParts<'_>,
-    dt: f64,
-    observe: bool,
+    (dt, observe): (f64, bool),
 ) -> (ChunkResult, ChunkResult) {
     let none = || (LawEvents::default(), None, Vec::new(), 0);
-    storage_chunks(main, false)
+    // The sections of the chunks: where each section of the bodies starts among the sorted
+    // interactions (whose rows are their first bodies'); the fresh chunks close the last one.
+    let total = main.0.len().div_ceil(PAIR_CHUNK) + fresh.0.len().div_ceil(PAIR_CHUNK);
+    let mut bounds: Vec<usize> = body_sections
+        .iter()
+        .map(|&b| main.0.partition_point(|it| (it.i as usize) < b) / PAIR_CHUNK)
+        .collect();
+    bounds[0] = 0;
+    *bounds.last_mut().expect("at least one section") = total;
+    let chunks: Vec<_> = storage_chunks(main, false)
         .chain(storage_chunks(fresh, true))
-        .map(|(is_fresh, first, chunk)| {
-            let r = pair_forces_chunk(first, chunk, p, cell, law, (dt, observe));
-            if is_fresh {
-                (none(), r)
-            } else {
-                (r, none())
-            }
-        })
-        .reduce(
-            || (none(), none()),
-            |(am, af), (bm, bf)| (combine(am, bm), combine(af, bf)),
-        )
+        .map(|c| Mutex::new(Some(c)))
+        .collect();
+    let results: Vec<Mutex<Option<(bool, ChunkResult)>>> =
+        (0..total).map(|_| Mutex::new(None)).collect();
+    crate::par::for_each_in_sections(&bounds, |k| {
+        let taken = chunks[k].lock().expect("chunk").take();
+        let (is_fresh, first, chunk) = taken.expect("each chunk runs once");
+        let r = pair_forces_chunk(first, chunk, p, cell, law, (dt, observe));
+        *results[k].lock().expect("result") = Some((is_fresh, r));
+    });
+    let (mut m, mut f) = (none(), none());
+    for r in results {
+        let (is_fresh, r) = r.into_inner().expect("result").expect("every chunk ran");
+        if is_fresh {
+            f = combine(f, r);
+        } else {
+            m = combine(m, r);
+        }
+    }
+    (m, f)
 }
 
 /// One storage's interactions and their output records in the pair loop's fixed chunks, each
@@ -694,11 +743,11 @@ fn pair_forces(
 fn storage_chunks<'a>(
     (inter, out, obs): PairChunk<'a>,
     is_fresh: bool,
-) -> impl IndexedParallelIterator<Item = (bool, usize, PairChunk<'a>)> {
+) -> impl Iterator<Item = (bool, usize, PairChunk<'a>)> {
     inter
-        .par_chunks_mut(PAIR_CHUNK)
-        .zip(out.par_chunks_mut(PAIR_CHUNK))
-        .zip(obs.par_chunks_mut(PAIR_CHUNK))
+        .chunks_mut(PAIR_CHUNK)
+        .zip(out.chunks_mut(PAIR_CHUNK))
+        .zip(obs.chunks_mut(PAIR_CHUNK))
         .enumerate()
         .map(move |(c, ((inter, out), obs))| (is_fresh, c * PAIR_CHUNK, (inter, out, obs)))
 }
