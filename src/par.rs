@@ -7,8 +7,8 @@
 //! saves. The pair loop and the gather go further: each thread starts on its own section of
 //! the bodies ([`for_each_in_sections`]), so that the data it touches stay in its core.
 
-/// Smallest number of bodies per task in the cheap per-body loops (integration, the Verlet
-/// list's displacement check): a few microseconds of work.
+/// Smallest number of bodies per task in the cheap per-body loops (the Verlet list's
+/// displacement check): a few microseconds of work.
 pub const MIN_BODIES_PER_TASK: usize = 4096;
 
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -332,7 +332,7 @@ impl Simulation {
             std::mem::take(&mut self.observed),
         );
         if self.dead > 0 {
-            retain_live(&mut main, |it| !it.ended);
+            drop_ended_records(&mut main.0, &mut main.1);
         }
         let fresh = (
             std::mem::take(&mut self.fresh),
@@ -611,12 +611,7 @@ impl Simulation {
     fn drop_ended(&mut self) {
         let (main_ended, fresh_ended) = self.newly_ended;
         if fresh_ended > 0 {
-            let mut fresh = (
-                std::mem::take(&mut self.fresh),
-                std::mem::take(&mut self.fresh_observed),
-            );
-            retain_live(&mut fresh, |it| !it.ended);
-            (self.fresh, self.fresh_observed) = fresh;
+            drop_ended_records(&mut self.fresh, &mut self.fresh_observed);
             self.fresh_forces.clear();
             self.adjacency_stale = true;
         }
@@ -831,7 +826,6 @@ type ChunkResult = (LawEvents, Option<(usize, LawError)>, Vec<(u32, u32)>, u64);
 /// One chunk of the pair loop through the kernel's batch step ([`crate::law::batch`]): batches
 /// of [`BATCH`] interactions, then the scalar kernel for the pairs a batch left off its common
 /// path, in storage order. `first` is the chunk's first index (for the error's position).
-#[allow(clippy::too_many_arguments)]
 fn pair_forces_batched(
     batch: BatchStep,
     first: usize,
@@ -1009,17 +1003,9 @@ fn merge_sorted(a: Records, b: Records) -> Records {
 /// Interaction records with their observer-only outputs, aligned.
 type Records = (Vec<Interaction>, Vec<PairObservables>);
 
-/// Keep the records (and their outputs) for which `keep` holds, in order.
-fn retain_live(r: &mut Records, mut keep: impl FnMut(&Interaction) -> bool) {
-    let mut k = 0;
-    let flags: Vec<bool> = r.0.iter().map(&mut keep).collect();
-    r.0.retain(|_| {
-        k += 1;
-        flags[k - 1]
-    });
-    k = 0;
-    r.1.retain(|_| {
-        k += 1;
-        flags[k - 1]
-    });
+/// Drop the records the law has ended, with their outputs, keeping the order.
+fn drop_ended_records(records: &mut Vec<Interaction>, observed: &mut Vec<PairObservables>) {
+    let mut keep = records.iter().map(|it| !it.ended);
+    observed.retain(|_| keep.next().expect("outputs aligned with the records"));
+    records.retain(|it| !it.ended);
 }
