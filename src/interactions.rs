@@ -85,9 +85,11 @@ impl Default for PairForces {
     }
 }
 
-/// For each body, the interactions it takes part in — the sorted storage and the fresh ones
-/// together — as a compressed row list: each row in `(i, j)` order, whichever storage an
-/// interaction is in, so that a body's sums do not depend on when the storage was compacted.
+/// For each body, the interactions it takes part in, as a compressed row list, each row in
+/// `(i, j)` order. The engine keeps one for the sorted storage (rebuilt after a compaction)
+/// and one for the fresh interactions (rebuilt whenever they change), and merges a body's two
+/// rows by key ([`Entry::key`]): its sums then do not depend on when the storage was compacted.
+/// Built from both storages at once, the rows come out merged.
 #[derive(Debug, Clone, Default)]
 pub struct Adjacency {
     /// Row starts, one per body plus one.
@@ -96,16 +98,17 @@ pub struct Adjacency {
     pub entries: Vec<Entry>,
 }
 
-/// One interaction of a body's row, packed in 32 bits: where it is stored (its index in the
-/// sorted storage, or among the fresh ones) and whether the body is its `i`.
+/// One interaction of a body's row: where it is stored (its index in the sorted storage, or
+/// among the fresh ones) and whether the body is its `i`, packed in 32 bits, and the other
+/// body (which gives the interaction's key without reading its record).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Entry(u32);
+pub struct Entry(u32, u32);
 
 impl Entry {
     const FRESH: u32 = 2;
     const FIRST: u32 = 1;
 
-    fn new(index: usize, fresh: bool, first: bool) -> Self {
+    fn new(index: usize, fresh: bool, first: bool, partner: u32) -> Self {
         assert!(index < 1 << 30, "more than 2^30 interactions");
         let mut bits = (index as u32) << 2;
         if fresh {
@@ -114,7 +117,7 @@ impl Entry {
         if first {
             bits |= Self::FIRST;
         }
-        Self(bits)
+        Self(bits, partner)
     }
 
     /// Index in its storage.
@@ -131,6 +134,15 @@ impl Entry {
     pub fn first(self) -> bool {
         self.0 & Self::FIRST != 0
     }
+
+    /// The interaction's key, `(i, j)`, in the row of body `body`.
+    pub fn key(self, body: u32) -> (u32, u32) {
+        if self.first() {
+            (body, self.1)
+        } else {
+            (self.1, body)
+        }
+    }
 }
 
 impl Adjacency {
@@ -146,11 +158,11 @@ impl Adjacency {
             start[b + 1] += start[b];
         }
         let mut fill = start.clone();
-        let mut entries = vec![Entry(0); start[n]];
+        let mut entries = vec![Entry(0, 0); start[n]];
         let mut put = |it: &Interaction, index: usize, fresh: bool| {
-            entries[fill[it.i as usize]] = Entry::new(index, fresh, true);
+            entries[fill[it.i as usize]] = Entry::new(index, fresh, true, it.j);
             fill[it.i as usize] += 1;
-            entries[fill[it.j as usize]] = Entry::new(index, fresh, false);
+            entries[fill[it.j as usize]] = Entry::new(index, fresh, false, it.i);
             fill[it.j as usize] += 1;
         };
         // Both storages walked together in key order: every row comes out in key order.

@@ -7,7 +7,8 @@
 //! 3. **pair forces** — for every interaction, in parallel: geometry (`ScGeom`), then the law;
 //!    each pair writes only its own record;
 //! 4. **gather** — each body sums its pairs' forces and torques in interaction order (bitwise
-//!    the same for any number of threads);
+//!    the same for any number of threads; on one thread the pair loop makes the same sums as
+//!    it goes, in the same order);
 //! 5. **integration** — the NewtonIntegrator (a pending velocity gradient takes effect first),
 //!    in the same pass over the bodies as the gather; then interactions the law ended are
 //!    dropped;
@@ -104,10 +105,22 @@ pub struct Simulation {
     dead: usize,
     /// The `(i, j)` keys of `interactions`, dense, for the merge with the candidates.
     keys: Vec<(u32, u32)>,
-    /// Per body, its interactions in both storages, in key order.
+    /// Per body, its interactions in the sorted storage, in key order (built after each
+    /// compaction, when the gather first needs it).
     adjacency: Adjacency,
-    /// `adjacency` no longer matches the fresh interactions (some were created or dropped).
+    /// The same for the fresh interactions (rebuilt whenever they change: O(N + fresh), where
+    /// rebuilding both would be O(interactions) on every step that creates one).
+    fresh_adjacency: Adjacency,
+    /// `adjacency` no longer matches the sorted storage (it was compacted).
     adjacency_stale: bool,
+    /// `fresh_adjacency` no longer matches the fresh interactions (some were created or
+    /// dropped).
+    fresh_stale: bool,
+    /// Per body, this step's force and torque sums, when the pair loop made them (`sums_made`:
+    /// on one thread, [`serial_pair_forces`]).
+    sums: (Vec<Vec3>, Vec<Vec3>),
+    /// This step's pair loop made the sums.
+    sums_made: bool,
     /// The candidates that are not interactions: the only ones stage 2 tests.
     pending: Pending,
     /// This step's per-pair forces and torques, aligned with `interactions`.
@@ -182,7 +195,11 @@ impl Simulation {
             dead: 0,
             keys: Vec::new(),
             adjacency: Adjacency::default(),
+            fresh_adjacency: Adjacency::default(),
             adjacency_stale: true,
+            fresh_stale: true,
+            sums: Default::default(),
+            sums_made: false,
             pending: Pending::default(),
             forces: Vec::new(),
             fresh_forces: Vec::new(),
@@ -247,7 +264,6 @@ impl Simulation {
 
     /// Continue from a snapshot.
     pub fn from_snapshot(s: Snapshot) -> Self {
-        let n = s.particles.len();
         let mut sim = Self {
             cell: s.cell,
             particles: s.particles,
@@ -258,7 +274,11 @@ impl Simulation {
             dead: 0,
             keys: Vec::new(),
             adjacency: Adjacency::default(),
+            fresh_adjacency: Adjacency::default(),
             adjacency_stale: true,
+            fresh_stale: true,
+            sums: Default::default(),
+            sums_made: false,
             pending: Pending::default(),
             forces: Vec::new(),
             fresh_forces: Vec::new(),
@@ -283,7 +303,6 @@ impl Simulation {
             observe_parts: true,
         };
         sim.compact();
-        debug_assert_eq!(sim.adjacency.start.len(), n + 1);
         sim
     }
 
@@ -340,8 +359,7 @@ impl Simulation {
         );
         (self.interactions, self.observed) = merge_sorted(main, fresh);
         self.dead = 0;
-        self.adjacency = Adjacency::build(self.particles.len(), &self.interactions, &[]);
-        self.adjacency_stale = false;
+        (self.adjacency_stale, self.fresh_stale) = (true, true);
         self.keys = self.interactions.iter().map(|it| it.key()).collect();
         self.forces.clear();
         self.forces
@@ -423,7 +441,7 @@ impl Simulation {
             );
             let observed = vec![PairObservables::default(); created.len()];
             (self.fresh, self.fresh_observed) = merge_sorted(fresh, (created, observed));
-            self.adjacency_stale = true;
+            self.fresh_stale = true;
         }
         if self.fresh.len() + self.dead > self.interactions.len() / 16 + 64 {
             self.compact();
@@ -455,29 +473,45 @@ impl Simulation {
 
     /// Stage 3: geometry and law for every interaction, in parallel over fixed chunks; each
     /// pair writes only its own history and its own [`PairForces`].
+    ///
+    /// On one thread (explicit integrator) the loop adds each pair's shares to its bodies'
+    /// sums as it goes, in key order ([`serial_pair_forces`]): the gather's additions in the
+    /// gather's order, so the same bits, without storing the pair records and reading them
+    /// back (at N = 32 000, 44 MB each way per step).
     fn compute_pair_forces(&mut self) -> Result<(), Error> {
-        self.forces
-            .resize(self.interactions.len(), PairForces::default());
+        let n = self.particles.len();
+        self.sums_made =
+            self.integrator == Integrator::Leapfrog && rayon::current_num_threads() == 1;
+        if self.sums_made {
+            self.sums.0.resize(n, Vec3::zeros());
+            self.sums.1.resize(n, Vec3::zeros());
+        } else {
+            self.forces
+                .resize(self.interactions.len(), PairForces::default());
+        }
         self.fresh_forces
             .resize(self.fresh.len(), PairForces::default());
         let (p, cell, dt) = (&self.particles, &self.cell, self.dt);
         let shared = SharedParams::new(&self.material, &self.fluid);
         let law = (&self.law, &shared, &self.kernel);
         let observe = self.observe_parts || self.integrator == Integrator::Implicit;
-        let sections = crate::par::sections(self.particles.len(), BODY_BLOCK);
-        let (main, fresh) = pair_forces(
-            (&mut self.interactions, &mut self.forces, &mut self.observed),
-            (
-                &mut self.fresh,
-                &mut self.fresh_forces,
-                &mut self.fresh_observed,
-            ),
-            &sections,
-            p,
-            cell,
-            law,
-            (dt, observe),
+        let main = (
+            &mut self.interactions[..],
+            &mut self.forces[..],
+            &mut self.observed[..],
         );
+        let fresh = (
+            &mut self.fresh[..],
+            &mut self.fresh_forces[..],
+            &mut self.fresh_observed[..],
+        );
+        let (main, fresh) = if self.sums_made {
+            let sums = (&mut self.sums.0[..], &mut self.sums.1[..]);
+            serial_pair_forces(main, fresh, sums, p, cell, law, (dt, observe))
+        } else {
+            let sections = crate::par::sections(n, BODY_BLOCK);
+            pair_forces(main, fresh, &sections, p, cell, law, (dt, observe))
+        };
         self.events.add(&main.0);
         self.events.add(&fresh.0);
         self.newly_ended = (main.2.len(), fresh.2.len());
@@ -494,23 +528,22 @@ impl Simulation {
     }
 
     /// Stages 4 and 5, one pass over the bodies: each body sums its pairs' forces and torques
-    /// over its adjacency row, in `(i, j)` order — the row covers the sorted storage and the
-    /// fresh interactions together (rebuilt when fresh ones came or went), so that the bits do
+    /// over its adjacency rows, in `(i, j)` order — the sorted storage's row and the fresh
+    /// interactions' merged, so that the bits do
     /// not depend on when the storage was last compacted — then the integrator moves it
     /// ([`crate::integrator::BodyUpdate::advance`]; a pending velocity gradient takes effect
     /// first). For the implicit integrator the body's self-coupling block
     /// ([`crate::self_coupling`]) is summed in the same pass and order. A body's sums read only
     /// the pairs' forces, never another body's motion, so the two stages can share the pass.
     fn gather_and_integrate(&mut self, dt: f64) {
-        if self.adjacency_stale {
-            self.adjacency =
-                Adjacency::build(self.particles.len(), &self.interactions, &self.fresh);
-            self.adjacency_stale = false;
+        if !self.sums_made {
+            self.refresh_adjacency();
         }
         let torques = self.kernel.terms().is_none_or(|t| t.any_torque());
         let update = self.newton.begin(&mut self.cell, dt, torques);
-        let adj = &self.adjacency;
+        let (adj, fresh_adj) = (&self.adjacency, &self.fresh_adjacency);
         let (forces, fresh_forces) = (&self.forces[..], &self.fresh_forces[..]);
+        let sums = self.sums_made.then_some(&self.sums);
         let Particles {
             radius,
             mass,
@@ -579,16 +612,21 @@ impl Simulation {
             for (o, (((x, v), w), (f, t))) in block.enumerate() {
                 let b = k * BODY_BLOCK + o;
                 let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-                let self_block = match sb.as_deref_mut() {
-                    None => {
-                        for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
+                let rows = (b as u32, adj.row(b), fresh_adj.row(b));
+                let self_block = match (sb.as_deref_mut(), sums) {
+                    (None, Some(sums)) => {
+                        (fs, ts) = (sums.0[b], sums.1[b]);
+                        None
+                    }
+                    (None, None) => {
+                        for_each_pair_of_body(rows, forces, fresh_forces, |e, pf| {
                             add_pair_force(&mut fs, &mut ts, pf, e.first());
                         });
                         None
                     }
-                    Some(sb) => {
+                    (Some(sb), _) => {
                         let (mut blk, arm) = (SelfBlock::default(), radius[b]);
-                        for_each_pair_of_body(adj.row(b), forces, fresh_forces, |e, pf| {
+                        for_each_pair_of_body(rows, forces, fresh_forces, |e, pf| {
                             add_pair_force(&mut fs, &mut ts, pf, e.first());
                             let k = e.index();
                             let (c, n) = if e.fresh() { &fresh[k] } else { &main[k] };
@@ -606,6 +644,19 @@ impl Simulation {
         self.newton.finish(&self.cell);
     }
 
+    /// The adjacency rows of a storage that changed.
+    fn refresh_adjacency(&mut self) {
+        let n = self.particles.len();
+        if self.adjacency_stale {
+            self.adjacency = Adjacency::build(n, &self.interactions, &[]);
+            self.adjacency_stale = false;
+        }
+        if self.fresh_stale {
+            self.fresh_adjacency = Adjacency::build(n, &[], &self.fresh);
+            self.fresh_stale = false;
+        }
+    }
+
     /// The bookkeeping of the interactions the law ended this step: ended fresh ones leave
     /// their storage, ended sorted ones become dead slots, their pairs are candidates again.
     fn drop_ended(&mut self) {
@@ -613,7 +664,7 @@ impl Simulation {
         if fresh_ended > 0 {
             drop_ended_records(&mut self.fresh, &mut self.fresh_observed);
             self.fresh_forces.clear();
-            self.adjacency_stale = true;
+            self.fresh_stale = true;
         }
         if main_ended + fresh_ended > 0 && self.pending.built_with == Some(self.neighbors.builds) {
             // An ended pair is a candidate again.
@@ -663,25 +714,86 @@ fn add_pair_force(fs: &mut Vec3, ts: &mut Vec3, pf: &PairForces, first: bool) {
     }
 }
 
-/// Visit the interactions of one body's adjacency row, in its (key) order, with their forces:
-/// `visit(entry, forces)`. An interaction the law has ended gives zeros, which leave a sum that
-/// starts at +0 unchanged bit for bit (such a sum is never −0), as skipping it would.
+/// Visit the interactions of one body's adjacency rows, `(body, sorted row, fresh row)`, in
+/// key order (the two rows merged), with their forces: `visit(entry, forces)`. An interaction
+/// the law has ended gives zeros, which leave a sum that starts at +0 unchanged bit for bit
+/// (such a sum is never −0), as skipping it would.
 #[inline]
 fn for_each_pair_of_body(
-    row: &[Entry],
+    (body, sorted, fresh): (u32, &[Entry], &[Entry]),
     forces: &[PairForces],
     fresh_forces: &[PairForces],
     mut visit: impl FnMut(Entry, &PairForces),
 ) {
-    for &e in row {
-        let pf = if e.fresh() {
-            &fresh_forces[e.index()]
-        } else {
-            &forces[e.index()]
-        };
-        visit(e, pf);
+    let mut a = 0;
+    for &f in fresh {
+        let next = f.key(body);
+        while a < sorted.len() && sorted[a].key(body) < next {
+            visit(sorted[a], &forces[sorted[a].index()]);
+            a += 1;
+        }
+        visit(f, &fresh_forces[f.index()]);
+    }
+    for &e in &sorted[a..] {
+        visit(e, &forces[e.index()]);
     }
 }
+
+/// The pair loop on one thread: the fresh interactions into their records, then the sorted
+/// ones chunk by chunk through a scratch buffer, each pair's shares added to its bodies' sums
+/// (`sums`, zeroed first) in key order, the fresh ones merged in by key — for every body the
+/// additions of the gather ([`add_pair_force`]) in the order of its rows, hence the same bits.
+/// The sorted storage's per-pair force records are neither written nor read.
+fn serial_pair_forces(
+    (inter, _, obs): PairChunk<'_>,
+    fresh: PairChunk<'_>,
+    (force, torque): BodySums<'_>,
+    p: &Particles,
+    cell: &PeriodicCell,
+    law: LawParts<'_>,
+    (dt, observe): (f64, bool),
+) -> (ChunkResult, ChunkResult) {
+    force.fill(Vec3::zeros());
+    torque.fill(Vec3::zeros());
+    let mut add = |it: &Interaction, pf: &PairForces| {
+        let (i, j) = (it.i as usize, it.j as usize);
+        add_pair_force(&mut force[i], &mut torque[i], pf, true);
+        add_pair_force(&mut force[j], &mut torque[j], pf, false);
+    };
+    let none = || (LawEvents::default(), None, Vec::new(), 0);
+    let (fresh_inter, fresh_out, fresh_obs) = fresh;
+    let fresh_result = pair_forces_chunk(
+        0,
+        (fresh_inter, fresh_out, fresh_obs),
+        p,
+        cell,
+        law,
+        (dt, observe),
+    );
+    let mut pending = fresh_inter.iter().zip(fresh_out.iter()).peekable();
+    let mut scratch = [PairForces::default(); PAIR_CHUNK];
+    let mut main_result = none();
+    let chunks = inter.chunks_mut(PAIR_CHUNK).zip(obs.chunks_mut(PAIR_CHUNK));
+    for (c, (inter, obs)) in chunks.enumerate() {
+        let computed = &mut scratch[..inter.len()];
+        let chunk = (&mut *inter, &mut *computed, obs);
+        let r = pair_forces_chunk(c * PAIR_CHUNK, chunk, p, cell, law, (dt, observe));
+        main_result = combine(main_result, r);
+        for (it, pf) in inter.iter().zip(computed.iter()) {
+            while let Some((f, fpf)) = pending.next_if(|(f, _)| f.key() < it.key()) {
+                add(f, fpf);
+            }
+            add(it, pf);
+        }
+    }
+    for (f, fpf) in pending {
+        add(f, fpf);
+    }
+    (main_result, fresh_result)
+}
+
+/// The force and torque sums of the bodies.
+type BodySums<'a> = (&'a mut [Vec3], &'a mut [Vec3]);
 
 /// The pair loop over both storages (the sorted one, then the fresh interactions), in fixed
 /// chunks, as one parallel loop: for each storage the warning counts, the first law error,

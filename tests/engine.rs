@@ -157,9 +157,15 @@ fn one_and_two_threads_give_identical_bits() {
             .build()
             .expect("pool")
     };
+    // On one thread the pair loop makes the force sums itself, on two the gather makes them
+    // from the pair records: the same additions in the same order. Interactions created after
+    // the first step (fresh ones, merged in by key) and ended ones (zeros) take part.
     let one = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
     let two = pool(2).install(|| run(&sc, 200, NeighborMode::Verlet));
+    let first = pool(1).install(|| run(&sc, 1, NeighborMode::Verlet));
     assert!(one.interaction_count() > 1000);
+    assert!(one.counters.created > first.counters.created + 100);
+    assert!(one.counters.ended > 0);
     assert_eq!(one.particles.pos, two.particles.pos);
     assert_eq!(one.particles.vel, two.particles.vel);
     assert_eq!(one.particles.ang_vel, two.particles.ang_vel);
