@@ -77,7 +77,7 @@ for n in 250 1000 4000 32000; do
   for rep in $(seq "$repeats"); do
     RAYON_NUM_THREADS=1 $bin run "$work/p$n/scene.toml" --out "$work/o$n/$rep" >/dev/null
   done
-  python3 - "$work/o$n" $n $s <<'PY'
+  python3 - "$work/o$n" $n $s "$work/cost.txt" <<'PY'
 import json, pathlib, sys
 runs = [json.load(open(f)) for f in pathlib.Path(sys.argv[1]).glob("*/run.json")]
 n, s = int(sys.argv[2]), int(sys.argv[3])
@@ -86,8 +86,19 @@ first = r["first_step_seconds"]
 w = (r["wall_seconds"] - first) / (s - 1)
 print(f"  N = {n:6d}: {1e3*w:9.3f} ms/step, {1e6*w/n:6.3f} us/particle-step, "
       f"{1e9*w/r['interactions_at_end']:6.1f} ns/interaction-step (first step {1e3*first:.0f} ms)")
+with open(sys.argv[4], "a") as f:
+    f.write(f"{n} {1e6*w/n}\n")
 PY
 done
+python3 - "$work/cost.txt" <<'PY'
+import sys
+cost = [tuple(map(float, line.split())) for line in open(sys.argv[1])]
+lo, hi = min(cost, key=lambda c: c[1]), max(cost, key=lambda c: c[1])
+mid = (lo[1] + hi[1]) / 2
+print(f"  spread: {lo[1]:.3f} (N = {lo[0]:.0f}) to {hi[1]:.3f} us (N = {hi[0]:.0f}), "
+      f"max/min {hi[1]/lo[1]:.2f}: within +-{100*(hi[1]-mid)/mid:.0f}% of the middle of the range, "
+      f"the largest {100*(hi[1]/lo[1]-1):.0f}% above the smallest")
+PY
 python3 - "$y1" "$r1" "$r2" "${fastest[i1]}" "${fastest[i2]}" <<'PY'
 import sys
 y1, r1, r2, i1, i2 = map(float, sys.argv[1:])
