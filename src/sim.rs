@@ -1121,3 +1121,52 @@ fn drop_ended_records(records: &mut Vec<Interaction>, observed: &mut Vec<PairObs
     observed.retain(|_| keep.next().expect("outputs aligned with the records"));
     records.retain(|it| !it.ended);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A body's two rows, the sorted storage's and the fresh interactions', merged by key,
+    /// visit its interactions in the order of one row built from both storages: the order the
+    /// sums are made in does not depend on which storage an interaction is in.
+    #[test]
+    fn merged_rows_visit_in_key_order() {
+        let params = StoredParams::of(&Material::default(), 1.0, 1.0, &FluidParams::default());
+        let make = |keys: &[(u32, u32)]| -> Vec<Interaction> {
+            keys.iter()
+                .map(|&(i, j)| Interaction::new(i, j, [0, 0, 0], params))
+                .collect()
+        };
+        let sorted = make(&[(0, 2), (0, 5), (1, 2), (2, 3), (2, 6), (3, 5)]);
+        let fresh = make(&[(0, 3), (1, 5), (2, 4), (2, 7), (4, 5)]);
+        let n = 8;
+        let both = Adjacency::build(n, &sorted, &fresh);
+        let (a, f) = (
+            Adjacency::build(n, &sorted, &[]),
+            Adjacency::build(n, &[], &fresh),
+        );
+        // Each pair's force tells which interaction it is.
+        let tag = |k: usize, fresh: bool| PairForces {
+            force1: Vec3::new(k as f64, fresh as u8 as f64, 0.),
+            torque1: Vec3::zeros(),
+            torque2: Vec3::zeros(),
+        };
+        let forces: Vec<_> = (0..sorted.len()).map(|k| tag(k, false)).collect();
+        let fresh_forces: Vec<_> = (0..fresh.len()).map(|k| tag(k, true)).collect();
+        for b in 0..n {
+            let mut visited = Vec::new();
+            let rows = (b as u32, a.row(b), f.row(b));
+            for_each_pair_of_body(rows, &forces, &fresh_forces, |e, pf| {
+                visited.push((e, pf.force1));
+            });
+            let expected: Vec<_> = both
+                .row(b)
+                .iter()
+                .map(|&e| (e, tag(e.index(), e.fresh()).force1))
+                .collect();
+            assert_eq!(visited, expected, "body {b}");
+            let keys: Vec<_> = visited.iter().map(|(e, _)| e.key(b as u32)).collect();
+            assert!(keys.windows(2).all(|w| w[0] < w[1]), "body {b}: {keys:?}");
+        }
+    }
+}
