@@ -11,7 +11,7 @@
 /// displacement check): a few microseconds of work.
 pub const MIN_BODIES_PER_TASK: usize = 4096;
 
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Run `work(k)` once for every item `k` in `0..bounds[last]`, on the pool's threads, thread
 /// `t` starting on its own section `bounds[t]..bounds[t + 1]` and then helping with the others
@@ -43,7 +43,6 @@ pub fn for_each_in_sections(bounds: &[usize], work: impl Fn(usize) + Sync) {
             }
         }
     };
-    REGIONS.fetch_add(1, Ordering::Release);
     if sections == 2 {
         // The calling thread takes the first section; another takes the second as soon as it
         // steals it (or the caller does, once its own is done).
@@ -52,46 +51,6 @@ pub fn for_each_in_sections(bounds: &[usize], work: impl Fn(usize) + Sync) {
         use rayon::prelude::*;
         (0..sections).into_par_iter().for_each(worker);
     }
-    keep_awake();
-}
-
-/// How many sectioned loops have started (any pool): a thread kept awake by [`keep_awake`]
-/// stops waiting when this changes.
-static REGIONS: AtomicU64 = AtomicU64::new(0);
-
-/// Longest a thread is kept awake after a sectioned loop.
-const KEEP_AWAKE: std::time::Duration = std::time::Duration::from_micros(100);
-
-/// Keep another thread of the pool awake, spinning, until the next sectioned loop starts or
-/// [`KEEP_AWAKE`] has passed. A step runs two sectioned loops a few microseconds apart (the
-/// pair loop, then the gather), and a thread that rayon has put to sleep in between takes
-/// 10–20 µs to wake on this kind of virtual machine — 2–4 % of a two-thread step at N = 1000,
-/// twice a step. OpenMP runtimes spin the same way between parallel regions. Changes nothing
-/// but when the work starts: the spinning job does no work and returns as soon as a loop
-/// begins, or at once if the calling thread itself picks it up.
-fn keep_awake() {
-    if rayon::current_num_threads() < 2 {
-        return;
-    }
-    let (seen, caller) = (
-        REGIONS.load(Ordering::Acquire),
-        rayon::current_thread_index(),
-    );
-    rayon::spawn(move || {
-        if rayon::current_thread_index() == caller {
-            // Picked up by the thread that asked (waiting on some other work): nothing to wake.
-            return;
-        }
-        let start = std::time::Instant::now();
-        'wait: while start.elapsed() < KEEP_AWAKE {
-            for _ in 0..16 {
-                if REGIONS.load(Ordering::Acquire) != seen {
-                    break 'wait;
-                }
-                std::hint::spin_loop();
-            }
-        }
-    });
 }
 
 /// Section bounds for `n` items over the pool's threads, each section ending on a multiple of
