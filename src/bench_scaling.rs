@@ -37,7 +37,7 @@ pub struct ScalingArgs {
 /// Items per task, as in the pair loop.
 const CHUNK: usize = 256;
 
-/// What the measurement found: the fastest wall time per loop with one and two threads [s].
+/// What the measurement found: the fastest wall time per loop with one and two threads \[s\].
 #[derive(Debug, Clone, Copy)]
 pub struct Scaling {
     /// One thread.

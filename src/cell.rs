@@ -16,7 +16,7 @@ use crate::vec3::{det, int_to_real, mat_mat, mat_vec, Mat3, Vec3};
 /// A periodic, deforming parallelepiped cell.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicCell {
-    /// Cell vectors as columns [m] (YADE `hSize`).
+    /// Cell vectors as columns \[m\] (YADE `hSize`).
     pub h: Mat3,
     /// `h` before the last update (YADE `prevHSize`).
     pub prev_h: Mat3,
@@ -131,7 +131,7 @@ impl PeriodicCell {
         Some(flip)
     }
 
-    /// Cell volume det(h) [m³] (`Cell::getVolume`).
+    /// Cell volume det(h) \[m³\] (`Cell::getVolume`).
     pub fn volume(&self) -> f64 {
         det(&self.h)
     }

@@ -17,15 +17,15 @@ use crate::vec3::{cross, dot, norm, norm_squared, Vec3};
 pub struct ScGeom {
     /// Unit normal from body 1 towards body 2.
     pub normal: Vec3,
-    /// R₁ + R₂ − distance [m]: positive when the spheres overlap.
+    /// R₁ + R₂ − distance \[m\]: positive when the spheres overlap.
     pub penetration_depth: f64,
-    /// Middle of the overlap (or of the gap) on the line of centres [m].
+    /// Middle of the overlap (or of the gap) on the line of centres \[m\].
     pub contact_point: Vec3,
-    /// Radius of body 1 [m].
+    /// Radius of body 1 \[m\].
     pub radius1: f64,
-    /// Radius of body 2 [m].
+    /// Radius of body 2 \[m\].
     pub radius2: f64,
-    /// Tangential relative displacement over the last step [m].
+    /// Tangential relative displacement over the last step \[m\].
     pub shear_inc: Vec3,
     /// Rotation vector of the twist of the tangent plane about the normal over the step.
     pub twist_axis: Vec3,

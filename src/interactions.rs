@@ -66,7 +66,7 @@ impl Interaction {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
 pub struct PairForces {
-    /// Total force on `i` (on `j` it is the opposite) [N].
+    /// Total force on `i` (on `j` it is the opposite) \[N\].
     pub force1: Vec3,
     /// Torque on `j` [N·m].
     pub torque2: Vec3,

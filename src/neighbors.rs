@@ -198,7 +198,7 @@ pub struct NeighborList {
     pub mode: NeighborMode,
     /// Candidate pairs, sorted by `(i, j)`.
     pub candidates: Vec<Candidate>,
-    /// Verlet skin [m].
+    /// Verlet skin \[m\].
     pub skin: f64,
     /// Detection factor.
     pub factor: f64,

@@ -25,11 +25,11 @@ pub struct CloudSpec {
     pub phi: f64,
     /// Roughness ε (for φ).
     pub eps: f64,
-    /// Mean radius [m].
+    /// Mean radius \[m\].
     pub mean_radius: f64,
     /// Relative standard deviation of the radii.
     pub polydispersity: f64,
-    /// Smallest allowed surface gap [m].
+    /// Smallest allowed surface gap \[m\].
     pub min_gap: f64,
     /// RNG seed.
     pub seed: u64,
@@ -144,7 +144,7 @@ pub fn random_cloud(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigEr
 /// A dense random packing at `spec.phi` (up to about 0.63 with 10 % polydispersity): uniformly
 /// random centres at the full radii, then FIRE minimisation (Bitzek et al. 2006) of the harmonic
 /// overlap energy ½ Σ max(0, rᵢ + rⱼ + margin − d)² until every surface gap is at least
-/// `spec.min_gap`. Neighbours come from [`cell_list_candidates`], so the cost per iteration is
+/// `spec.min_gap`. Neighbours come from [`crate::neighbors::cell_list_candidates`], so the cost per iteration is
 /// O(N). Deterministic for a given seed (the minimisation runs in one thread order).
 pub fn dense_packing(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigError> {
     use crate::neighbors::cell_list_candidates;
@@ -389,7 +389,7 @@ pub struct PaperScene {
     pub keps: f64,
     /// Detection factor = collider enlargement.
     pub detection_factor: f64,
-    /// MaxDist [a].
+    /// MaxDist \[a\].
     pub max_dist: f64,
     /// Steps to run.
     pub steps: u64,

@@ -53,11 +53,11 @@ pub fn header() -> Vec<String> {
 pub struct PairRow {
     /// Step index (YADE `O.iter` during the step).
     pub step: u64,
-    /// Time at the start of the step (YADE `O.time` during the step) [s].
+    /// Time at the start of the step (YADE `O.time` during the step) \[s\].
     pub time: f64,
-    /// Gap [m]; NaN without interaction.
+    /// Gap \[m\]; NaN without interaction.
     pub u: f64,
-    /// Deflection [m]; NaN without interaction.
+    /// Deflection \[m\]; NaN without interaction.
     pub ue: f64,
     /// Asperity contact.
     pub contact: bool,

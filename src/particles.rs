@@ -9,19 +9,19 @@ use std::f64::consts::PI;
 /// All spheres of a simulation.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Vec<f64>,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: Vec<f64>,
     /// Moment of inertia (the same about every axis) [kg·m²].
     pub inertia: Vec<f64>,
-    /// Position, unwrapped [m].
+    /// Position, unwrapped \[m\].
     pub pos: Vec<Vec3>,
     /// Velocity [m/s].
     pub vel: Vec<Vec3>,
     /// Angular velocity [rad/s].
     pub ang_vel: Vec<Vec3>,
-    /// Force of the current step [N].
+    /// Force of the current step \[N\].
     pub force: Vec<Vec3>,
     /// Torque of the current step [N·m].
     pub torque: Vec<Vec3>,

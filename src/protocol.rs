@@ -35,7 +35,7 @@ pub struct Controller {
     pub phase: Phase,
     /// Step at which compression stopped.
     pub switch_step: Option<u64>,
-    /// Time at the end of that step [s].
+    /// Time at the end of that step \[s\].
     pub switch_time: f64,
     /// Post-compression strain at the end of the last step.
     pub strain: f64,
@@ -136,7 +136,7 @@ pub struct Estimate {
     pub mean: f64,
     /// Standard error of the mean.
     pub sem: f64,
-    /// Integrated autocorrelation time [samples].
+    /// Integrated autocorrelation time \[samples\].
     pub tau_int: f64,
     /// Effective number of independent samples.
     pub n_eff: f64,

@@ -55,7 +55,7 @@ impl Default for RunOptions {
 pub struct RunReport {
     /// Steps run (in total, over resumes).
     pub steps: u64,
-    /// Wall time of this invocation's stepping [s].
+    /// Wall time of this invocation's stepping \[s\].
     pub wall_seconds: f64,
     /// Neighbour-list builds in this invocation.
     pub neighbor_builds: u64,

@@ -38,7 +38,7 @@
 //!   c_shear = dt ks ν_t/(ν_t + ks dt) while sliding or out of contact, dt ks in sticking
 //!   contact; the relative tangential velocity of the contact point is
 //!   P(v₂ − v₁) + r₁ n×ω₁ + r₂ n×ω₂ (P = I − nnᵀ), giving for body 1 the block
-//!   c_shear [P, −r₁[n]×; r₁[n]×, r₁² P] and for body 2 c_shear [P, r₂[n]×; −r₂[n]×, r₂² P].
+//!   c_shear [P, −r₁\[n\]×; r₁\[n\]×, r₁² P] and for body 2 c_shear [P, r₂\[n\]×; −r₂\[n\]×, r₂² P].
 //!
 //! The normal dashpot is left explicit: the law's own series spring bounds it by kn·dt, which is
 //! the contact-stiffness limit the time step keeps anyway.

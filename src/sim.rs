@@ -155,11 +155,11 @@ pub struct Simulation {
     /// Per interaction (sorted storage, then fresh), this step's viscous coefficients and
     /// normal (implicit integrator only; kept to reuse the allocation).
     couplings: (Vec<NormalCoupling>, Vec<NormalCoupling>),
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Index of the next step (YADE `O.iter`).
     pub iter: u64,
-    /// Time at the start of the next step (YADE `O.time`) [s].
+    /// Time at the start of the next step (YADE `O.time`) \[s\].
     pub time: f64,
     /// Warnings YADE would print, counted.
     pub events: LawEvents,

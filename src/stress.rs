@@ -19,7 +19,7 @@ use crate::particles::Particles;
 use crate::vec3::{mat_vec, Mat3, Vec3};
 use std::f64::consts::PI;
 
-/// The stress parts [Pa].
+/// The stress parts \[Pa\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StressParts {
     /// Normal asperity-contact stress.

@@ -6,7 +6,7 @@
 //! J = η₀γ̇/p = 1/η_p (paper, Sec. IV and Sec. VII). `*_sem` are standard errors of the mean.
 //! Lines starting with `#` are comments.
 //!
-//! Values are checked only where a command uses them: each analysis calls [`require`] with the
+//! Values are checked only where a command uses them: each analysis calls [`FlowCurves::require`] with the
 //! columns it reads, so a NaN coordination number `z` does not stop a critical-scaling fit.
 
 use std::fmt;

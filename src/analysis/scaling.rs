@@ -67,13 +67,13 @@ pub struct ScalingParams {
     pub one_over_znu: f64,
     /// ω/z.
     pub omega_over_z: f64,
-    /// ln f_τ(x) = Σ f_tau[k] xᵏ.
+    /// ln f_τ(x) = Σ f_tau\[k\] xᵏ.
     pub f_tau: [f64; NF],
-    /// ln g_τ(x) = Σ g_tau[k] xᵏ.
+    /// ln g_τ(x) = Σ g_tau\[k\] xᵏ.
     pub g_tau: [f64; NG_TAU],
-    /// ln f_p(x) = Σ f_p[k] xᵏ.
+    /// ln f_p(x) = Σ f_p\[k\] xᵏ.
     pub f_p: [f64; NF],
-    /// ln g_p(x) = Σ g_p[k] xᵏ.
+    /// ln g_p(x) = Σ g_p\[k\] xᵏ.
     pub g_p: [f64; NG_P],
 }
 

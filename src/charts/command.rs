@@ -47,7 +47,7 @@ pub enum ChartCommand {
         /// Many-body: the suspension file (default: examples/charts/dense_small.toml, built in).
         #[arg(long, requires = "many_body")]
         suspension: Option<PathBuf>,
-        /// Many-body: methods as res<R>_theta<T>[_leapfrog|_implicit], comma-separated; the first
+        /// Many-body: methods as `res<R>_theta<T>[_leapfrog|_implicit]`, comma-separated; the first
         /// at the smallest dt is the reference (default res0_theta0.5_leapfrog,
         /// res0_theta0.55_leapfrog,res0_theta0.55_implicit).
         #[arg(long, value_delimiter = ',', requires = "many_body")]
@@ -94,7 +94,7 @@ pub enum ChartCommand {
         /// Stokes numbers, comma-separated (default 7e-4,7e-3,7e-2).
         #[arg(long, value_delimiter = ',')]
         stokes: Vec<f64>,
-        /// Methods as res<R>_theta<T>[_leapfrog|_implicit], comma-separated (default
+        /// Methods as `res<R>_theta<T>[_leapfrog|_implicit]`, comma-separated (default
         /// res0_theta0.55_leapfrog,res0_theta0.55_implicit).
         #[arg(long, value_delimiter = ',')]
         methods: Vec<String>,

@@ -23,7 +23,7 @@
 //! within a step). A run stops early, *blown up*, on the first of:
 //! * a law failure (resolution 0 finding no positive gap even with backward Euler), as
 //!   `rheodem run` reports it ([`crate::error::Error::Unstable`]);
-//! * what `rheodem run` checks at each record ([`crate::run::blow_up`]): a non-finite position or
+//! * what `rheodem run` checks at each record (`run::blow_up`): a non-finite position or
 //!   velocity, an overlap deeper than a radius;
 //! * a non-finite or non-positive gap of a live interaction, or a non-finite force;
 //! * runaway kinetic energy: a fluctuating velocity |v − Lx| or |ω − ω_L| r above
@@ -520,7 +520,7 @@ pub struct RunOutcome {
     pub steps: u64,
     /// Strain run.
     pub strain: f64,
-    /// Wall time of the stepping and sampling [s].
+    /// Wall time of the stepping and sampling \[s\].
     pub wall_s: f64,
     /// Why and at which step (of this run) it blew up.
     pub blew_up: Option<(u64, String)>,
@@ -535,7 +535,7 @@ pub struct RunOutcome {
 /// A law change besides the method (for the max-dist chart and the stability diagnosis).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LawChange {
-    /// Lubrication range max_dist [a], with the detection factor 1 + max_dist/2 (the
+    /// Lubrication range max_dist \[a\], with the detection factor 1 + max_dist/2 (the
     /// interaction is created at the gap where the law would end it, for equal spheres).
     pub max_dist: Option<f64>,
     /// Switch the roll and twist lubrication torques off.

@@ -120,7 +120,7 @@ pub struct MbPoint {
     pub steps: u64,
     /// Strain run.
     pub strain: f64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_s: f64,
     /// Steps per unit strain, 1/(γ̇ dt).
     pub steps_per_strain: f64,
@@ -161,7 +161,7 @@ pub struct ManyBodyResult {
     pub prepared: Prepared,
     /// The runs, method by method, dt ascending.
     pub points: Vec<MbPoint>,
-    /// Wall time of the preparation [s].
+    /// Wall time of the preparation \[s\].
     pub prepare_wall_s: f64,
 }
 
@@ -191,7 +191,7 @@ impl ManyBodyResult {
         }
     }
 
-    /// The cost drawn: the method's wall time per step × the run's steps per unit strain [s].
+    /// The cost drawn: the method's wall time per step × the run's steps per unit strain \[s\].
     pub fn cost_per_strain(&self, p: &MbPoint) -> f64 {
         self.wall_per_step(&p.method) * p.steps_per_strain
     }

@@ -48,7 +48,7 @@ pub fn suspension(path: Option<&Path>, quick: bool) -> Result<Suspension, Error>
 /// Settings of `rheodem chart max-dist`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MaxDistOptions {
-    /// The sweep of max_dist [a]; the largest is the reference.
+    /// The sweep of max_dist \[a\]; the largest is the reference.
     pub max_dists: Vec<f64>,
     /// The method.
     pub method: EngineMethod,
@@ -100,15 +100,15 @@ impl MaxDistOptions {
 /// One run of the sweep.
 #[derive(Debug, Clone)]
 pub struct MaxDistPoint {
-    /// max_dist [a].
+    /// max_dist \[a\].
     pub max_dist: f64,
     /// Detection factor used.
     pub detection_factor: f64,
     /// Steps run.
     pub steps: u64,
-    /// Wall time [s].
+    /// Wall time \[s\].
     pub wall_s: f64,
-    /// Fastest wall time per step of the timing runs [s] (NaN: none).
+    /// Fastest wall time per step of the timing runs \[s\] (NaN: none).
     pub timed_wall_per_step: f64,
     /// Mean live interactions per sphere.
     pub interactions_per_particle: f64,
@@ -119,7 +119,7 @@ pub struct MaxDistPoint {
 }
 
 impl MaxDistPoint {
-    /// Wall time per step [s]: the fastest timing run's, or the main run's.
+    /// Wall time per step \[s\]: the fastest timing run's, or the main run's.
     pub fn wall_per_step(&self) -> f64 {
         if self.timed_wall_per_step.is_finite() {
             self.timed_wall_per_step

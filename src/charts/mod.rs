@@ -4,7 +4,7 @@
 //!
 //! | module | holds |
 //! |---|---|
-//! | [`reference`] | the continuous model and its adaptive Dormand–Prince integrator with contact events |
+//! | [`reference`](mod@reference) | the continuous model and its adaptive Dormand–Prince integrator with contact events |
 //! | [`work_precision`] | error against cost per method over a time-step sweep (`rheodem chart work-precision`) |
 //! | [`stability`] | maps of accurate / inaccurate / capped / failed over (dt/τ, u/a) (`rheodem chart stability`) |
 //! | [`engine`] | many-body harness: a sheared state prepared once, continued per method, dt or law setting, blow-up checks |

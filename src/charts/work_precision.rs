@@ -182,7 +182,7 @@ pub struct WpPoint {
     pub dt: f64,
     /// dt / t_visc.
     pub dt_over_tvisc: f64,
-    /// Wall time of one run [s] (NaN untimed).
+    /// Wall time of one run \[s\] (NaN untimed).
     pub wall_s: f64,
     /// The errors of each quantity.
     pub errors: Errors,

@@ -39,11 +39,11 @@ use crate::vec3::{Mat3, Vec3};
 /// One sphere of a pair case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SphereSpec {
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     /// Material.
     pub material: Material,
-    /// Initial position [m].
+    /// Initial position \[m\].
     pub position: Vec3,
 }
 
@@ -61,7 +61,7 @@ pub struct MotionSegment {
 /// A periodic cell for the pair.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellSpec {
-    /// Cell vectors as columns [m].
+    /// Cell vectors as columns \[m\].
     pub h: Mat3,
     /// Velocity gradient [1/s].
     pub vel_grad: Mat3,
@@ -70,7 +70,7 @@ pub struct CellSpec {
 /// A whole pair case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairCase {
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Total number of steps.
     pub steps: u64,

@@ -12,7 +12,7 @@ use crate::vec3::{det, Mat3, Vec3};
 /// The `[cell]` table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellSpec {
-    /// Cell vectors as columns [m] (rows of the TOML matrix are rows of YADE `hSize`).
+    /// Cell vectors as columns \[m\] (rows of the TOML matrix are rows of YADE `hSize`).
     pub h: Mat3,
     /// Velocity gradient [1/s].
     pub vel_grad: Mat3,
@@ -25,7 +25,7 @@ pub struct CellSpec {
 /// How the time step is chosen.
 #[derive(Debug, Clone, PartialEq)]
 pub enum TimeStep {
-    /// A fixed step [s].
+    /// A fixed step \[s\].
     Fixed(f64),
     /// YADE's `GlobalStiffnessTimeStepper`.
     Stiffness {
@@ -33,7 +33,7 @@ pub enum TimeStep {
         safety: f64,
         /// `viscEl`: include the viscous damping coefficients.
         visc_el: bool,
-        /// `timeStepUpdateInterval` [steps].
+        /// `timeStepUpdateInterval` \[steps\].
         every: u64,
     },
 }
@@ -60,9 +60,9 @@ pub struct RunSpec {
 /// One sphere of the particle file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SphereRow {
-    /// Position [m].
+    /// Position \[m\].
     pub pos: Vec3,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     /// Initial velocity [m/s].
     pub vel: Vec3,

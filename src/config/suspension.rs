@@ -57,7 +57,7 @@ pub struct ProtocolSpec {
     pub average_strain: f64,
 }
 
-/// The time-step constraints of a suspension, for its smallest sphere [s].
+/// The time-step constraints of a suspension, for its smallest sphere \[s\].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct TimeScales {
     /// √(m/kn).

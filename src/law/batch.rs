@@ -181,7 +181,7 @@ pub struct BatchContext<'a> {
     pub particles: &'a Particles,
     /// The cell.
     pub cell: &'a PeriodicCell,
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Write the observer-only outputs.
     pub observe: bool,

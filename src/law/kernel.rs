@@ -169,15 +169,15 @@ impl Terms {
 pub struct PairInput<'a> {
     /// Positions, velocities and angular velocities of both bodies.
     pub motion: BodyMotion,
-    /// Radius of body 1 [m].
+    /// Radius of body 1 \[m\].
     pub radius1: f64,
-    /// Radius of body 2 [m].
+    /// Radius of body 2 \[m\].
     pub radius2: f64,
     /// The periodic cell (for the image shift of body 2 and its velocities).
     pub cell: &'a PeriodicCell,
     /// The image of body 2 (YADE `cellDist`).
     pub cell_dist: [i32; 3],
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
 }
 

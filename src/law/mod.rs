@@ -30,13 +30,13 @@ use crate::vec3::{dot, Vec3};
 /// A `FrictMat` material: the properties a sphere carries.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub young: f64,
     /// Poisson ratio ν [-]; in this law it scales the tangential stiffness, ks = ν kn.
     pub poisson: f64,
     /// Density ρ [kg/m³].
     pub density: f64,
-    /// Friction angle [rad]; the pair uses μ = tan(min angle).
+    /// Friction angle \[rad\]; the pair uses μ = tan(min angle).
     pub friction_angle: f64,
 }
 
@@ -84,7 +84,7 @@ pub struct PairParams {
     pub keps: f64,
     /// Friction coefficient μ = tan(min(friction angles)) [-].
     pub mum: f64,
-    /// Mean radius a = (R₁ + R₂)/2 [m].
+    /// Mean radius a = (R₁ + R₂)/2 \[m\].
     pub a: f64,
     /// Normal lubrication coefficient ν_n = π η a² [N·s]; the force is 3/2 ν_n u̇/u.
     pub nun: f64,
@@ -347,32 +347,32 @@ impl LawEvents {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct LubricationState {
-    /// Gap u between the (undeformed-minus-deflection) surfaces at the end of the step [m];
+    /// Gap u between the (undeformed-minus-deflection) surfaces at the end of the step \[m\];
     /// −1 marks an interaction that has not been integrated yet.
     pub u: f64,
-    /// Undeformed gap un of the previous step [m] (resolution 0).
+    /// Undeformed gap un of the previous step \[m\] (resolution 0).
     pub prev_un: f64,
     /// Resolution-dependent memory of u̇ for the θ-method.
     pub prev_dot_u: f64,
     /// δ = ln(u/a) (resolutions 1 and 2).
     pub delta: f64,
-    /// Tangential force on body 1 [N].
+    /// Tangential force on body 1 \[N\].
     pub shear_force: Vec3,
     /// The surfaces touch through their asperities: u < 2εa.
     pub contact: bool,
     /// The tangential contact force is at the Coulomb limit.
     pub slip: bool,
-    /// Surface deflection ue = un − u [m].
+    /// Surface deflection ue = un − u \[m\].
     pub ue: f64,
-    /// Normal force on body 1 [N].
+    /// Normal force on body 1 \[N\].
     pub normal_force: Vec3,
-    /// The asperity-contact part of the normal force [N].
+    /// The asperity-contact part of the normal force \[N\].
     pub normal_contact_force: Vec3,
-    /// Its lubrication part [N].
+    /// Its lubrication part \[N\].
     pub normal_lubrication_force: Vec3,
-    /// The contact part of the tangential force [N].
+    /// The contact part of the tangential force \[N\].
     pub shear_contact_force: Vec3,
-    /// Its lubrication part [N].
+    /// Its lubrication part \[N\].
     pub shear_lubrication_force: Vec3,
     /// Normal damping coefficient 3/2 ν_n/u [N·s/m] (output only).
     pub cn: f64,
@@ -414,15 +414,15 @@ impl Default for LubricationState {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct PairHistory {
-    /// Gap u at the end of the step [m]; −1: not integrated yet.
+    /// Gap u at the end of the step \[m\]; −1: not integrated yet.
     pub u: f64,
-    /// Undeformed gap un of the previous step [m] (resolution 0).
+    /// Undeformed gap un of the previous step \[m\] (resolution 0).
     pub prev_un: f64,
     /// Resolution-dependent memory of u̇ for the θ-method.
     pub prev_dot_u: f64,
     /// δ = ln(u/a) (resolutions 1 and 2).
     pub delta: f64,
-    /// Tangential force on body 1 [N].
+    /// Tangential force on body 1 \[N\].
     pub shear_force: Vec3,
     /// The surfaces touch through their asperities.
     pub contact: bool,
@@ -436,17 +436,17 @@ pub struct PairHistory {
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct PairObservables {
-    /// Surface deflection ue = un − u [m].
+    /// Surface deflection ue = un − u \[m\].
     pub ue: f64,
-    /// Normal force on body 1 [N].
+    /// Normal force on body 1 \[N\].
     pub normal_force: Vec3,
-    /// The asperity-contact part of the normal force [N].
+    /// The asperity-contact part of the normal force \[N\].
     pub normal_contact_force: Vec3,
-    /// Its lubrication part [N].
+    /// Its lubrication part \[N\].
     pub normal_lubrication_force: Vec3,
-    /// The contact part of the tangential force [N].
+    /// The contact part of the tangential force \[N\].
     pub shear_contact_force: Vec3,
-    /// Its lubrication part [N].
+    /// Its lubrication part \[N\].
     pub shear_lubrication_force: Vec3,
     /// Normal damping coefficient 3/2 ν_n/u [N·s/m].
     pub cn: f64,
@@ -524,9 +524,9 @@ impl LubricationState {
 /// Kinematics of the two bodies that the law reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BodyMotion {
-    /// Position of body 1 [m].
+    /// Position of body 1 \[m\].
     pub pos1: Vec3,
-    /// Position of body 2, before the periodic shift [m].
+    /// Position of body 2, before the periodic shift \[m\].
     pub pos2: Vec3,
     /// Velocity of body 1 [m/s].
     pub vel1: Vec3,
@@ -543,7 +543,7 @@ pub struct BodyMotion {
 pub enum LawOutcome {
     /// Forces and torques on both bodies (force on body 2 is `-force1`).
     Applied {
-        /// Total force on body 1 [N].
+        /// Total force on body 1 \[N\].
         force1: Vec3,
         /// Torque on body 1 [N·m].
         torque1: Vec3,
