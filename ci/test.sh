@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test command (README, .ci/run): build, run every test, then the live YADE cross-check.
+# The test command (README, .ci/run): build, run every test, build the API documentation
+# (warnings are errors), then the live YADE cross-check.
 #
 # The live part installs Debian's yade when it is missing (apt-get; root or sudo), regenerates
 # every pair case with YADE into a scratch directory, runs the parity test against those fresh
@@ -11,6 +12,8 @@ start=$(date +%s)
 
 cargo build --release --locked
 cargo test --release --locked
+# The API documentation builds without a warning (a unit in brackets reads as a broken link).
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -q
 
 if [ "${RHEODEM_SKIP_YADE:-0}" = 1 ]; then
   echo "live YADE cross-check skipped (RHEODEM_SKIP_YADE=1)"
