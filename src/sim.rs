@@ -474,10 +474,10 @@ impl Simulation {
     /// Stage 3: geometry and law for every interaction, in parallel over fixed chunks; each
     /// pair writes only its own history and its own [`PairForces`].
     ///
-    /// On one thread (explicit integrator) the loop adds each pair's shares to its bodies'
-    /// sums as it goes, in key order ([`serial_pair_forces`]): the gather's additions in the
-    /// gather's order, so the same bits, without storing the pair records and reading them
-    /// back (at N = 32 000, 44 MB each way per step).
+    /// On one thread (leapfrog integrator) the loop instead adds each pair's shares to its
+    /// bodies' sums as it goes, in key order ([`serial_pair_forces`]): the gather's additions
+    /// in the gather's order, so the same bits, without storing the sorted storage's
+    /// [`PairForces`] and reading them back (at N = 32 000, 44 MB each way per step).
     fn compute_pair_forces(&mut self) -> Result<(), Error> {
         let n = self.particles.len();
         self.sums_made =
@@ -529,8 +529,9 @@ impl Simulation {
 
     /// Stages 4 and 5, one pass over the bodies: each body sums its pairs' forces and torques
     /// over its adjacency rows, in `(i, j)` order — the sorted storage's row and the fresh
-    /// interactions' merged, so that the bits do
-    /// not depend on when the storage was last compacted — then the integrator moves it
+    /// interactions' merged, so that the bits do not depend on when the storage was last
+    /// compacted — or takes the sums the pair loop made in that order (one thread, leapfrog),
+    /// then the integrator moves it
     /// ([`crate::integrator::BodyUpdate::advance`]; a pending velocity gradient takes effect
     /// first). For the implicit integrator the body's self-coupling block
     /// ([`crate::self_coupling`]) is summed in the same pass and order. A body's sums read only
