@@ -761,7 +761,6 @@ fn serial_pair_forces(
         add_pair_force(&mut force[i], &mut torque[i], pf, true);
         add_pair_force(&mut force[j], &mut torque[j], pf, false);
     };
-    let none = || (LawEvents::default(), None, Vec::new(), 0);
     let (fresh_inter, fresh_out, fresh_obs) = fresh;
     let fresh_result = pair_forces_chunk(
         0,
@@ -773,7 +772,7 @@ fn serial_pair_forces(
     );
     let mut pending = fresh_inter.iter().zip(fresh_out.iter()).peekable();
     let mut scratch = [PairForces::default(); PAIR_CHUNK];
-    let mut main_result = none();
+    let mut main_result = no_result();
     let chunks = inter.chunks_mut(PAIR_CHUNK).zip(obs.chunks_mut(PAIR_CHUNK));
     for (c, (inter, obs)) in chunks.enumerate() {
         let computed = &mut scratch[..inter.len()];
@@ -812,7 +811,6 @@ fn pair_forces(
     law: LawParts<'_>,
     (dt, observe): (f64, bool),
 ) -> (ChunkResult, ChunkResult) {
-    let none = || (LawEvents::default(), None, Vec::new(), 0);
     // The sections of the chunks: where each section of the bodies starts among the sorted
     // interactions (whose rows are their first bodies'); the fresh chunks close the last one.
     let total = main.0.len().div_ceil(PAIR_CHUNK) + fresh.0.len().div_ceil(PAIR_CHUNK);
@@ -834,7 +832,7 @@ fn pair_forces(
         let r = pair_forces_chunk(first, chunk, p, cell, law, (dt, observe));
         *results[k].lock().expect("result") = Some((is_fresh, r));
     });
-    let (mut m, mut f) = (none(), none());
+    let (mut m, mut f) = (no_result(), no_result());
     for r in results {
         let (is_fresh, r) = r.into_inner().expect("result").expect("every chunk ran");
         if is_fresh {
@@ -881,6 +879,11 @@ fn combine(a: ChunkResult, b: ChunkResult) -> ChunkResult {
     (ev, err, ended, ba + bb)
 }
 
+/// A result that reports nothing: the start of a combination of chunk results.
+fn no_result() -> ChunkResult {
+    (LawEvents::default(), None, Vec::new(), 0)
+}
+
 /// One chunk of the pair loop, its first interaction at index `first` of its storage: through
 /// the kernel's batch step where it has one, else pair by pair.
 fn pair_forces_chunk(
@@ -895,7 +898,7 @@ fn pair_forces_chunk(
         let chunk = (inter, out, obs);
         return pair_forces_batched(batch, first, chunk, p, cell, law, (dt, observe));
     }
-    let mut acc = (LawEvents::default(), None, Vec::new(), 0);
+    let mut acc = no_result();
     let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
     for (k, ((it, f), o)) in records.enumerate() {
         if it.ended {
@@ -948,7 +951,7 @@ fn pair_forces_batched(
     law: LawParts<'_>,
     (dt, observe): (f64, bool),
 ) -> ChunkResult {
-    let mut acc = (LawEvents::default(), None, Vec::new(), 0);
+    let mut acc = no_result();
     let cx = BatchContext {
         law: law.0,
         shared: law.1,
