@@ -243,6 +243,11 @@ fn bad_scenes_fail_with_one_line() {
             good_particles,
             "must exceed twice the interaction range",
         ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10").replace("p.csv", "missing.csv"),
+            good_particles,
+            "particles.file = \"missing.csv\": no such file (looked for ",
+        ),
     ];
     let dir = tempfile::tempdir().unwrap();
     for (k, (text, particles, expect)) in cases.iter().enumerate() {

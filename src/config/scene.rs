@@ -128,6 +128,14 @@ impl Scene {
         };
         let (mut scene, file) = Self::from_toml(&text).map_err(config)?;
         let particle_path = base.join(&file);
+        if !particle_path.is_file() {
+            let message = format!("no such file (looked for {})", particle_path.display());
+            return Err(config(ConfigError::new(
+                "particles.file",
+                format!("{file:?}"),
+                message,
+            )));
+        }
         scene.spheres = read_particles(&particle_path)?;
         scene.particle_file = particle_path;
         scene.validate_spheres().map_err(config)?;
