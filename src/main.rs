@@ -113,15 +113,26 @@ enum Command {
         out: PathBuf,
     },
     /// Compare a result CSV with a reference CSV, column by column; exit 1 when any is out of
-    /// tolerance.
+    /// tolerance. Each column shows its column error (relative to the column's largest
+    /// magnitude), its row error (each row relative to its own magnitude, floored at --floor),
+    /// how many rows differ in their bits and the largest distance in ulps.
     Compare {
         /// Reference CSV (e.g. YADE's).
         reference: PathBuf,
         /// CSV to check.
         ours: PathBuf,
-        /// Largest allowed error relative to each column's largest magnitude in the reference.
+        /// Largest allowed error relative to each column's largest magnitude in the reference;
+        /// 0 means bit for bit (every row the same f64).
         #[arg(long, default_value_t = 1e-9)]
         rtol: f64,
+        /// Also require every row within this error relative to its own magnitude (floored at
+        /// --floor); 0 means bit for bit.
+        #[arg(long)]
+        row_rtol: Option<f64>,
+        /// Absolute floor of the row error: a reference value smaller than this in magnitude
+        /// counts as this large.
+        #[arg(long, default_value_t = rheodem::compare::DEFAULT_FLOOR)]
+        floor: f64,
     },
     /// Fit flow curves: critical scaling, rate exponents, soft granular rheology.
     Fit(rheodem::analysis::command::FitArgs),
@@ -378,24 +389,47 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             reference,
             ours,
             rtol,
+            row_rtol,
+            floor,
         } => {
-            let report = rheodem::compare::compare_files(&reference, &ours)?;
-            print!("{}", report.table(rtol));
-            if report.passes(rtol) {
+            for (name, v) in [("--rtol", Some(rtol)), ("--row-rtol", row_rtol)] {
+                if let Some(v) = v.filter(|v| !(*v >= 0.)) {
+                    return Err(Error::Config {
+                        path: "rheodem compare".into(),
+                        source: rheodem::error::ConfigError::new(
+                            name,
+                            v.to_string(),
+                            "a tolerance is a number >= 0 (0: bit for bit)",
+                        ),
+                    });
+                }
+            }
+            if !(floor > 0.) {
+                return Err(Error::Config {
+                    path: "rheodem compare".into(),
+                    source: rheodem::error::ConfigError::new(
+                        "--floor",
+                        floor.to_string(),
+                        "the floor is a number > 0",
+                    ),
+                });
+            }
+            let tol = rheodem::compare::Tolerance { rtol, row_rtol };
+            let report = rheodem::compare::compare_files(&reference, &ours, floor)?;
+            print!("{}", report.table(&tol));
+            if report.passes(&tol) {
                 println!(
-                    "all {} columns within rtol {rtol:e} over {} rows",
+                    "all {} columns agree ({tol}) over {} rows",
                     report.columns.len(),
                     report.rows
                 );
                 Ok(ExitCode::SUCCESS)
             } else {
-                let bad: Vec<_> = report
-                    .columns
-                    .iter()
-                    .filter(|c| !c.passes(rtol))
-                    .map(|c| c.name.as_str())
-                    .collect();
-                println!("out of tolerance (rtol {rtol:e}): {}", bad.join(", "));
+                let reasons = report.reasons(&tol);
+                println!("out of tolerance ({tol}) in {} columns:", reasons.len());
+                for r in reasons {
+                    println!("  {r}");
+                }
                 Ok(ExitCode::from(1))
             }
         }

@@ -236,6 +236,9 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
                     torque1, torque2, ..
                 } => {
                     let s = &i.state;
+                    // YADE reads the torques from its force container, per-body sums that
+                    // start at +0: a torque component of −0 is read there as +0.
+                    let container = |t: Vec3| Vec3::zeros() + t;
                     row.u = s.u;
                     row.ue = s.ue;
                     row.contact = s.contact;
@@ -247,8 +250,8 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
                         s.shear_force,
                         s.shear_contact_force,
                         s.shear_lubrication_force,
-                        torque1,
-                        torque2,
+                        container(torque1),
+                        container(torque2),
                     ];
                 }
             }

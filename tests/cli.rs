@@ -108,7 +108,7 @@ fn compare_passes_on_identical_and_fails_on_perturbed() {
 
     let text = std::fs::read_to_string(&reference).unwrap();
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
-    // Perturb u (column 2) of one row by one part in 1e6.
+    // Perturb u (column 2) of one row (line 500, data row 499) by one part in 1e6.
     let mut f: Vec<String> = lines[500].split(',').map(String::from).collect();
     let u: f64 = f[2].parse().unwrap();
     f[2] = format!("{:?}", u * (1. + 1e-6));
@@ -122,7 +122,12 @@ fn compare_passes_on_identical_and_fails_on_perturbed() {
         .arg(&p)
         .assert()
         .code(1)
-        .stdout(predicates::str::contains("out of tolerance").and(predicates::str::contains("u")));
+        .stdout(
+            predicates::str::contains(
+                "out of tolerance (rtol 1e-9) in 1 columns:\n  u: column error",
+            )
+            .and(predicates::str::contains("first at row 499")),
+        );
     rheodem()
         .arg("compare")
         .arg(&reference)
@@ -130,6 +135,59 @@ fn compare_passes_on_identical_and_fails_on_perturbed() {
         .args(["--rtol", "1e-5"])
         .assert()
         .success();
+    // 0 is bit for bit: one ulp in one row fails.
+    let mut f: Vec<String> = lines[500].split(',').map(String::from).collect();
+    f[2] = format!("{:?}", u.next_up());
+    lines[500] = f.join(",");
+    std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    rheodem()
+        .arg("compare")
+        .arg(&reference)
+        .arg(&p)
+        .args(["--rtol", "0"])
+        .assert()
+        .code(1)
+        .stdout(predicates::str::contains(
+            "out of tolerance (bit for bit) in 1 columns:\n  u: 1 of the rows differ in their bits (first at row 499",
+        ));
+    rheodem()
+        .arg("compare")
+        .arg(&reference)
+        .arg(&reference)
+        .args(["--rtol", "0"])
+        .assert()
+        .success()
+        .stdout(predicates::str::contains("agree (bit for bit)"));
+    rheodem()
+        .arg("compare")
+        .arg(&reference)
+        .arg(&reference)
+        .arg("--rtol=-1")
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains(
+            "--rtol = -1: a tolerance is a number >= 0",
+        ));
+}
+
+/// `--row-rtol` holds each row to its own magnitude: a row far below the column's peak that is
+/// wrong by 1e-6 of itself passes the column error and fails the row error.
+#[test]
+fn compare_row_rtol_catches_small_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = dir.path().join("r.csv");
+    let o = dir.path().join("o.csv");
+    std::fs::write(&r, "step,f\n0,4000.0\n1,0.001\n").unwrap();
+    std::fs::write(&o, "step,f\n0,4000.0\n1,0.001000001\n").unwrap();
+    rheodem().arg("compare").arg(&r).arg(&o).assert().success();
+    rheodem()
+        .arg("compare")
+        .arg(&r)
+        .arg(&o)
+        .args(["--row-rtol", "1e-9"])
+        .assert()
+        .code(1)
+        .stdout(predicates::str::contains("row error 1.000e-6 at row 1"));
 }
 
 /// Where YADE recurses without end (an interaction that starts with a negative gap), rheodem

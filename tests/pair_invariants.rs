@@ -107,7 +107,6 @@ fn build(m: &Motion, rot: &Mat3, shift: Vec3, swap: bool) -> PairCase {
         dt,
         steps,
         detection_factor: 2.0,
-        rtol: None,
         fluid: FluidParams {
             eta: 1.0,
             eps: 1e-3,
@@ -137,18 +136,34 @@ fn rows(c: &PairCase) -> Vec<PairRow> {
 }
 
 /// Largest |map(a) − b| over all rows of vector `k`, relative to the largest magnitude of any
-/// force or torque of run `a` (a vector that should vanish is judged against the pair's forces,
-/// not against its own rounding noise).
+/// finite force or torque of run `a` (a vector that should vanish is judged against the pair's
+/// forces, not against its own rounding noise). A component that is NaN on one side only is an
+/// infinite difference; NaN on both sides at the same place is none.
 fn rel_diff(a: &[PairRow], b: &[PairRow], k: usize, map: impl Fn(&Vec3) -> Vec3) -> f64 {
+    assert_eq!(a.len(), b.len(), "runs of different lengths");
     let scale = a
         .iter()
         .flat_map(|r| r.vectors.iter().map(|v| v.norm()))
+        .filter(|x| x.is_finite())
         .fold(1e-300, f64::max);
-    a.iter()
-        .zip(b)
-        .map(|(ra, rb)| (map(&ra.vectors[k]) - rb.vectors[k]).norm())
-        .fold(0.0, f64::max)
-        / scale
+    let mut worst = 0.0f64;
+    for (ra, rb) in a.iter().zip(b) {
+        let (x, y) = (map(&ra.vectors[k]), rb.vectors[k]);
+        for c in 0..3 {
+            let d = match (x[c].is_nan(), y[c].is_nan()) {
+                (true, true) => 0.0,
+                (false, false) => (x[c] - y[c]).abs(),
+                _ => f64::INFINITY,
+            };
+            worst = worst.max(d);
+        }
+    }
+    worst / scale
+}
+
+/// Whether two gaps agree within `tol` of the first (both NaN at the same row counts as equal).
+fn same_gap(u1: f64, u2: f64, tol: f64) -> bool {
+    (u1.is_nan() && u2.is_nan()) || (u1 - u2).abs() <= tol * u1.abs()
 }
 
 /// How closely a rigid motion of the pair reproduces the forces: rounding, amplified by the
@@ -192,7 +207,7 @@ proptest! {
             prop_assert!(rel_diff(&a, &b, k, |v| *v) < tolerance(&m), "vector {k}");
         }
         for (ra, rb) in a.iter().zip(&b) {
-            prop_assert!((ra.u - rb.u).abs() <= tolerance(&m) * ra.u.abs(), "u {} vs {}", ra.u, rb.u);
+            prop_assert!(same_gap(ra.u, rb.u, tolerance(&m)), "u {} vs {}", ra.u, rb.u);
         }
     }
 
@@ -223,4 +238,31 @@ proptest! {
             prop_assert!(r.u.is_nan() || r.u > 0.0, "u = {} at step {}", r.u, r.step);
         }
     }
+}
+
+/// The comparisons above cannot pass a NaN: a NaN force on one side only is an infinite
+/// difference, on both sides at the same place none.
+#[test]
+fn a_nan_on_one_side_fails_the_comparison() {
+    let m = Motion {
+        r2: 1.0,
+        gap: 0.01,
+        direction: Vec3::new(1.0, 0.0, 0.0),
+        approach: 0.5,
+        slide: Vec3::new(0.0, 1e-2, 0.0),
+        w1: Vec3::new(0.0, 0.0, 0.3),
+        w2: Vec3::new(0.1, 0.0, 0.0),
+        resolution: Resolution::Exact,
+        friction: 0.3,
+    };
+    let a = rows(&build(&m, &Mat3::identity(), Vec3::zeros(), false));
+    let mut b = a.clone();
+    assert_eq!(rel_diff(&a, &b, FORCE, |v| *v), 0.0);
+    b[3].vectors[FORCE][1] = f64::NAN;
+    assert!(rel_diff(&a, &b, FORCE, |v| *v).is_infinite());
+    let mut a2 = a.clone();
+    a2[3].vectors[FORCE][1] = f64::NAN;
+    assert_eq!(rel_diff(&a2, &b, FORCE, |v| *v), 0.0);
+    assert!(!same_gap(1.0, f64::NAN, 1.0));
+    assert!(same_gap(f64::NAN, f64::NAN, 0.0));
 }

@@ -1,10 +1,13 @@
 //! Force-law parity with YADE: one test per case in `reference/pair/`.
 //!
 //! For every `NAME.toml` with a `NAME.yade.csv` beside it (written by Debian's yade 2023.02a
-//! through `yade_scripts/pair.py`), rheodem runs the case and every column must agree within the
-//! case's `rtol` (default 1e-9, relative to the column's largest magnitude), with identical
-//! `contact`/`slip` flags. Each warning YADE printed (counted in `NAME.yade.log`) must be counted
-//! the same number of times by rheodem. Adding a case file and its CSV adds a test.
+//! through `yade_scripts/pair.py`), rheodem runs the case and every value of every row must be
+//! YADE's **bit for bit**: the same `f64` (YADE's CSV holds Python's shortest round-trip repr,
+//! rheodem's its own, so parsing both gives the exact doubles; +0 and −0 differ). A failing
+//! column is reported with how many rows differ, the first of them, the largest distance in ulps
+//! and the relative errors. Each warning YADE printed (counted in `NAME.yade.log`, which must
+//! exist) must be counted the same number of times by rheodem. Adding a case file and its CSV
+//! adds a test.
 //!
 //! `RHEODEM_PAIR_REFERENCE_DIR` points the harness at another directory of YADE outputs (CI
 //! regenerates them live with `ci/regen_references.sh DIR` and runs this test against DIR).
@@ -12,12 +15,10 @@
 use std::path::{Path, PathBuf};
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use rheodem::compare::{compare_tables, read_table, Table};
+use rheodem::compare::{compare_tables, read_table, Table, Tolerance};
 use rheodem::config::PairCase;
 use rheodem::law::LawEvents;
 use rheodem::pair::{header, run_pair};
-
-const DEFAULT_RTOL: f64 = 1e-9;
 
 fn case_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/pair")
@@ -67,7 +68,6 @@ fn run_case(toml_path: &Path, yade_csv: &Path, yade_log: &Path) -> Result<(), Fa
     let text =
         std::fs::read_to_string(toml_path).map_err(|e| format!("{}: {e}", toml_path.display()))?;
     let case = PairCase::from_toml(&text).map_err(|e| format!("{}: {e}", toml_path.display()))?;
-    let rtol = case.rtol.unwrap_or(DEFAULT_RTOL);
     let run = run_pair(&case).map_err(|e| format!("rheodem failed: {e}"))?;
     let ours = Table {
         header: header(),
@@ -90,19 +90,27 @@ fn run_case(toml_path: &Path, yade_csv: &Path, yade_log: &Path) -> Result<(), Fa
         "rheodem",
     )
     .map_err(|e| e.to_string())?;
-    if !report.passes(rtol) {
-        return Err(format!("out of tolerance (rtol {rtol:e}):\n{}", report.table(rtol)).into());
+    if !report.passes(&Tolerance::EXACT) {
+        return Err(format!(
+            "not bit for bit with YADE in {} columns:\n  {}",
+            report.reasons(&Tolerance::EXACT).len(),
+            report.reasons(&Tolerance::EXACT).join("\n  ")
+        )
+        .into());
     }
-    if let Ok(log) = std::fs::read_to_string(yade_log) {
-        let mut ours = run.events;
-        ours.max_iter = 0; // YADE logs this one at debug level only
-        let theirs = yade_events(&log);
-        if ours != theirs {
-            return Err(format!(
-                "warning counts differ:\n  yade    {theirs:?}\n  rheodem {ours:?}"
-            )
-            .into());
-        }
+    let log = std::fs::read_to_string(yade_log).map_err(|e| {
+        format!(
+            "{}: {e} (YADE's warning counts; ci/regen_references.sh writes it beside the CSV)",
+            yade_log.display()
+        )
+    })?;
+    let mut ours = run.events;
+    ours.max_iter = 0; // YADE logs this one at debug level only
+    let theirs = yade_events(&log);
+    if ours != theirs {
+        return Err(
+            format!("warning counts differ:\n  yade    {theirs:?}\n  rheodem {ours:?}").into(),
+        );
     }
     Ok(())
 }

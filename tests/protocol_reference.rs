@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use rheodem::compare::{compare_tables, read_table};
+use rheodem::compare::{compare_tables, read_table, Tolerance};
 use rheodem::config::scene::Scene;
 
 #[test]
@@ -31,7 +31,8 @@ fn protocol_timeseries_agree_with_yade() {
         let yade = read_table(&ydir.join("timeseries.csv")).unwrap();
         let ours = read_table(&out.path().join("timeseries.csv")).unwrap();
         let report = compare_tables(&yade, &ours, "yade", "rheodem").unwrap();
-        assert!(report.passes(1e-8), "{name}:\n{}", report.table(1e-8));
+        let tol = Tolerance::column(1e-8);
+        assert!(report.passes(&tol), "{name}:\n{}", report.table(&tol));
         let yrun: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(ydir.join("run.json")).unwrap()).unwrap();
         let orun: serde_json::Value =

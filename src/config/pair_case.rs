@@ -5,7 +5,6 @@
 //! dt = 1.0e-3              # time step [s]
 //! steps = 400              # total steps = sum of the motion segments
 //! detection_factor = 2.0   # Bo1 aabbEnlargeFactor = Ig2 interactionDetectionFactor (default 1)
-//! rtol = 1.0e-9            # tolerance of the YADE comparison (optional)
 //! [law]                    # Ip2 + Law2 attributes, snake_case of YADE's names, YADE's defaults
 //! eta = 1.0                # viscosity [Pa·s]
 //! eps = 1.0e-3             # roughness [-]
@@ -76,8 +75,6 @@ pub struct PairCase {
     pub steps: u64,
     /// Detection factor (collider enlargement = Ig2 detection factor).
     pub detection_factor: f64,
-    /// Tolerance to use when comparing with YADE, when the case states one.
-    pub rtol: Option<f64>,
     /// Fluid parameters of Ip2.
     pub fluid: FluidParams,
     /// Law2 parameters.
@@ -224,9 +221,9 @@ impl PairCase {
         let r = TableReader::new("", &root);
 
         let mut r = r.allow_only(&["case", "law", "sphere", "motion", "cell"])?;
-        let mut c =
-            r.table_req("case")?
-                .allow_only(&["dt", "steps", "detection_factor", "rtol"])?;
+        let mut c = r
+            .table_req("case")?
+            .allow_only(&["dt", "steps", "detection_factor"])?;
         let dt = positive(c.field("dt"), c.f64_req("dt")?)?;
         let steps_i = c.i64_req("steps")?;
         if steps_i < 1 {
@@ -245,10 +242,6 @@ impl PairCase {
                 "must be >= 1",
             ));
         }
-        let rtol = match c.f64_opt("rtol")? {
-            Some(x) => Some(positive(c.field("rtol"), x)?),
-            None => None,
-        };
         c.finish()?;
 
         let (fluid, law) = match r.table_opt("law")? {
@@ -358,7 +351,6 @@ impl PairCase {
             dt,
             steps,
             detection_factor,
-            rtol,
             fluid,
             law,
             spheres,
