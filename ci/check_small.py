@@ -12,7 +12,8 @@ divergence.csv) prints one summary line and the checks below; exits 1 if a check
   * a scene with volumetric velGrad changes its volume by the amount velGrad predicts (2%);
   * a scene with flip = true flips: h_xy jumps by -h_yy at one step, trsf does not jump, and the
     stress at the flip changes no more than its typical step-to-step change (x10);
-  * the perturbed run (divergence.csv) starts at ~1e-13 and every frame is present.
+  * the perturbed run (divergence.csv) starts at ~1e-13 and every frame is present, with the
+    max_dvel and max_dspin columns; divergence_stress.csv has one row per timeseries row.
 """
 import csv
 import glob
@@ -118,6 +119,16 @@ def check(d):
             fails.append(f"divergence has {len(div['step'])} frames, expected {frames}")
         if not 0.5e-13 < div["max_dpos"][0] < 1e-11:
             fails.append(f"divergence at step 0 is {div['max_dpos'][0]:.3g}, expected ~1e-13")
+        for c in ("max_dvel", "max_dspin"):
+            if c not in div:
+                fails.append(f"divergence.csv lacks {c} (rerun ci/regen_small.sh)")
+    ds_path = os.path.join(d, "divergence_stress.csv")
+    if not os.path.exists(ds_path):
+        fails.append("no divergence_stress.csv")
+    else:
+        ds = load_ts(ds_path)
+        if len(ds["step"]) != len(ts["step"]) or not np.array_equal(ds["step"], ts["step"]):
+            fails.append(f"divergence_stress.csv has {len(ds['step'])} rows, timeseries {len(ts['step'])}")
     # summary
     # getTotalStresses is tension-positive: a viscous resistance to vx = gamma_dot*y gives sigma_xy > 0
     shear_stress = np.array([total_shear(ts, i) for i in range(len(ts["step"]))])

@@ -19,6 +19,10 @@ Two constraints of YADE shape every scene:
   L > 4*(f*r_max + 0.5*r_min)*(shear widening), which is why the 16-sphere scene is dilute and uses
   a short detection range (check_collider_limit() below refuses a scene that breaks it).
 
+The two lattice scenes (build_lattice()) start most pairs inside the roughness layer on purpose
+(bare gaps >= CONTACT_MIN_GAP, still positive) and also check the gap a new interaction starts
+from, un - d(un)/dt * dt (check_back_gaps()), since initial velocities could make it negative.
+
 Time step: dt = DT_FACTOR * t_rot with t_rot = I_min / (1.5*pi*eta*r_min^3*ln(1/(2*eps))), the
 explicit-rotation limit measured in /work/shared/design/yade-facts.md (0.15 t_rot was stable
 everywhere in the paper's scenes).
@@ -39,6 +43,11 @@ POISSON = 0.3
 KEPS = 5.0e4
 DT_FACTOR = 0.15
 MIN_GAP = 2.0e-3  # bare surface gap every pair must have at step 0 (2*eps*a: outside the roughness layer)
+# The contact scenes start some pairs inside the roughness layer (u < 2*eps*a: an asperity contact
+# from step 0); a scene may lower its own floor ("min_gap") but never below this: a bare gap must
+# stay positive (a negative one makes YADE recurse forever).
+CONTACT_MIN_GAP = 1.1e-3
+INTERACTIONS_UNTIL = 100  # interactions.csv covers steps 0..99 (the tests require >= 100)
 RELAX_GAP = 3.0e-3  # the relaxation works with this margin so that MIN_GAP holds with room to spare
 RADIUS_SD = 0.1
 RADIUS_CUT = 3.0  # Gaussian radii redrawn beyond 3 sd (0.7..1.3)
@@ -201,12 +210,18 @@ def write_scene(out, sc, pos, radii, vel=None):
     os.makedirs(d, exist_ok=True)
     h = np.array(sc["h"], dtype=float)
     gaps, own = all_gaps(pos, radii, h)
-    if len(gaps) and not gaps.min() >= MIN_GAP:
-        raise RuntimeError(f"{sc['name']}: smallest surface gap {gaps.min():.3e} < {MIN_GAP}")
+    min_gap = sc.get("min_gap", MIN_GAP)
+    if not min_gap >= CONTACT_MIN_GAP:
+        raise RuntimeError(f"{sc['name']}: min_gap {min_gap} below the floor {CONTACT_MIN_GAP}")
+    if len(gaps) and not gaps.min() >= min_gap:
+        raise RuntimeError(f"{sc['name']}: smallest surface gap {gaps.min():.3e} < {min_gap}")
     if not own > 0:
         raise RuntimeError(f"{sc['name']}: a sphere overlaps its own periodic image")
     f = sc["law"]["detection_factor"]
     bound, limit = check_collider_limit(radii, h, f)
+    dt_run = sc.get("dt") or round_down(DT_FACTOR * t_rot(float(np.min(radii)), sc["density"]))
+    if vel is not None:
+        check_back_gaps(sc["name"], pos, radii, h, vel, dt_run, min_gap)
     phi = phi_of(radii, h)
     r_min = float(np.min(radii))
     tr = t_rot(r_min, sc["density"])
@@ -233,6 +248,8 @@ def write_scene(out, sc, pos, radii, vel=None):
             f"# shear strain over the run {strain:.4g}, volumetric strain rate {vol_rate:.3g}"
             f" (volume x{math.exp(vol_rate * dt * steps):.4f} over the run).",
         ]
+    if sc.get("contact_note"):
+        lines += contact_timescales(pos, radii, h, sc["density"], dt)
     lines += [
         f"# Collider bound {bound:.3f} < half cell {limit:.3f} (see ci/make_small_scenes.py).",
     ]
@@ -253,7 +270,7 @@ def write_scene(out, sc, pos, radii, vel=None):
     text += "\n[particles]\nfile = \"initial.csv\"\n\n[run]\n"
     if "timestepper" not in sc:
         text += f"dt = {fmt(dt)}\n"
-    text += f"steps = {steps}\nrecord_every = 1\ntrajectory_every = {sc['trajectory_every']}\n"
+    text += f"steps = {steps}\ninteractions_until = {INTERACTIONS_UNTIL}\nrecord_every = 1\ntrajectory_every = {sc['trajectory_every']}\n"
     if "timestepper" in sc:
         text += "\n[run.timestepper]\n"
         for k, v in sc["timestepper"].items():
@@ -269,6 +286,99 @@ def write_scene(out, sc, pos, radii, vel=None):
                 row += [fmt(x) for x in vel[i]]
             fh.write(",".join(row) + "\n")
     return {"name": sc["name"], "n": len(radii), "phi": phi, "dt": dt, "steps": steps, "min_gap": float(gaps.min()) if len(gaps) else None}
+
+
+def check_back_gaps(name, pos, radii, h, vel, dt, min_gap):
+    """Refuse initial velocities that give a pair a negative starting gap in the law.
+
+    A new interaction starts its gap history one step back, u = un - d(un)/dt * dt (the law's
+    prevUn), so a pair that is pulled apart at step 0 starts below its bare gap: it must stay
+    >= min_gap too (with gap 1.3e-3 a and a separation velocity of 0.05 it was -4.4e-4 and YADE
+    looped forever)."""
+    hinv = np.linalg.inv(h)
+    worst = math.inf
+    for i in range(len(radii)):
+        for j in range(i + 1, len(radii)):
+            ds = (pos[j] - pos[i]) @ hinv.T
+            ds -= np.round(ds)
+            d = ds @ h.T
+            dist = float(np.linalg.norm(d))
+            gap = dist - radii[i] - radii[j]
+            if gap > 0.1:
+                continue
+            undot = float(np.dot(vel[j][:3] - vel[i][:3], d / dist))
+            worst = min(worst, gap - undot * dt)
+    if worst < min_gap:
+        raise RuntimeError(f"{name}: a pair starts its gap history at {worst:.3e} < {min_gap} (gap - d(un)/dt * dt)")
+
+
+def contact_timescales(pos, radii, h, density, dt):
+    """Header lines comparing dt with the contact time scales of the close pairs (gap < 0.1 a).
+
+    In the law the asperity stiffness keps*kn acts on the gap u only, in series with the surface
+    stiffness kn: the force on the bodies is kn*(un - u), so the stiffness the bodies feel is
+    kn*keps/(1 + keps) < kn, and sqrt(m_red/kn) is the elastic limit of the explicit integration.
+    keps*kn makes the gap equation stiff, with rate keps*kn*u/(1.5 nu_n) (nu_n = pi eta a^2) at
+    u = 2 eps a; resolution 0 integrates that equation implicitly (trapezoidal, sub-stepped)."""
+    gaps_near = []
+    hinv = np.linalg.inv(h)
+    for i in range(len(radii)):
+        for j in range(i + 1, len(radii)):
+            ds = (pos[j] - pos[i]) @ hinv.T
+            ds -= np.round(ds)
+            g = float(np.linalg.norm(ds @ h.T)) - radii[i] - radii[j]
+            if g < 0.1:
+                gaps_near.append((i, j))
+    if not gaps_near:
+        return []
+    mass = 4.0 / 3.0 * math.pi * radii**3 * density
+    t_el, t_eps, rate = math.inf, math.inf, 0.0
+    for i, j in gaps_near:
+        m_red = mass[i] * mass[j] / (mass[i] + mass[j])
+        kn = 2.0 * YOUNG * radii[i] * YOUNG * radii[j] / (YOUNG * radii[i] + YOUNG * radii[j])
+        a = 0.5 * (radii[i] + radii[j])
+        t_el = min(t_el, math.sqrt(m_red / kn))
+        t_eps = min(t_eps, math.sqrt(m_red / (KEPS * kn)))
+        rate = max(rate, KEPS * kn * 2.0 * EPS * a / (1.5 * math.pi * ETA * a * a))
+    return [
+        f"# Contact time scales of the {len(gaps_near)} close pairs: sqrt(m_red/kn) >= {t_el:.4g} ({t_el / dt:.3g} dt);",
+        f"# sqrt(m_red/(keps kn)) >= {t_eps:.4g} ({t_eps / dt:.3g} dt), but the asperity stiffness keps kn acts on the",
+        "# gap u only, in series with kn (force kn (un - u)), so the bodies feel less than kn and the",
+        "# elastic limit is sqrt(m_red/kn); keps kn makes the gap equation stiff (rate keps kn u/(1.5 nu_n)",
+        f"# <= {rate:.3g}, x dt = {rate * dt:.3g}), which resolution 0 integrates implicitly. dt is the",
+        "# rotational limit of the other scenes.",
+    ]
+
+
+def build_lattice(name, n_side, gap_mean, gap_half, spin_sd, vel_grad, steps, frames, about, density=5.0, **extra):
+    """A simple cubic lattice of n_side^3 spheres touching their 6 axial neighbours' roughness layer.
+
+    Lattice spacing 2 + gap_mean; radii 1 + U(-gap_half/2, gap_half/2) (seeded), so every axial
+    pair starts with a bare gap in gap_mean +- gap_half (diagonal neighbours are 0.83 a apart,
+    beyond a detection factor 1.1). No initial translational velocity (a new interaction starts
+    its gap history at un - d(un)/dt * dt, check_back_gaps()); Gaussian initial spins of sd
+    spin_sd, which make the surfaces slide, roll and twist against each other at every contact."""
+    rng = rng_for(name)
+    n = n_side**3
+    radii = 1.0 + rng.uniform(-0.5 * gap_half, 0.5 * gap_half, n)
+    spacing = 2.0 + gap_mean
+    L = n_side * spacing
+    grid = np.array([(i, j, k) for i in range(n_side) for j in range(n_side) for k in range(n_side)], dtype=float)
+    pos = (grid + 0.5) * spacing
+    vel = np.zeros((n, 6))
+    vel[:, 3:] = rng.normal(0.0, spin_sd, (n, 3))
+    sc = {
+        "name": name,
+        "about": about,
+        "h": cubic(L),
+        "vel_grad": vel_grad,
+        "density": density,
+        "steps": steps,
+        "trajectory_every": steps // frames,
+        "contact_note": True,
+    }
+    sc.update(extra)
+    return sc, pos, radii, vel
 
 
 def law(f, max_dist):
@@ -317,7 +427,7 @@ def build_random(name, n, phi, f, max_dist, gdot, comp, steps, frames, about, de
     }
     sc.update(extra)
     pos = pack(radii, np.array(sc["h"]), rng)
-    return sc, pos, radii
+    return sc, pos, radii, None
 
 
 def scenes():
@@ -350,6 +460,7 @@ positions are exercised. High shear rate (0.02) and St = 0.1 so that the image t
             },
             pos,
             radii,
+            None,
         )
 
     out.append(("pair_boundary_shear", pair))
@@ -384,6 +495,7 @@ happens within 2000 steps.""",
             },
             np.array([p0, p1, p2]),
             radii,
+            None,
         )
 
     out.append(("chain3_shear", chain))
@@ -577,6 +689,62 @@ Detection factor 1.5, MaxDist 1.5.""",
             flip=True,
         )
     )
+
+    # --- lattices in asperity contact from step 0, kept loaded by compression
+    out.append(
+        (
+            "lattice64_contact_friction",
+            lambda: build_lattice(
+                "lattice64_contact_friction",
+                4,
+                1.75e-3,
+                5.5e-4,
+                0.2,
+                shear(1e-3, 2e-3),
+                1000,
+                40,
+                """\
+Sixty-four equal-sized spheres (radii 1 +- 2.75e-4) on a simple cubic lattice whose axial
+neighbours start with bare gaps of 1.2e-3 .. 2.3e-3 a, i.e. mostly inside the roughness layer
+(asperity contact is u < 2 eps a), with friction (friction_angle 0.5 rad, mu = 0.546), Gaussian
+initial spins (sd 0.2; the particle file's wx..wz columns) that make the surfaces slide at every
+contact, simple shear (gamma_dot = 1e-3) and isotropic compression (velGrad diagonal -2e-3)
+that keeps the contacts loaded. Contacts and a Coulomb-limited shear contact force (sc_*
+stresses) exist from the first steps, where the random scenes reach contact only after ~600
+steps of strong compression. Detection factor 1.1 (only the 6 axial neighbours interact),
+MaxDist 1.""",
+                law=law(1.1, 1.0),
+                friction_angle=0.5,
+                min_gap=1.2e-3,
+            ),
+        )
+    )
+    out.append(
+        (
+            "lattice64_contact_roll_twist",
+            lambda: build_lattice(
+                "lattice64_contact_roll_twist",
+                4,
+                1.75e-3,
+                5.5e-4,
+                1.0,
+                shear(1e-3, 2e-3),
+                1000,
+                40,
+                """\
+The lattice of lattice64_contact_friction (other seed) without friction and with roll and twist
+lubrication on (stated explicitly): Gaussian initial spins of sd 1 (the particle file's wx..wz
+columns), so that neighbours roll and twist against each other in asperity contact from step 0.
+The roll torque (nu_n (3a/2) ln(a/u), nu_n = pi eta a^2) damps the relative rolling within a
+few tens of steps and passes the spins' angular momentum to the lattice; the twist torque
+(nu_n u ln(a/u)) is ~1e3 times weaker. Frictionless: every contact slips, sc_* stays 0.
+Simple shear (gamma_dot = 1e-3) and isotropic compression (velGrad diagonal -2e-3) keep the
+contacts loaded. Detection factor 1.1, MaxDist 1.""",
+                law=dict(law(1.1, 1.0), roll=True, twist=True),
+                min_gap=1.2e-3,
+            ),
+        )
+    )
     return out
 
 
@@ -592,8 +760,8 @@ def main():
     for name, build in scenes():
         if a.names and name not in a.names:
             continue
-        sc, pos, radii = build()
-        info = write_scene(a.out, sc, pos, radii)
+        sc, pos, radii, vel = build()
+        info = write_scene(a.out, sc, pos, radii, vel)
         print(f"{info['name']:28s} N={info['n']:4d} phi={info['phi']:.4f} dt={info['dt']:.4g} steps={info['steps']} min_gap={info['min_gap']:.3e}")
         sys.stdout.flush()
 

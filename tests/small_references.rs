@@ -1,149 +1,328 @@
 //! Many-body parity with YADE: one test per scene in `reference/small/NAME/`.
 //!
-//! rheodem runs `scene.toml` and is held to YADE's `yade/timeseries.csv` and
-//! `yade/trajectory.csv` (written by `yade_scripts/run.py`):
-//! * over the first 100 steps, the interaction set of every step — which pairs, through which
-//!   periodic image — is exactly YADE's (`yade/interactions.csv`: the set at step 0, then the
-//!   interactions that appeared or went at each step), and every column — cell, volume, φ, interaction and contact counts,
-//!   every component of every stress part — within 1e-8 of the column's largest magnitude;
-//! * at every trajectory frame, the largest position difference within
-//!   max(1e-9 a, 10 × the divergence of YADE from a copy of itself whose initial positions were
-//!   perturbed by 1e-13 a) (`divergence.csv`): the system's own amplification of round-off.
+//! rheodem runs `scene.toml` and is held to YADE's outputs (`yade/*.csv`, written by
+//! `yade_scripts/run.py`) and to YADE's own sensitivity to round-off: a twin YADE run whose
+//! initial positions were all moved by 1e-13 a (`divergence.csv` per trajectory frame,
+//! `divergence_stress.csv` per timeseries row: how far the twin drifted from the run). The checks:
 //!
-//! `RHEODEM_SMALL_REFERENCE_DIR=DIR` reads the YADE outputs from `DIR/NAME/yade/` instead
-//! (CI regenerates the smallest scenes live).
+//! 1. **Interaction sets**: over the first 100 steps, the set of every step — which pairs,
+//!    through which periodic image — is exactly YADE's (`yade/interactions.csv`).
+//! 2. **Cell, time and counts, bit for bit, every row**: `step`, `time`, `dt`, `trsf_*`, `h_*`,
+//!    `volume`, `porosity`, `interactions`, `contacts`. `phi` (a sum of sphere volumes, summed in
+//!    another order) within 1e-14 of itself.
+//! 3. **Stresses over the first 100 steps** within 1e-13 of the largest magnitude of their part
+//!    (`nc`, `sc`, `nl`, `sl`, `kin`) over those rows: before the dynamics has amplified
+//!    anything, the two engines differ only by the order of their sums (measured: below 2e-15,
+//!    1e-14 for the kinetic part of the friction scene), while a change of 1e-12 in any law
+//!    parameter shows at 3e-13 or more.
+//! 4. **The divergence rule, every row and frame of the whole run**: each stress component, and
+//!    at every trajectory frame the largest position, velocity and spin difference over the
+//!    bodies, stays within 10 × YADE's own divergence (the twin's, its running maximum up to
+//!    that row, since a single row can cross by chance), or within a floor below anything the
+//!    twin shows: 1e-14 a for positions, 1e-15 of the quantity's largest magnitude otherwise.
+//!
+//! `RHEODEM_SMALL_REFERENCE_DIR=DIR` reads the YADE outputs from `DIR/NAME/yade/` and the
+//! divergence files from `DIR/NAME/` instead (CI regenerates the smallest scenes live).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use rheodem::compare::{read_table, Table};
+use rheodem::compare::{compare_column, read_table, same_bits, Table};
 use rheodem::config::scene::Scene;
 
-const EARLY_STEPS: f64 = 100.0;
-const EARLY_RTOL: f64 = 1e-8;
-const FLOOR: f64 = 1e-9; // in units of the mean radius
+/// Steps of the early window (checks 1 and 3).
+const EARLY_STEPS: u64 = 100;
+/// Check 3: stresses in the early window, relative to their part's largest magnitude.
+const EARLY_RTOL: f64 = 1e-13;
+/// Check 4: how many times YADE's own divergence rheodem may differ by.
 const DIVERGENCE_FACTOR: f64 = 10.0;
+/// Check 4: the position floor, in units of the mean radius (the twin starts at 1e-13 a).
+const POSITION_FLOOR: f64 = 1e-14;
+/// Check 4: the floor of the other quantities, relative to their largest magnitude.
+const RELATIVE_FLOOR: f64 = 1e-15;
+/// Check 2: columns that must be YADE's bit for bit (with `trsf_*` and `h_*`).
+const EXACT: [&str; 7] = [
+    "step",
+    "time",
+    "dt",
+    "volume",
+    "porosity",
+    "interactions",
+    "contacts",
+];
+/// Check 2: `phi`'s row tolerance.
+const PHI_RTOL: f64 = 1e-14;
+/// The stress parts of the timeseries.
+const PARTS: [&str; 5] = ["nc", "sc", "nl", "sl", "kin"];
 
 fn scenes_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/small")
 }
 
-fn yade_dir(name: &str) -> PathBuf {
-    match std::env::var_os("RHEODEM_SMALL_REFERENCE_DIR") {
-        Some(d) => PathBuf::from(d).join(name).join("yade"),
-        None => scenes_dir().join(name).join("yade"),
-    }
+/// Where the YADE outputs of a scene are: `(yade/ directory, directory of divergence files)`.
+fn yade_dirs(name: &str) -> (PathBuf, PathBuf) {
+    let root = std::env::var_os("RHEODEM_SMALL_REFERENCE_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(scenes_dir);
+    (root.join(name).join("yade"), root.join(name))
 }
 
-fn check_early(yade: &Table, ours: &Table) -> Result<(), String> {
-    let step_col = yade
-        .column("step")
-        .ok_or("yade timeseries has no step column")?;
-    let n_early = step_col.iter().take_while(|&&s| s < EARLY_STEPS).count();
-    if n_early == 0 {
-        return Err("no YADE rows within the first 100 steps".into());
-    }
+fn column<'a>(t: &'a Table, name: &str, what: &str) -> Result<Vec<f64>, String> {
+    t.column(name)
+        .ok_or_else(|| format!("{what} has no column `{name}`"))
+}
+
+/// The running maximum of a series (NaN propagates, and a NaN divergence then allows only the
+/// floor).
+fn running_max(v: &[f64]) -> Vec<f64> {
+    let mut m = 0.0f64;
+    v.iter()
+        .map(|&x| {
+            m = if x.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.max(x)
+            };
+            m
+        })
+        .collect()
+}
+
+/// Whether `diff` is within the divergence rule: `diff ≤ max(floor, factor × envelope)`. NaN
+/// anywhere fails.
+fn within(diff: f64, floor: f64, envelope: f64) -> bool {
+    diff <= floor.max(DIVERGENCE_FACTOR * envelope)
+}
+
+/// Check 2: cell, time and counts bit for bit; `phi` within [`PHI_RTOL`].
+fn check_exact_columns(yade: &Table, ours: &Table) -> Result<(), String> {
     let mut bad = Vec::new();
     for name in &yade.header {
-        let y = yade.column(name).expect("own header");
-        let o = ours
-            .column(name)
-            .ok_or_else(|| format!("rheodem timeseries lacks `{name}`"))?;
-        let scale = y[..n_early].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let scale = if scale > 0.0 { scale } else { 1.0 };
-        for k in 0..n_early {
-            let e = (y[k] - o[k]).abs() / scale;
-            if e > EARLY_RTOL || e.is_nan() {
-                bad.push(format!(
-                    "{name} at row {k}: yade {:e} rheodem {:e} (rel. {e:.2e})",
-                    y[k], o[k]
-                ));
-                break;
-            }
+        let exact =
+            EXACT.contains(&name.as_str()) || name.starts_with("trsf_") || name.starts_with("h_");
+        if !exact && name != "phi" {
+            continue;
+        }
+        let y = column(yade, name, "YADE's timeseries")?;
+        let o = column(ours, name, "rheodem's timeseries")?;
+        let c = compare_column(name, &y, &o, f64::MIN_POSITIVE);
+        if exact && c.mismatches > 0 {
+            bad.push(format!(
+                "{name}: {} rows not bit for bit (first: row {:?}; largest {} ulps)",
+                c.mismatches, c.first_mismatch, c.max_ulps
+            ));
+        } else if !exact && !(c.row_error <= PHI_RTOL) {
+            bad.push(format!(
+                "{name}: row error {:.2e} at row {} > {PHI_RTOL:e}",
+                c.row_error, c.worst_row_of_row_error
+            ));
         }
     }
     if bad.is_empty() {
         Ok(())
     } else {
-        Err(format!(
-            "first 100 steps out of tolerance {EARLY_RTOL:e}:\n  {}",
-            bad.join("\n  ")
-        ))
+        Err(format!("cell, time and counts:\n  {}", bad.join("\n  ")))
     }
 }
 
+/// The nine columns of a stress part.
+fn part_columns<'a>(header: &'a [String], part: &str) -> Vec<&'a String> {
+    header
+        .iter()
+        .filter(|h| h.strip_prefix(part).is_some_and(|r| r.starts_with('_')))
+        .collect()
+}
+
+/// Checks 3 and 4 on the stresses; returns a note on the closest approach to each limit.
+fn check_stresses(yade: &Table, ours: &Table, twin: &Table) -> Result<String, String> {
+    let steps = column(yade, "step", "YADE's timeseries")?;
+    let n_early = steps
+        .iter()
+        .take_while(|&&s| s < EARLY_STEPS as f64)
+        .count();
+    if n_early == 0 {
+        return Err("no YADE rows within the first 100 steps".into());
+    }
+    let twin_steps = column(twin, "step", "divergence_stress.csv")?;
+    if twin_steps != steps {
+        return Err(format!(
+            "divergence_stress.csv has {} rows, the timeseries {} (or other steps)",
+            twin_steps.len(),
+            steps.len()
+        ));
+    }
+    let mut bad = Vec::new();
+    let mut notes = Vec::new();
+    for part in PARTS {
+        let cols = part_columns(&yade.header, part);
+        if cols.len() != 9 {
+            return Err(format!(
+                "YADE's timeseries has {} columns of {part}",
+                cols.len()
+            ));
+        }
+        let envelope = running_max(&column(twin, part, "divergence_stress.csv")?);
+        let mut ys = Vec::new();
+        let mut os = Vec::new();
+        for c in &cols {
+            ys.push(column(yade, c, "YADE's timeseries")?);
+            os.push(column(ours, c, "rheodem's timeseries")?);
+        }
+        let largest = |rows: std::ops::Range<usize>| {
+            ys.iter()
+                .flat_map(|y| y[rows.clone()].iter())
+                .fold(0.0f64, |m, x| m.max(x.abs()))
+        };
+        let early_scale = largest(0..n_early);
+        let floor = RELATIVE_FLOOR * largest(0..steps.len());
+        let (mut early_worst, mut late_worst) = (0.0f64, 0.0f64);
+        'part: for (j, c) in cols.iter().enumerate() {
+            for k in 0..steps.len() {
+                let (y, o) = (ys[j][k], os[j][k]);
+                if same_bits(y, o) {
+                    continue;
+                }
+                let d = (y - o).abs();
+                if k < n_early {
+                    let e = d / early_scale.max(f64::MIN_POSITIVE);
+                    early_worst = early_worst.max(e);
+                    if !(e <= EARLY_RTOL) {
+                        bad.push(format!(
+                            "{c} at step {}: yade {y:e}, rheodem {o:e}: {e:.2e} of the part's scale in the first {EARLY_STEPS} steps (> {EARLY_RTOL:e})",
+                            steps[k]
+                        ));
+                        break 'part;
+                    }
+                }
+                if !within(d, floor, envelope[k]) {
+                    bad.push(format!(
+                        "{c} at step {}: yade {y:e}, rheodem {o:e}: |diff| {d:.2e} > max(floor {floor:.1e}, {DIVERGENCE_FACTOR} x YADE's divergence {:.2e})",
+                        steps[k], envelope[k]
+                    ));
+                    break 'part;
+                }
+                late_worst = late_worst.max(d / floor.max(DIVERGENCE_FACTOR * envelope[k]));
+            }
+        }
+        notes.push(format!(
+            "{part} {early_worst:.0e} / {:.0}%",
+            100. * late_worst
+        ));
+    }
+    if bad.is_empty() {
+        Ok(format!(
+            "stresses (early error of the part's scale / share of the divergence limit): {}",
+            notes.join(", ")
+        ))
+    } else {
+        Err(format!("stresses:\n  {}", bad.join("\n  ")))
+    }
+}
+
+/// Per frame, the largest difference over the bodies of a 3-vector quantity (`x`, `vx`, `wx`).
+fn frame_max(yade: &Table, ours: &Table, first: &str) -> Result<Vec<(u64, f64, f64)>, String> {
+    let comps: Vec<String> = ["x", "y", "z"]
+        .iter()
+        .map(|c| first.replacen('x', c, 1))
+        .collect();
+    let ys = column(yade, "step", "YADE's trajectory")?;
+    let os = column(ours, "step", "rheodem's trajectory")?;
+    let yi = column(yade, "id", "YADE's trajectory")?;
+    let oi = column(ours, "id", "rheodem's trajectory")?;
+    if ys != os || yi != oi {
+        return Err(format!(
+            "trajectory frames differ: {} rows vs {}, or other steps or bodies",
+            ys.len(),
+            os.len()
+        ));
+    }
+    let mut yc = Vec::new();
+    let mut oc = Vec::new();
+    for c in &comps {
+        yc.push(column(yade, c, "YADE's trajectory")?);
+        oc.push(column(ours, c, "rheodem's trajectory")?);
+    }
+    // (step, largest difference, largest magnitude in YADE's frame)
+    let mut out: Vec<(u64, f64, f64)> = Vec::new();
+    for k in 0..ys.len() {
+        let mut d2 = 0.0;
+        let mut m2 = 0.0;
+        for j in 0..3 {
+            let (y, o) = (yc[j][k], oc[j][k]);
+            d2 += if same_bits(y, o) {
+                0.0
+            } else {
+                (y - o) * (y - o)
+            };
+            m2 += y * y;
+        }
+        let (d, m) = (f64::sqrt(d2), f64::sqrt(m2));
+        let s = ys[k] as u64;
+        match out.last_mut() {
+            Some((ls, dm, mm)) if *ls == s => {
+                *dm = if d.is_nan() || dm.is_nan() {
+                    f64::NAN
+                } else {
+                    dm.max(d)
+                };
+                *mm = mm.max(m);
+            }
+            _ => out.push((s, d, m)),
+        }
+    }
+    Ok(out)
+}
+
+/// Check 4 on positions, velocities and spins at every trajectory frame.
 fn check_trajectory(
     yade: &Table,
     ours: &Table,
     divergence: &Table,
     a: f64,
 ) -> Result<String, String> {
-    let col = |t: &Table, c: &str| t.column(c).ok_or_else(|| format!("trajectory lacks `{c}`"));
-    let (ys, yx, yy, yz) = (
-        col(yade, "step")?,
-        col(yade, "x")?,
-        col(yade, "y")?,
-        col(yade, "z")?,
-    );
-    let (os, ox, oy, oz) = (
-        col(ours, "step")?,
-        col(ours, "x")?,
-        col(ours, "y")?,
-        col(ours, "z")?,
-    );
-    if ys != os {
-        return Err(format!(
-            "trajectory frames differ: {} rows vs {}",
-            ys.len(),
-            os.len()
-        ));
-    }
-    let floor: HashMap<u64, f64> = divergence
-        .column("step")
-        .ok_or("divergence.csv lacks step")?
-        .iter()
-        .zip(
-            divergence
-                .column("max_dpos")
-                .ok_or("divergence.csv lacks max_dpos")?,
-        )
-        .map(|(s, d)| (*s as u64, d))
-        .collect();
-    let mut per_step: Vec<(u64, f64)> = Vec::new();
-    for k in 0..ys.len() {
-        let d =
-            ((yx[k] - ox[k]).powi(2) + (yy[k] - oy[k]).powi(2) + (yz[k] - oz[k]).powi(2)).sqrt();
-        let s = ys[k] as u64;
-        match per_step.last_mut() {
-            Some((ls, m)) if *ls == s => *m = m.max(d),
-            _ => per_step.push((s, d)),
+    let dsteps = column(divergence, "step", "divergence.csv")?;
+    let mut notes = Vec::new();
+    for (first, div_col, what) in [
+        ("x", "max_dpos", "position"),
+        ("vx", "max_dvel", "velocity"),
+        ("wx", "max_dspin", "spin"),
+    ] {
+        let frames = frame_max(yade, ours, first)?;
+        let env: HashMap<u64, f64> = dsteps
+            .iter()
+            .map(|s| *s as u64)
+            .zip(running_max(&column(divergence, div_col, "divergence.csv")?))
+            .collect();
+        let floor = if what == "position" {
+            POSITION_FLOOR * a
+        } else {
+            RELATIVE_FLOOR * frames.iter().fold(0.0f64, |m, f| m.max(f.2))
+        };
+        let mut worst = (0u64, 0.0f64, 0.0f64);
+        for (s, d, _) in &frames {
+            let e = *env
+                .get(s)
+                .ok_or_else(|| format!("divergence.csv has no step {s}"))?;
+            if !within(*d, floor, e) {
+                return Err(format!(
+                    "step {s}: largest {what} difference {d:.3e} > max(floor {floor:.1e}, {DIVERGENCE_FACTOR} x YADE's divergence {e:.3e})"
+                ));
+            }
+            let share = d / floor.max(DIVERGENCE_FACTOR * e);
+            if share > worst.2 {
+                worst = (*s, *d, share);
+            }
         }
-    }
-    let mut worst = (0u64, 0.0f64, 0.0f64);
-    for (s, d) in &per_step {
-        let div = *floor
-            .get(s)
-            .ok_or_else(|| format!("divergence.csv has no step {s}"))?;
-        let allowed = (FLOOR * a).max(DIVERGENCE_FACTOR * div);
-        if *d > allowed {
-            return Err(format!(
-                "step {s}: max |x_rheodem - x_yade| = {d:.3e} > allowed {allowed:.3e} (YADE self-divergence {div:.3e})"
-            ));
-        }
-        if *d / allowed > worst.2 {
-            worst = (*s, *d, *d / allowed);
-        }
+        notes.push(format!("{what} {:.0}% (step {})", 100. * worst.2, worst.0));
     }
     Ok(format!(
-        "worst trajectory frame: step {} with {:.2e} ({:.0}% of allowed)",
-        worst.0,
-        worst.1,
-        100. * worst.2
+        "trajectory (worst share of the divergence limit): {}",
+        notes.join(", ")
     ))
 }
 
-/// The interaction sets: both files list the same changes, row for row.
+/// Check 1: both files list the same changes, row for row.
 fn check_interactions(yade: &Path, ours: &Path) -> Result<String, String> {
     let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()));
     let (y, o) = (read(yade)?, read(ours)?);
@@ -173,34 +352,50 @@ fn check_interactions(yade: &Path, ours: &Path) -> Result<String, String> {
     ))
 }
 
+fn read(p: &Path) -> Result<Table, String> {
+    read_table(p).map_err(|e| e.to_string())
+}
+
 fn run_scene(dir: &Path, name: &str) -> Result<(), Failed> {
-    let ydir = yade_dir(name);
+    let (ydir, ddir) = yade_dirs(name);
     let scene = Scene::from_file(&dir.join("scene.toml")).map_err(|e| e.to_string())?;
-    let out = tempfile::tempdir().map_err(|e| e.to_string())?;
-    rheodem::run::run_scene(&scene, out.path()).map_err(|e| format!("rheodem failed: {e}"))?;
-    let yts = read_table(&ydir.join("timeseries.csv")).map_err(|e| e.to_string())?;
-    let ots = read_table(&out.path().join("timeseries.csv")).map_err(|e| e.to_string())?;
-    check_early(&yts, &ots)?;
-    if scene.run.interactions_until < EARLY_STEPS as u64 {
+    if scene.run.interactions_until < EARLY_STEPS {
         return Err(format!(
             "{name}: scene.toml must set [run] interactions_until >= {EARLY_STEPS}"
         )
         .into());
     }
+    if scene.run.trajectory_every == 0 {
+        return Err(format!("{name}: scene.toml must record a trajectory").into());
+    }
+    let out = tempfile::tempdir().map_err(|e| e.to_string())?;
+    rheodem::run::run_scene(&scene, out.path()).map_err(|e| format!("rheodem failed: {e}"))?;
     let note = check_interactions(
         &ydir.join("interactions.csv"),
         &out.path().join("interactions.csv"),
     )?;
     eprintln!("{name}: {note}");
-    let ytr = ydir.join("trajectory.csv");
-    if ytr.exists() {
-        let a = scene.spheres.iter().map(|s| s.radius).sum::<f64>() / scene.spheres.len() as f64;
-        let div = read_table(&dir.join("divergence.csv")).map_err(|e| e.to_string())?;
-        let ytr = read_table(&ytr).map_err(|e| e.to_string())?;
-        let otr = read_table(&out.path().join("trajectory.csv")).map_err(|e| e.to_string())?;
-        let note = check_trajectory(&ytr, &otr, &div, a)?;
-        eprintln!("{name}: {note}");
+    let yts = read(&ydir.join("timeseries.csv"))?;
+    let ots = read(&out.path().join("timeseries.csv"))?;
+    if yts.rows.len() != ots.rows.len() {
+        return Err(format!(
+            "timeseries: yade {} rows, rheodem {}",
+            yts.rows.len(),
+            ots.rows.len()
+        )
+        .into());
     }
+    check_exact_columns(&yts, &ots)?;
+    let note = check_stresses(&yts, &ots, &read(&ddir.join("divergence_stress.csv"))?)?;
+    eprintln!("{name}: {note}");
+    let a = scene.spheres.iter().map(|s| s.radius).sum::<f64>() / scene.spheres.len() as f64;
+    let note = check_trajectory(
+        &read(&ydir.join("trajectory.csv"))?,
+        &read(&out.path().join("trajectory.csv"))?,
+        &read(&ddir.join("divergence.csv"))?,
+        a,
+    )?;
+    eprintln!("{name}: {note}");
     Ok(())
 }
 
@@ -224,7 +419,7 @@ fn main() {
                 .to_string_lossy()
                 .to_string();
             Trial::test(format!("small::{name}"), move || {
-                if !yade_dir(&name).join("timeseries.csv").exists() {
+                if !yade_dirs(&name).0.join("timeseries.csv").exists() {
                     return Err(format!("{name} has no YADE output: run ci/regen_small.sh").into());
                 }
                 run_scene(&d, &name)
