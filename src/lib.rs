@@ -54,6 +54,8 @@ pub mod geometry;
 pub mod integrator;
 pub mod interactions;
 pub mod law;
+#[cfg(feature = "mutants")]
+pub mod mutants;
 pub mod neighbors;
 pub mod output;
 pub mod packing;

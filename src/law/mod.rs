@@ -109,6 +109,12 @@ impl PairParams {
         let (ea, eb, va, vb) = (m1.young, m2.young, m1.poisson, m2.poisson);
         let (da, db) = (r1, r2);
         let kn = 2. * ea * da * eb * db / (ea * da + eb * db);
+        #[cfg(feature = "mutants")]
+        let kn = if crate::mutants::is("kn_1e-12") {
+            kn * (1. + 1e-12)
+        } else {
+            kn
+        };
         let ks = 2. * ea * da * va * eb * db * vb / (ea * da * va + eb * db * vb);
         let a = (da + db) / 2.;
         Self {

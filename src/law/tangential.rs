@@ -174,10 +174,13 @@ impl LubricationLaw {
     ) -> Option<(f64, f64)> {
         if a > u {
             let log_ratio = p.ln_a - ln_u;
-            Some((
+            let coefficients = (
                 p.nun * (3. / 2. * a + 63. / 500. * u) * log_ratio,
                 p.nun * u * log_ratio,
-            ))
+            );
+            #[cfg(feature = "mutants")]
+            let coefficients = mutate_roll_twist(coefficients);
+            Some(coefficients)
         } else {
             None
         }
@@ -193,10 +196,13 @@ impl LubricationLaw {
         a: f64,
     ) -> Option<(f64, f64)> {
         if delta > 0. {
-            Some((
+            let coefficients = (
                 -p.nun * a * 3. / 2. * (21. / 250. * delta.exp() + 1.) * delta,
                 -p.nun * a * delta.exp() * delta,
-            ))
+            );
+            #[cfg(feature = "mutants")]
+            let coefficients = mutate_roll_twist(coefficients);
+            Some(coefficients)
         } else {
             None
         }
@@ -238,4 +244,18 @@ impl LubricationLaw {
         }
         Self::total_torques(geom, &s.shear_force, cr, ct)
     }
+}
+
+/// The `twist_sign` and `roll_ulp` faults of [`crate::mutants`] on (c_roll, c_twist).
+#[cfg(feature = "mutants")]
+fn mutate_roll_twist((c_roll, c_twist): (f64, f64)) -> (f64, f64) {
+    use crate::mutants::is;
+    (
+        if is("roll_ulp") {
+            c_roll.next_up()
+        } else {
+            c_roll
+        },
+        if is("twist_sign") { -c_twist } else { c_twist },
+    )
 }
