@@ -2,8 +2,10 @@
 //! wrong: the paper's dense scene (bench/paper_n1000) is stable at dt = 0.15 t_rot and blows up
 //! within a few dozen steps at 0.5 t_rot (as YADE does, yade-facts.md), which rheodem reports as
 //! a blow-up naming dt / t_rot, with exit code 1. The implicit integrator runs the same scene at
-//! 0.5 t_rot and at 16 t_rot (4.2 times the contact time √(m/kn) of the smallest sphere), and
-//! is reported unstable, naming dt / t_contact, at 256 t_rot.
+//! 0.5 t_rot and at 32 t_rot, which is 1.68 times the contact time t_contact = √(m/kn) of the
+//! smallest sphere (the test computes the ratio from the scene and requires it above 1.5), and
+//! is reported unstable, naming dt / t_contact, at 256 t_rot (13.4 t_contact). Measured on this
+//! scene for 400 steps: stable up to 64 t_rot (3.4 t_contact), blown up at 128 t_rot.
 
 use std::path::Path;
 use std::process::Command;
@@ -99,10 +101,41 @@ fn run_quiet(scene: &Path, out: &Path) -> std::process::Output {
         .unwrap()
 }
 
+/// dt / t_rot and dt / t_contact of the smallest sphere of the bench scene at `factor` t_rot,
+/// from the scene's own radii and material: t_contact = √(m/kn) with kn = E r (two equal spheres).
+fn contact_time_ratio(factor: f64) -> f64 {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("bench/paper_n1000");
+    let scene = rheodem::config::scene::Scene::from_file(&root.join("scene.toml")).unwrap();
+    let r = scene
+        .spheres
+        .iter()
+        .map(|s| s.radius)
+        .fold(f64::INFINITY, f64::min);
+    let rho = scene.material.density;
+    let m = 4. / 3. * std::f64::consts::PI * r.powi(3) * rho;
+    let t_contact = (m / (scene.material.young * r)).sqrt();
+    let t_rot = rheodem::packing::t_rot(r, rho, scene.fluid.eta, scene.fluid.eps);
+    // The committed scene runs at 0.15 t_rot (scene_with scales its dt from there).
+    let rheodem::config::scene::TimeStep::Fixed(dt) = scene.run.time_step else {
+        panic!("the bench scene has a fixed dt");
+    };
+    assert!(
+        (dt / t_rot - 0.15).abs() < 1e-3,
+        "bench scene dt = {} t_rot",
+        dt / t_rot
+    );
+    factor * t_rot / t_contact
+}
+
 #[test]
 fn implicit_integrator_is_stable_where_the_leapfrog_is_not() {
     let dir = tempfile::tempdir().unwrap();
-    for factor in [0.5, 16.0] {
+    let beyond_contact = contact_time_ratio(32.0);
+    assert!(
+        beyond_contact > 1.5,
+        "32 t_rot is only {beyond_contact:.2} t_contact: the test would not exercise dt > t_contact"
+    );
+    for factor in [0.5, 32.0] {
         let o = run_quiet(
             &scene_with(dir.path(), factor, 150, "implicit"),
             &dir.path().join(format!("ok_{factor}")),

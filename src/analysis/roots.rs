@@ -17,6 +17,18 @@ pub enum RootError {
         /// f(b).
         fb: f64,
     },
+    /// The bracket did not shrink to the tolerance within the iteration budget.
+    #[error("no convergence to {xtol:e} in {iterations} iterations: bracket [{a:e}, {b:e}]")]
+    NoConvergence {
+        /// One end of the last bracket (the best estimate).
+        a: f64,
+        /// The other end.
+        b: f64,
+        /// The tolerance asked for.
+        xtol: f64,
+        /// Iterations made.
+        iterations: usize,
+    },
     /// f became non-finite inside the bracket.
     #[error("f is not finite at {x:e}")]
     NonFinite {
@@ -41,7 +53,8 @@ pub fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64, xtol: f64) -> Result<f64, R
     let (mut c, mut fc) = (a, fa);
     let mut d = b - a;
     let mut e = d;
-    for _ in 0..200 {
+    const ITERATIONS: usize = 200;
+    for _ in 0..ITERATIONS {
         if fb * fc > 0.0 {
             c = a;
             fc = fa;
@@ -97,7 +110,12 @@ pub fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64, xtol: f64) -> Result<f64, R
             return Err(RootError::NonFinite { x: b });
         }
     }
-    Ok(b)
+    Err(RootError::NoConvergence {
+        a: b,
+        b: c,
+        xtol,
+        iterations: ITERATIONS,
+    })
 }
 
 #[cfg(test)]
@@ -112,7 +130,7 @@ mod tests {
         assert!((r - 0.739_085_133_215_160_6).abs() < 1e-14);
         // A steep, nearly flat-then-vertical function still converges (bisection fallback).
         let r = brent(|x| (x - 0.3).powi(9), -1.0, 2.0, 1e-12).unwrap();
-        assert!((r - 0.3).abs() < 1e-2);
+        assert!((r - 0.3).abs() <= 1e-12 + 4.0 * f64::EPSILON, "{r}");
         let r = brent(|x| (20.0 * (x - 0.3)).tanh(), -1.0, 2.0, 1e-14).unwrap();
         assert!((r - 0.3).abs() < 1e-13);
     }

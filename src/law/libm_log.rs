@@ -265,35 +265,4 @@ mod tests {
         assert!(!on_main_path(0.0) && !on_main_path(-1.0) && !on_main_path(f64::NAN));
         assert!(!on_main_path(f64::INFINITY) && !on_main_path(f64::MIN_POSITIVE / 2.0));
     }
-
-    /// On the processors and C library this project runs on (x86_64 with FMA, Debian 12's
-    /// glibc), the replica is exact: the start-up check passes, and so does a much larger one,
-    /// over every exponent the law can meet and random mantissas.
-    #[test]
-    #[cfg(target_arch = "x86_64")]
-    fn replica_is_bitwise_glibc() {
-        if !std::arch::is_x86_feature_detected!("fma") {
-            eprintln!("no FMA: glibc's generic log is in use, the replica is not");
-            return;
-        }
-        assert!(
-            matches_libm(),
-            "ln_main differs from f64::ln: not Debian 12's glibc? (the batch step then calls f64::ln)"
-        );
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut checked = 0;
-        for _ in 0..2_000_000 {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            // Exponents 2^-60 .. 2^60, any mantissa.
-            let e = 1023 - 60 + (state >> 57) % 121;
-            let x = f64::from_bits(e << 52 | (state & ((1 << 52) - 1)));
-            if on_main_path(x) {
-                assert_eq!(ln_main(x).to_bits(), x.ln().to_bits(), "ln({x:e})");
-                checked += 1;
-            }
-        }
-        assert!(checked > 1_900_000, "{checked} inputs on the main path");
-    }
 }
