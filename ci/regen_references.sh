@@ -35,4 +35,10 @@ run_one() {
   echo "$status $name"
 }
 export -f run_one
-printf '%s\n' "${cases[@]}" | xargs -P "${JOBS:-2}" -I{} bash -c 'run_one "$@"' _ {} "$out" "$version" | sort
+results=$(printf '%s\n' "${cases[@]}" | xargs -P "${JOBS:-2}" -I{} bash -c 'run_one "$@"' _ {} "$out" "$version" | sort)
+echo "$results"
+# Any case that did not run to its end fails the script.
+if grep -qv '^ok ' <<<"$results"; then
+  echo "regen_references: $(grep -cv '^ok ' <<<"$results") case(s) FAILED" >&2
+  exit 1
+fi

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): build, run every test, build the API documentation
-# (warnings are errors), then the live YADE cross-check.
+# (warnings are errors), check that deliberate faults fail the parity tests (ci/mutants.sh),
+# then the live YADE cross-check. Any failing step fails the whole command.
 #
 # The live part installs Debian's yade when it is missing (apt-get; root or sudo), regenerates
 # every pair case with YADE into a scratch directory, runs the parity test against those fresh
@@ -14,6 +15,9 @@ cargo build --release --locked
 cargo test --release --locked
 # The API documentation builds without a warning (a unit in brackets reads as a broken link).
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -q
+# The parity tests fail on deliberate faults (src/mutants.rs), and pass without one.
+echo "== deliberate faults must fail the parity tests"
+bash ci/mutants.sh
 
 if [ "${RHEODEM_SKIP_YADE:-0}" = 1 ]; then
   echo "live YADE cross-check skipped (RHEODEM_SKIP_YADE=1)"

@@ -393,7 +393,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             floor,
         } => {
             for (name, v) in [("--rtol", Some(rtol)), ("--row-rtol", row_rtol)] {
-                if let Some(v) = v.filter(|v| !(*v >= 0.)) {
+                if let Some(v) = v.filter(|v| v.is_nan() || *v < 0.) {
                     return Err(Error::Config {
                         path: "rheodem compare".into(),
                         source: rheodem::error::ConfigError::new(
@@ -404,7 +404,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     });
                 }
             }
-            if !(floor > 0.) {
+            if floor.is_nan() || floor <= 0. {
                 return Err(Error::Config {
                     path: "rheodem compare".into(),
                     source: rheodem::error::ConfigError::new(

@@ -68,7 +68,7 @@ fn yade_dirs(name: &str) -> (PathBuf, PathBuf) {
     (root.join(name).join("yade"), root.join(name))
 }
 
-fn column<'a>(t: &'a Table, name: &str, what: &str) -> Result<Vec<f64>, String> {
+fn column(t: &Table, name: &str, what: &str) -> Result<Vec<f64>, String> {
     t.column(name)
         .ok_or_else(|| format!("{what} has no column `{name}`"))
 }
@@ -112,7 +112,7 @@ fn check_exact_columns(yade: &Table, ours: &Table) -> Result<(), String> {
                 "{name}: {} rows not bit for bit (first: row {:?}; largest {} ulps)",
                 c.mismatches, c.first_mismatch, c.max_ulps
             ));
-        } else if !exact && !(c.row_error <= PHI_RTOL) {
+        } else if !exact && (c.row_error.is_nan() || c.row_error > PHI_RTOL) {
             bad.push(format!(
                 "{name}: row error {:.2e} at row {} > {PHI_RTOL:e}",
                 c.row_error, c.worst_row_of_row_error
@@ -187,7 +187,7 @@ fn check_stresses(yade: &Table, ours: &Table, twin: &Table) -> Result<String, St
                 if k < n_early {
                     let e = d / early_scale.max(f64::MIN_POSITIVE);
                     early_worst = early_worst.max(e);
-                    if !(e <= EARLY_RTOL) {
+                    if e.is_nan() || e > EARLY_RTOL {
                         bad.push(format!(
                             "{c} at step {}: yade {y:e}, rheodem {o:e}: {e:.2e} of the part's scale in the first {EARLY_STEPS} steps (> {EARLY_RTOL:e})",
                             steps[k]
