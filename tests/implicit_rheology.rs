@@ -1,20 +1,38 @@
-//! The implicit integrator's flow-curve points against YADE's leapfrog, at the rheology
-//! reference points (`reference/rheology/NAME/suspension.toml`).
+//! The implicit integrator's flow-curve points against rheodem's own leapfrog (YADE's integrator,
+//! ported), with replicas, at the four slow rheology points
+//! (`reference/rheology/NAME/suspension.toml`).
+//!
+//! The reference, `reference/rheology/integrators/runs.csv` (`ci/integrators_rheology.sh`), holds
+//! **rheodem's** leapfrog runs of each point for seeds 1..n (steady η_τ, η_p, μ, Z and the number
+//! of steps), not YADE's: a YADE run of one point takes 8–15 minutes here, so YADE replicas of all
+//! four points were not made. rheodem's leapfrog stands in for YADE soundly because it is held to
+//! YADE directly at every level: step for step on small scenes of 2 to 256 spheres
+//! (`tests/small_references.rs`: cell and counts bit for bit, stresses to round-off over the first
+//! 100 steps and within 10× YADE's own round-off divergence after), through a whole
+//! compress-then-shear run (every column within 10⁻⁸, `tests/protocol_reference.rs`); and at
+//! rheology level on seed 1 of
+//! these same four points, whose steady values agree with YADE's committed runs of them
+//! (`tests/rheology_references.rs`; the seed-1 leapfrog rows of `runs.csv` are runs of the same
+//! inputs, seed 1 and dt = 0.15 t_rot). Replica means of the leapfrog are held to YADE's replica
+//! means at a smaller point (N = 300, γ̇* = 10⁻³, five seeds) by `tests/rheology_ci.rs`.
 //!
 //! Single runs of two integrators follow different trajectories from the first step, so their
-//! steady means differ by the scatter between independent realisations, which the single-run
-//! autocorrelation SEM underestimates several-fold (`shared/design/yade-facts.md`). The
-//! comparison is therefore between replicas: `reference/rheology/integrators/runs.csv`
-//! (`ci/integrators_rheology.sh`) holds the leapfrog's steady η_τ, η_p, μ and Z for seeds 1..n;
-//! this test reruns the implicit integrator for the same seeds (dt = 0.15 t_contact) and asks
-//! that the replica means agree within 3 combined replica standard errors. It also checks that
-//! the implicit runs take several times fewer steps. Slow (about 10 minutes on 2 cores):
-//! `cargo test --release --test implicit_rheology -- --ignored`.
+//! steady means differ by the scatter between independent realisations, which a single run's
+//! autocorrelation standard error underestimates several-fold. The comparison is therefore
+//! between replicas: this test reruns the implicit integrator for the same seeds
+//! (dt = 0.15 t_contact) and asks that the replica means agree within 3 combined replica standard
+//! errors (sample sd / √n for each integrator). It also checks that the implicit runs take at
+//! least 3 times fewer steps. Any NaN (a value, a gap, the step ratio) fails. Slow (about 10
+//! minutes on 2 cores): `cargo test --release --test implicit_rheology -- --ignored`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use rheodem::config::suspension::Suspension;
+
+#[path = "common/replicas.rs"]
+mod replicas;
+use replicas::{replica_stats, two_at_a_time};
 
 const QUANTITIES: [&str; 4] = ["eta_tau", "eta_p", "mu", "z"];
 
@@ -23,14 +41,6 @@ type PointRun = (BTreeMap<&'static str, f64>, u64);
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/rheology")
-}
-
-/// Mean and standard error of the mean of replica values.
-fn replica_stats(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.);
-    (m, (var / n).sqrt())
 }
 
 /// The implicit run of one point and seed: steady values and the number of steps.
@@ -99,22 +109,8 @@ fn implicit_flow_curve_points_agree_with_the_leapfrog_replicas() {
         .flat_map(|(p, seeds)| seeds.keys().map(move |s| (p.clone(), *s)))
         .collect();
     // Two at a time (the machine has 2 cores), one thread each.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    let results: Vec<((String, u64), PointRun)> = pool.install(|| {
-        use rayon::prelude::*;
-        jobs.par_iter()
-            .map(|(p, s)| {
-                let single = rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .unwrap();
-                ((p.clone(), *s), single.install(|| implicit_point(p, *s)))
-            })
-            .collect()
-    });
+    let results: Vec<((String, u64), PointRun)> =
+        two_at_a_time(&jobs, |(p, s)| ((p.clone(), *s), implicit_point(p, *s)));
     let mut failures = Vec::new();
     for (point, seeds) in &leapfrog {
         let ours: Vec<&PointRun> = results
@@ -131,7 +127,8 @@ fn implicit_flow_curve_points_agree_with_the_leapfrog_replicas() {
                 "{point} {q}: leapfrog {:.4} ± {:.2}, implicit {:.4} ± {:.2}: {gap:.2} combined SE",
                 a.0, a.1, b.0, b.1
             );
-            if gap.is_nan() || gap > 3.0 {
+            // Written so that a NaN anywhere (a value, a mean, an error, the gap) fails.
+            if !(a.0.is_finite() && b.0.is_finite() && combined.is_finite() && gap <= 3.0) {
                 failures.push(format!("{point} {q}: {gap:.2} combined replica SE"));
             }
         }
@@ -139,7 +136,8 @@ fn implicit_flow_curve_points_agree_with_the_leapfrog_replicas() {
         let steps_i = ours.iter().map(|(_, s)| *s as f64).sum::<f64>();
         let ratio = steps_l / steps_i;
         eprintln!("{point}: {ratio:.2} times fewer steps");
-        if ratio < 3.0 {
+        // NaN-safe: a NaN ratio fails.
+        if !(ratio.is_finite() && ratio >= 3.0) {
             failures.push(format!("{point}: only {ratio:.2} times fewer steps"));
         }
     }

@@ -1,8 +1,12 @@
-//! Rheology-level parity with YADE: for every point in `reference/rheology/NAME/` (the derived
-//! scene and initial cloud written by `rheodem prepare`, and YADE's run of the same protocol by
-//! `yade_scripts/rheology.py`), rheodem runs the protocol and the steady-state η_τ, η_p, μ and Z
-//! of the two runs, estimated the same way from their timeseries, agree within 3 combined
-//! standard errors. Slow (minutes per point): `cargo test --release -- --ignored`.
+//! Rheology-level parity with YADE at the slow reference points: for every point
+//! `reference/rheology/NAME/` that has a `derived.toml` (the derived scene and initial cloud
+//! written by `rheodem prepare`), rheodem runs the protocol on that `derived.toml` and its steady
+//! η_τ, η_p, μ and Z are compared with those of YADE's own run of the same point, committed in
+//! `reference/rheology/NAME/yade/timeseries.csv` (Debian's yade 2023.02a running
+//! `yade_scripts/rheology.py` on the same two files, `ci/regen_rheology.sh`). Both timeseries go
+//! through the same estimator (`samples_from_timeseries` + `steady_rheology`), and each quantity
+//! must agree within 3 combined single-run standard errors (the autocorrelation SEM of each run);
+//! a NaN in any mean or error fails. Slow (minutes per point): `cargo test --release -- --ignored`.
 
 use std::path::{Path, PathBuf};
 
@@ -60,11 +64,17 @@ fn check_point(p: &Path) -> Vec<String> {
             b.sem,
             gap / combined.max(1e-300)
         );
-        if gap > 3.0 * combined {
+        // Written so that a NaN anywhere (either mean, either error) fails.
+        let finite = [a.mean, a.sem, b.mean, b.sem].iter().all(|x| x.is_finite());
+        if !(finite && gap <= 3.0 * combined) {
             failures.push(format!(
-                "{}: {name} differs by {:.1} combined SEM",
+                "{}: {name} differs by {:.1} combined SEM (rheodem {} ± {}, yade {} ± {})",
                 p.display(),
-                gap / combined
+                gap / combined,
+                a.mean,
+                a.sem,
+                b.mean,
+                b.sem
             ));
         }
     }
