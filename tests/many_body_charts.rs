@@ -207,7 +207,7 @@ fn engine_stability_quick_brackets_the_limit_and_names_the_constraint() {
                 .unwrap()
         };
         let (lf, im) = (of("res0_theta0.55_leapfrog"), of("res0_theta0.55_implicit"));
-        // YADE's leapfrog: roll lubrication binds, below t_rot (yade-facts: 0.5 t_rot blew up).
+        // YADE's leapfrog: roll lubrication binds, below t_rot (in YADE 2023.02a 0.5 t_rot blew up).
         assert_eq!(lf["binding"], "roll_twist", "{lf:?}");
         assert!(f(lf, "largest_stable_dt_over_t_rot") < 1.0);
         // The implicit integrator: limited by the contact stiffness, more than ten times the

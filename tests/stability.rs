@@ -1,6 +1,6 @@
 //! A scene run above its explicit stability limit is detected and reported, never silently
 //! wrong: the paper's dense scene (bench/paper_n1000) is stable at dt = 0.15 t_rot and blows up
-//! within a few dozen steps at 0.5 t_rot (as YADE does, yade-facts.md), which rheodem reports as
+//! within a few dozen steps at 0.5 t_rot (as it does in YADE 2023.02a), which rheodem reports as
 //! a blow-up naming dt / t_rot, with exit code 1. The implicit integrator runs the same scene at
 //! 0.5 t_rot and at 32 t_rot, which is 1.68 times the contact time t_contact = √(m/kn) of the
 //! smallest sphere (the test computes the ratio from the scene and requires it above 1.5), and

@@ -313,7 +313,7 @@ fn replicas_that_drift_apart_report_the_between_replica_error() {
 
 #[test]
 fn the_yade_replica_case_is_dominated_by_the_scatter() {
-    // η_τ of three YADE runs of one state point (shared/design/yade-facts.md), each with the
+    // η_τ of three YADE runs of one state point (measured on Debian's yade 2023.02a before rheodem existed), each with the
     // ~0.015 autocorrelation SEM that a single run claimed.
     let means = [19.17, 19.47, 19.53];
     let runs: Vec<SteadyState> = means
