@@ -399,7 +399,7 @@ pub struct PaperScene {
 
 /// The rotational viscous time of the smallest sphere, t_rot = I / (3/2 π η r³ ln(1/(2ε))),
 /// which with roll lubrication at small gaps limits the explicit time step
-/// (`shared/design/yade-facts.md`: 0.15 t_rot was stable everywhere).
+/// (measured in YADE 2023.02a on the paper's scene: 0.15 t_rot was stable everywhere).
 pub fn t_rot(r_min: f64, density: f64, eta: f64, eps: f64) -> f64 {
     let m = 4. / 3. * PI * r_min.powi(3) * density;
     let inertia = 0.4 * m * r_min * r_min;

@@ -8,7 +8,7 @@
 //! growing without bound as the gap u closes, so the explicit update is stable only while
 //! dt c_roll / I stays below about 2: dt ≲ t_rot = I/(3/2 π η a³ ln(1/2ε)) in asperity
 //! contact, about 25 times below the contact-stiffness limit √(m/kn) in the paper's scene
-//! (`shared/design/yade-facts.md`). The normal and tangential forces do not have this problem:
+//! (as measured in YADE 2023.02a). The normal and tangential forces do not have this problem:
 //! the law integrates their dashpots in series with a spring, so their response to a change of
 //! velocity over one step is bounded by that spring's k·dt.
 //!
