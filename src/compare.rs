@@ -187,15 +187,6 @@ impl CompareReport {
         self.columns.iter().all(|c| c.passes(tol))
     }
 
-    /// The worst column error over the inexact columns.
-    pub fn worst(&self) -> Option<&ColumnReport> {
-        self.columns.iter().filter(|c| !c.exact).max_by(|a, b| {
-            a.error
-                .partial_cmp(&b.error)
-                .unwrap_or(std::cmp::Ordering::Equal)
-        })
-    }
-
     /// One line per failing column saying why (empty when everything passes).
     pub fn reasons(&self, tol: &Tolerance) -> Vec<String> {
         self.columns.iter().filter_map(|c| c.reason(tol)).collect()

@@ -90,11 +90,12 @@ fn run_case(toml_path: &Path, yade_csv: &Path, yade_log: &Path) -> Result<(), Fa
         "rheodem",
     )
     .map_err(|e| e.to_string())?;
-    if !report.passes(&Tolerance::EXACT) {
+    let reasons = report.reasons(&Tolerance::EXACT);
+    if !reasons.is_empty() {
         return Err(format!(
             "not bit for bit with YADE in {} columns:\n  {}",
-            report.reasons(&Tolerance::EXACT).len(),
-            report.reasons(&Tolerance::EXACT).join("\n  ")
+            reasons.len(),
+            reasons.join("\n  ")
         )
         .into());
     }

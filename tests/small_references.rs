@@ -28,7 +28,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use rheodem::compare::{compare_column, read_table, same_bits, Table};
+use rheodem::compare::{compare_column, read_table, same_bits, Table, DEFAULT_FLOOR};
 use rheodem::config::scene::Scene;
 
 /// Steps of the early window (checks 1 and 3).
@@ -106,7 +106,7 @@ fn check_exact_columns(yade: &Table, ours: &Table) -> Result<(), String> {
         }
         let y = column(yade, name, "YADE's timeseries")?;
         let o = column(ours, name, "rheodem's timeseries")?;
-        let c = compare_column(name, &y, &o, f64::MIN_POSITIVE);
+        let c = compare_column(name, &y, &o, DEFAULT_FLOOR);
         if exact && c.mismatches > 0 {
             bad.push(format!(
                 "{name}: {} rows not bit for bit (first: row {:?}; largest {} ulps)",
