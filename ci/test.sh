@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The test command (README, .ci/run): build, run every test, build the API documentation
-# (warnings are errors), check that deliberate faults fail the parity tests (ci/mutants.sh),
-# then the live YADE cross-check. Any failing step fails the whole command.
+# The test command (README, .ci/run): formatting and clippy (warnings are errors), build, run
+# every test, build the API documentation (warnings are errors), check that deliberate faults
+# fail the parity tests (ci/mutants.sh), then the live YADE cross-check. Any failing step fails
+# the whole command.
 #
 # The live part installs Debian's yade when it is missing (apt-get; root or sudo), regenerates
 # every pair case with YADE into a scratch directory, runs the parity test against those fresh
@@ -11,7 +12,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 
+cargo fmt --all -- --check
 cargo build --release --locked
+cargo clippy --release --locked --all-targets -- -D warnings
 cargo test --release --locked
 # The API documentation builds without a warning (a unit in brackets reads as a broken link).
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -q

@@ -43,6 +43,7 @@ use crate::sim::{Simulation, Snapshot};
 /// `rheodem bench …`
 #[derive(Debug, Args)]
 pub struct BenchArgs {
+    /// Which benchmark.
     #[command(subcommand)]
     pub what: BenchCommand,
 }

@@ -42,6 +42,8 @@
 //!
 //! Units: whatever consistent system the input uses (YADE documents SI).
 
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod bench_scaling;
 pub mod bench_terms;

@@ -18,6 +18,7 @@ use super::sgr::{self, SgrOptions, SgrParams};
 /// `rheodem fit …`
 #[derive(Debug, Args)]
 pub struct FitArgs {
+    /// Which fit.
     #[command(subcommand)]
     pub what: FitCommand,
 }
@@ -57,6 +58,7 @@ pub enum FitCommand {
     Scaling {
         /// flowcurves.csv
         file: PathBuf,
+        /// The range of the data used.
         #[command(flatten)]
         range: RangeArgs,
         /// Hold a parameter fixed, e.g. `--fix phi_c=0.6404` (repeatable; any of phi_c,
@@ -77,6 +79,7 @@ pub enum FitCommand {
     Exponents {
         /// flowcurves.csv
         file: PathBuf,
+        /// The range of the data used.
         #[command(flatten)]
         range: RangeArgs,
         /// Rates per local cubic fit (default: the whole flow curve).
@@ -93,6 +96,7 @@ pub enum FitCommand {
     Sgr {
         /// flowcurves.csv
         file: PathBuf,
+        /// The range of the data used.
         #[command(flatten)]
         range: RangeArgs,
         /// φc(0) held fixed.
@@ -119,6 +123,7 @@ pub enum FitCommand {
 /// `rheodem plot …`
 #[derive(Debug, Args)]
 pub struct PlotArgs {
+    /// Which figure.
     #[command(subcommand)]
     pub what: PlotCommand,
 }
@@ -215,6 +220,7 @@ pub enum PlotCommand {
         /// Output path without extension.
         #[arg(long)]
         out: PathBuf,
+        /// The range of the data used.
         #[command(flatten)]
         range: RangeArgs,
     },

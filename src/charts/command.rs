@@ -17,6 +17,7 @@ use crate::error::Error;
 /// `rheodem chart …`
 #[derive(Debug, Args)]
 pub struct ChartArgs {
+    /// Which chart.
     #[command(subcommand)]
     pub what: ChartCommand,
 }
