@@ -19,7 +19,7 @@
 //! | [`self_coupling`] | each sphere's own viscous coupling, for the opt-in implicit integrator | — |
 //! | [`timestep`] | fixed dt or the stiffness rule | `GlobalStiffnessTimeStepper` |
 //! | [`stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
-//! | [`sim`] | one time step of a scene | `Scene::moveToNextTimeStep` |
+//! | [`sim`] | one time step of a scene, a file per stage: `sim/mod.rs` the cell, `sim/detection.rs` new interactions, `sim/pair_loop.rs` pair forces, `sim/gather.rs` gather and integration, `sim/storage.rs` the interactions' records | `Scene::moveToNextTimeStep` |
 //! | [`run`], [`output`] | running a scene file, its CSV outputs | `yade_scripts/run.py` |
 //! | [`protocol`] | the compress-then-shear protocol, steady-state rheology | the paper's scripts |
 //! | [`point`] | a flow-curve point from a suspension file: prepare, run, summary.json | — |

@@ -1,0 +1,321 @@
+//! A many-body simulation in a periodic cell: one time step in YADE's order
+//! (`Scene::moveToNextTimeStep`), each stage in the file named for it.
+//!
+//! | stage | file | what | YADE |
+//! |---|---|---|---|
+//! | 1. cell | here, [`Simulation::step`] | the cell moves, and flips when asked; a flip re-images the interactions | `Cell::integrateAndUpdate`, `flipCell` |
+//! | 2. neighbours | `detection.rs` | the Verlet list is rebuilt when needed; candidates not yet interacting (the pending list) that are within the detection distance become interactions | `InsertionSortCollider` + `Ig2` |
+//! | 3. pair forces | `pair_loop.rs` | geometry and law for every interaction, in parallel; each pair writes only its own record | `InteractionLoop` |
+//! | 4–5. gather and integration | `gather.rs` | each body sums its pairs' forces and torques in interaction order (the same bits for any number of threads), then the integrator moves it, in one pass | `NewtonIntegrator` |
+//! | — | `storage.rs` | the interactions and their per-pair records: the sorted storage, the fresh interactions, compaction, adjacency rows; interactions the law ended leave it after the step | `InteractionContainer` |
+//!
+//! Observables are sampled by the caller after the step, as YADE's recorder does.
+
+mod detection;
+mod gather;
+mod pair_loop;
+mod storage;
+
+use crate::cell::{int_mat_vec, inverse_flip, PeriodicCell};
+use crate::config::scene::Scene;
+use crate::error::Error;
+use crate::integrator::{Integrator, Newton};
+use crate::interactions::Interaction;
+use crate::law::kernel::Kernel;
+use crate::law::{
+    FluidParams, LawEvents, LubricationLaw, LubricationState, Material, PairObservables,
+};
+use crate::neighbors::NeighborList;
+use crate::particles::Particles;
+use crate::self_coupling::{PairCoupling, SelfBlock};
+use crate::vec3::Vec3;
+
+use detection::Pending;
+use storage::Storage;
+
+/// Bodies per task of the gather, and the granularity of the sections of bodies that each
+/// thread starts on (the pair loop's sections follow them).
+const BODY_BLOCK: usize = 32;
+
+/// A pair's viscous coefficients with its normal (implicit integrator).
+type NormalCoupling = (PairCoupling, Vec3);
+
+/// Counters of what the engine did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EngineCounters {
+    /// Interactions created.
+    pub created: u64,
+    /// Interactions ended by the law.
+    pub ended: u64,
+    /// Cell flips.
+    pub flips: u64,
+    /// Pair steps done on the common path of the kernel's batch step ([`crate::law::batch`]);
+    /// the others went through the scalar kernel.
+    pub batched: u64,
+}
+
+/// Everything a run needs to continue bit for bit: the state without the neighbour list and
+/// the storage layout, which do not change the results (`tests/engine.rs`).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Snapshot {
+    cell: PeriodicCell,
+    particles: Particles,
+    interactions: Vec<Interaction>,
+    observed: Vec<PairObservables>,
+    law: LubricationLaw,
+    fluid: FluidParams,
+    material: Material,
+    detection_factor: f64,
+    flip: bool,
+    skin: f64,
+    newton: Newton,
+    integrator: Integrator,
+    dt: f64,
+    iter: u64,
+    time: f64,
+    events: LawEvents,
+    counters: EngineCounters,
+}
+
+/// The whole state of a run.
+pub struct Simulation {
+    /// The periodic cell.
+    pub cell: PeriodicCell,
+    /// The spheres.
+    pub particles: Particles,
+    /// The interactions and their per-pair records ([`storage`]).
+    store: Storage,
+    /// Per body, this step's force and torque sums, when the pair loop made them (`sums_made`:
+    /// on one thread, the pair loop's serial path).
+    sums: (Vec<Vec3>, Vec<Vec3>),
+    /// This step's pair loop made the sums.
+    sums_made: bool,
+    /// The candidates that are not interactions: the only ones stage 2 tests.
+    pending: Pending,
+    /// Candidate pairs.
+    pub neighbors: NeighborList,
+    /// The law.
+    pub law: LubricationLaw,
+    /// The pair-step kernel, selected from `law`, `fluid` and `material` when the simulation
+    /// is built ([`Kernel::select`]); select it again after changing any of them.
+    pub kernel: Kernel,
+    /// Fluid parameters (Ip2).
+    pub fluid: FluidParams,
+    /// Material of every sphere.
+    pub material: Material,
+    /// Detection factor.
+    pub detection_factor: f64,
+    /// Whether the cell flips automatically.
+    pub flip: bool,
+    /// The integrator.
+    pub newton: Newton,
+    /// Explicit (YADE's) or with each sphere's own viscous coupling implicit.
+    pub integrator: Integrator,
+    /// Per body, the 6×6 self-coupling block of this step (implicit integrator only).
+    self_blocks: Vec<SelfBlock>,
+    /// Per interaction (sorted storage, then fresh), this step's viscous coefficients and
+    /// normal (implicit integrator only; kept to reuse the allocation).
+    couplings: (Vec<NormalCoupling>, Vec<NormalCoupling>),
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Index of the next step (YADE `O.iter`).
+    pub iter: u64,
+    /// Time at the start of the next step (YADE `O.time`) \[s\].
+    pub time: f64,
+    /// Warnings YADE would print, counted.
+    pub events: LawEvents,
+    /// Engine counters.
+    pub counters: EngineCounters,
+    /// Whether the next steps write every pair's observer-only outputs — its normal force and
+    /// the parts of its force, its deflection and damping coefficients (read by the stress
+    /// decomposition, the time stepper and the implicit integrator, always written for the
+    /// latter). On by
+    /// default; a driver that samples stresses only on some steps turns it off for the others
+    /// (the batch step then leaves those outputs as they were: cheaper in memory traffic, and
+    /// the dynamics is the same bit for bit).
+    pub observe_parts: bool,
+}
+
+impl Simulation {
+    /// Set up a scene at step 0 with time step `dt`.
+    pub fn from_scene(scene: &Scene, dt: f64) -> Self {
+        let mut particles = Particles::default();
+        for s in &scene.spheres {
+            particles.push(s.pos, s.radius, scene.material.density, s.vel, s.ang_vel);
+        }
+        // Skin: a tenth of the smallest radius (YADE's collider uses half of it as verletDist).
+        let skin = 0.1 * particles.min_radius();
+        Self::from_snapshot(Snapshot {
+            cell: PeriodicCell::new(scene.cell.h, scene.cell.vel_grad),
+            particles,
+            interactions: Vec::new(),
+            observed: Vec::new(),
+            law: scene.law,
+            fluid: scene.fluid,
+            material: scene.material,
+            detection_factor: scene.detection_factor,
+            flip: scene.cell.flip,
+            skin,
+            newton: Newton::new(scene.cell.homo_deform),
+            integrator: scene.run.integrator,
+            dt,
+            iter: 0,
+            time: 0.0,
+            events: LawEvents::default(),
+            counters: EngineCounters::default(),
+        })
+    }
+
+    /// Advance one step.
+    pub fn step(&mut self) -> Result<(), Error> {
+        let dt = self.dt;
+        self.update_cell(dt);
+        self.detect_new_interactions();
+        self.compute_pair_forces()?;
+        self.gather_and_integrate(dt);
+        self.drop_ended();
+        self.time += dt;
+        self.iter += 1;
+        Ok(())
+    }
+
+    /// A snapshot of the state, for checkpoints (compacts the storage first).
+    pub fn snapshot(&mut self) -> Snapshot {
+        self.compact();
+        Snapshot {
+            cell: self.cell.clone(),
+            particles: self.particles.clone(),
+            interactions: self.store.interactions.clone(),
+            observed: self.store.observed.clone(),
+            law: self.law,
+            fluid: self.fluid,
+            material: self.material,
+            detection_factor: self.detection_factor,
+            flip: self.flip,
+            skin: self.neighbors.skin,
+            newton: self.newton.clone(),
+            integrator: self.integrator,
+            dt: self.dt,
+            iter: self.iter,
+            time: self.time,
+            events: self.events,
+            counters: self.counters,
+        }
+    }
+
+    /// Continue from a snapshot (also the start of a scene: [`Simulation::from_scene`]).
+    pub fn from_snapshot(s: Snapshot) -> Self {
+        let mut sim = Self {
+            cell: s.cell,
+            particles: s.particles,
+            store: Storage::with_fresh(s.interactions, s.observed),
+            sums: Default::default(),
+            sums_made: false,
+            pending: Pending::default(),
+            neighbors: NeighborList::new(s.detection_factor, s.skin),
+            law: s.law,
+            kernel: Kernel::select(&s.law, &s.fluid, &s.material),
+            fluid: s.fluid,
+            material: s.material,
+            detection_factor: s.detection_factor,
+            flip: s.flip,
+            newton: s.newton,
+            integrator: s.integrator,
+            self_blocks: Vec::new(),
+            couplings: Default::default(),
+            dt: s.dt,
+            iter: s.iter,
+            time: s.time,
+            events: s.events,
+            counters: s.counters,
+            observe_parts: true,
+        };
+        sim.compact();
+        sim
+    }
+
+    /// The live interactions, sorted by `(i, j)` (compacts the storage first).
+    pub fn interactions(&mut self) -> &[Interaction] {
+        self.compact();
+        &self.store.interactions
+    }
+
+    /// The live interactions sorted by `(i, j)` with their law states whole — history and
+    /// observer-only outputs joined (compacts the storage first).
+    pub fn states(&mut self) -> Vec<(Interaction, LubricationState)> {
+        self.compact();
+        let joined = self.store.interactions.iter().zip(&self.store.observed);
+        joined
+            .map(|(it, o)| (it.clone(), LubricationState::join(&it.state, o)))
+            .collect()
+    }
+
+    /// Every live interaction, in a fixed order (the sorted storage, then the fresh ones).
+    pub fn live_interactions(&self) -> impl Iterator<Item = &Interaction> {
+        self.live_pairs().map(|(it, _)| it)
+    }
+
+    /// Every live interaction with its observer-only outputs of the last step that wrote
+    /// them (every step with [`Simulation::observe_parts`] on), in the same order as
+    /// [`Simulation::live_interactions`].
+    pub fn live_pairs(&self) -> impl Iterator<Item = (&Interaction, &PairObservables)> {
+        self.store.live_pairs()
+    }
+
+    /// Number of live interactions.
+    pub fn interaction_count(&self) -> usize {
+        self.store.interaction_count()
+    }
+
+    /// Fold the fresh interactions into the sorted storage and drop the dead slots.
+    pub fn compact(&mut self) {
+        self.store.compact();
+    }
+
+    /// Stage 1: the cell moves before any force is computed; a flip re-images interactions.
+    fn update_cell(&mut self, dt: f64) {
+        self.cell.integrate_and_update(dt);
+        if self.flip {
+            if let Some(f) = self.cell.flip() {
+                let inv = inverse_flip(&f);
+                for it in self
+                    .store
+                    .interactions
+                    .iter_mut()
+                    .chain(self.store.fresh.iter_mut())
+                {
+                    it.cell_dist = int_mat_vec(&inv, &it.cell_dist);
+                }
+                self.neighbors
+                    .build(&self.cell.h, &self.particles.pos, &self.particles.radius);
+                self.counters.flips += 1;
+            }
+        }
+    }
+
+    /// Every body's position, velocity, angular velocity, force and torque, as bits (for
+    /// checking that two runs are the same bit for bit).
+    pub fn body_bits(&self) -> Vec<u64> {
+        let p = &self.particles;
+        let mut b = Vec::with_capacity(15 * p.len());
+        for k in 0..p.len() {
+            for v in [
+                &p.pos[k],
+                &p.vel[k],
+                &p.ang_vel[k],
+                &p.force[k],
+                &p.torque[k],
+            ] {
+                b.extend(v.iter().map(|x| x.to_bits()));
+            }
+        }
+        b
+    }
+
+    /// Number of interactions in asperity contact.
+    pub fn contacts(&self) -> usize {
+        self.live_interactions()
+            .filter(|it| it.state.contact)
+            .count()
+    }
+}
