@@ -53,6 +53,35 @@ pub fn for_each_in_sections(bounds: &[usize], work: impl Fn(usize) + Sync) {
     }
 }
 
+/// [`for_each_in_sections`] over owned items: `work(k, item)` gets item `k` of `items` (one per
+/// index of `0..bounds[last]`, typically a disjoint `&mut` chunk of some storage) by value, and
+/// the results come back in item order.
+pub fn map_in_sections<T: Send, R: Send>(
+    bounds: &[usize],
+    items: Vec<T>,
+    work: impl Fn(usize, T) -> R + Sync,
+) -> Vec<R> {
+    use std::sync::Mutex;
+    assert_eq!(
+        items.len(),
+        bounds.last().copied().unwrap_or(0),
+        "one item per index"
+    );
+    let slots: Vec<Mutex<(Option<T>, Option<R>)>> = items
+        .into_iter()
+        .map(|t| Mutex::new((Some(t), None)))
+        .collect();
+    for_each_in_sections(bounds, |k| {
+        let item = slots[k].lock().expect("slot").0.take();
+        let r = work(k, item.expect("each item runs once"));
+        slots[k].lock().expect("slot").1 = Some(r);
+    });
+    slots
+        .into_iter()
+        .map(|s| s.into_inner().expect("slot").1.expect("every item ran"))
+        .collect()
+}
+
 /// Section bounds for `n` items over the pool's threads, each section ending on a multiple of
 /// `align` (or at `n`).
 pub fn sections(n: usize, align: usize) -> Vec<usize> {
@@ -91,6 +120,28 @@ mod tests {
                         runs.iter().map(|r| r.load(Ordering::Relaxed)).collect();
                     assert_eq!(counts, vec![1; n], "bounds {bounds:?}, {threads} threads");
                 }
+            });
+        }
+    }
+
+    /// Every item reaches its own index once, and the results come back in item order.
+    #[test]
+    fn map_hands_each_item_to_its_index() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool");
+            pool.install(|| {
+                let mut data: Vec<usize> = vec![0; 40];
+                let items: Vec<&mut [usize]> = data.chunks_mut(4).collect();
+                let out = map_in_sections(&sections(10, 1), items, |k, chunk| {
+                    chunk.iter_mut().for_each(|x| *x += k + 1);
+                    10 * k
+                });
+                assert_eq!(out, (0..10).map(|k| 10 * k).collect::<Vec<_>>());
+                let expected: Vec<usize> = (0..40).map(|i| i / 4 + 1).collect();
+                assert_eq!(data, expected, "{threads} threads");
             });
         }
     }

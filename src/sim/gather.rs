@@ -1,8 +1,6 @@
 //! Stages 4 and 5, the gather and the integration (YADE's `NewtonIntegrator`): one pass over
 //! the bodies, each summing its pairs' forces and torques in interaction order, then moving.
 
-use std::sync::Mutex;
-
 use rayon::prelude::*;
 
 use crate::integrator::Integrator;
@@ -13,6 +11,17 @@ use crate::self_coupling::{PairCoupling, SelfBlock};
 use crate::vec3::Vec3;
 
 use super::{Simulation, BODY_BLOCK};
+
+/// One block of [`BODY_BLOCK`] bodies, the part of each per-body array the gather writes
+/// (with the implicit integrator, their self-coupling blocks too).
+struct BodyBlock<'a> {
+    pos: &'a mut [Vec3],
+    vel: &'a mut [Vec3],
+    ang_vel: &'a mut [Vec3],
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    self_blocks: Option<&'a mut [SelfBlock]>,
+}
 
 impl Simulation {
     /// Stages 4 and 5, one pass over the bodies: each body sums its pairs' forces and torques
@@ -78,33 +87,44 @@ impl Simulation {
         // the forces it has just computed.
         let n = pos.len();
         let mut self_blocks = self.self_blocks.chunks_mut(BODY_BLOCK);
-        let blocks: Vec<_> = pos
+        let blocks: Vec<BodyBlock<'_>> = pos
             .chunks_mut(BODY_BLOCK)
             .zip(vel.chunks_mut(BODY_BLOCK))
             .zip(ang_vel.chunks_mut(BODY_BLOCK))
-            .zip(
-                force
-                    .chunks_mut(BODY_BLOCK)
-                    .zip(torque.chunks_mut(BODY_BLOCK)),
-            )
-            .map(|block| {
-                let sb = if implicit { self_blocks.next() } else { None };
-                Mutex::new(Some((block, sb)))
+            .zip(force.chunks_mut(BODY_BLOCK))
+            .zip(torque.chunks_mut(BODY_BLOCK))
+            .map(|((((pos, vel), ang_vel), force), torque)| BodyBlock {
+                pos,
+                vel,
+                ang_vel,
+                force,
+                torque,
+                self_blocks: if implicit { self_blocks.next() } else { None },
             })
             .collect();
         let bounds: Vec<usize> = crate::par::sections(n, BODY_BLOCK)
             .iter()
             .map(|b| b.div_ceil(BODY_BLOCK))
             .collect();
-        crate::par::for_each_in_sections(&bounds, |k| {
-            let taken = blocks[k].lock().expect("block").take();
-            let ((((x, v), w), (f, t)), mut sb) = taken.expect("each block runs once");
-            let block = x.iter_mut().zip(v).zip(w).zip(f.iter_mut().zip(t));
-            for (o, (((x, v), w), (f, t))) in block.enumerate() {
+        crate::par::map_in_sections(&bounds, blocks, |k, block| {
+            let BodyBlock {
+                pos,
+                vel,
+                ang_vel,
+                force,
+                torque,
+                mut self_blocks,
+            } = block;
+            let bodies = pos
+                .iter_mut()
+                .zip(vel)
+                .zip(ang_vel)
+                .zip(force.iter_mut().zip(torque));
+            for (o, (((x, v), w), (f, t))) in bodies.enumerate() {
                 let b = k * BODY_BLOCK + o;
                 let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
                 let rows = (b as u32, adj.row(b), fresh_adj.row(b));
-                let self_block = match (sb.as_deref_mut(), sums) {
+                let self_block = match (self_blocks.as_deref_mut(), sums) {
                     (None, Some(sums)) => {
                         (fs, ts) = (sums.0[b], sums.1[b]);
                         None

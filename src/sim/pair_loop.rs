@@ -3,8 +3,6 @@
 //! and its own [`PairForces`]. On one thread (leapfrog) the loop also makes the bodies' force
 //! sums, in the gather's order.
 
-use std::sync::Mutex;
-
 use crate::cell::PeriodicCell;
 use crate::error::{Error, LawError};
 use crate::integrator::Integrator;
@@ -22,8 +20,92 @@ use super::gather::add_pair_force;
 use super::{Simulation, BODY_BLOCK};
 
 /// Interactions per task of the parallel pair loop (fixed, so that nothing depends on the
+/// Interactions per task of the parallel pair loop (fixed, so that nothing depends on the
 /// number of threads).
 const PAIR_CHUNK: usize = 256;
+
+/// A run of interactions with their force records and observer-only outputs, aligned.
+pub(super) struct PairRecords<'a> {
+    /// The interactions (history and parameters).
+    pub(super) interactions: &'a mut [Interaction],
+    /// This step's forces and torques of each.
+    pub(super) forces: &'a mut [PairForces],
+    /// Their observer-only outputs.
+    pub(super) observed: &'a mut [PairObservables],
+}
+
+impl<'a> PairRecords<'a> {
+    /// The records in the pair loop's fixed chunks, each with the index of its first
+    /// interaction.
+    fn chunks(self) -> impl Iterator<Item = (usize, PairRecords<'a>)> {
+        let Self {
+            interactions,
+            forces,
+            observed,
+        } = self;
+        interactions
+            .chunks_mut(PAIR_CHUNK)
+            .zip(forces.chunks_mut(PAIR_CHUNK))
+            .zip(observed.chunks_mut(PAIR_CHUNK))
+            .enumerate()
+            .map(|(c, ((interactions, forces), observed))| {
+                let chunk = PairRecords {
+                    interactions,
+                    forces,
+                    observed,
+                };
+                (c * PAIR_CHUNK, chunk)
+            })
+    }
+}
+
+/// What the pair loop reads and never writes: the bodies, the cell, the law's settings, the
+/// parameters every pair shares, the scene's kernel, the time step, and whether the
+/// observer-only outputs are written this step.
+#[derive(Clone, Copy)]
+struct PairContext<'a> {
+    particles: &'a Particles,
+    cell: &'a PeriodicCell,
+    law: &'a LubricationLaw,
+    shared: &'a SharedParams,
+    kernel: &'a Kernel,
+    dt: f64,
+    observe: bool,
+}
+
+/// What the pair loop over one storage (or one chunk of it) reports.
+#[derive(Debug, Default)]
+struct LoopReport {
+    /// Warning counts.
+    events: LawEvents,
+    /// The first law error, with the index of its interaction in the storage.
+    first_error: Option<(usize, LawError)>,
+    /// The keys of the interactions the law ended, in storage order.
+    ended: Vec<(u32, u32)>,
+    /// How many pair steps the batch step took.
+    batched: u64,
+}
+
+impl LoopReport {
+    /// This report followed by `later`'s (a later chunk of the same storage): the counts
+    /// added, the first error kept, the ended keys in storage order.
+    fn then(mut self, later: LoopReport) -> LoopReport {
+        self.events.add(&later.events);
+        self.first_error = match (self.first_error, later.first_error) {
+            (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
+            (x, y) => x.or(y),
+        };
+        self.ended.extend(later.ended);
+        self.batched += later.batched;
+        self
+    }
+}
+
+/// The force and torque sums of every body, which the one-thread pair loop makes.
+struct BodySums<'a> {
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+}
 
 impl Simulation {
     /// Stage 3: geometry and law for every interaction, in parallel over fixed chunks; each
@@ -48,34 +130,43 @@ impl Simulation {
         self.store
             .fresh_forces
             .resize(self.store.fresh.len(), PairForces::default());
-        let (p, cell, dt) = (&self.particles, &self.cell, self.dt);
         let shared = SharedParams::new(&self.material, &self.fluid);
-        let law = (&self.law, &shared, &self.kernel);
-        let observe = self.observe_parts || self.integrator == Integrator::Implicit;
-        let main = (
-            &mut self.store.interactions[..],
-            &mut self.store.forces[..],
-            &mut self.store.observed[..],
-        );
-        let fresh = (
-            &mut self.store.fresh[..],
-            &mut self.store.fresh_forces[..],
-            &mut self.store.fresh_observed[..],
-        );
+        let cx = PairContext {
+            particles: &self.particles,
+            cell: &self.cell,
+            law: &self.law,
+            shared: &shared,
+            kernel: &self.kernel,
+            dt: self.dt,
+            observe: self.observe_parts || self.integrator == Integrator::Implicit,
+        };
+        let main = PairRecords {
+            interactions: &mut self.store.interactions[..],
+            forces: &mut self.store.forces[..],
+            observed: &mut self.store.observed[..],
+        };
+        let fresh = PairRecords {
+            interactions: &mut self.store.fresh[..],
+            forces: &mut self.store.fresh_forces[..],
+            observed: &mut self.store.fresh_observed[..],
+        };
         let (main, fresh) = if self.sums_made {
-            let sums = (&mut self.sums.0[..], &mut self.sums.1[..]);
-            serial_pair_forces(main, fresh, sums, p, cell, law, (dt, observe))
+            let sums = BodySums {
+                force: &mut self.sums.0[..],
+                torque: &mut self.sums.1[..],
+            };
+            serial_pair_forces(main, fresh, sums, &cx)
         } else {
             let sections = crate::par::sections(n, BODY_BLOCK);
-            pair_forces(main, fresh, &sections, p, cell, law, (dt, observe))
+            pair_forces(main, fresh, &sections, &cx)
         };
-        self.events.add(&main.0);
-        self.events.add(&fresh.0);
-        self.store.newly_ended = (main.2.len(), fresh.2.len());
-        self.store.ended_keys = main.2;
-        self.store.ended_keys.extend_from_slice(&fresh.2);
-        self.counters.batched += main.3 + fresh.3;
-        if let Some((_, source)) = main.1.or(fresh.1) {
+        self.events.add(&main.events);
+        self.events.add(&fresh.events);
+        self.store.newly_ended = (main.ended.len(), fresh.ended.len());
+        self.store.ended_keys = main.ended;
+        self.store.ended_keys.extend_from_slice(&fresh.ended);
+        self.counters.batched += main.batched + fresh.batched;
+        if let Some((_, source)) = main.first_error.or(fresh.first_error) {
             return Err(Error::Law {
                 step: self.iter,
                 source,
@@ -91,14 +182,12 @@ impl Simulation {
 /// additions of the gather ([`add_pair_force`]) in the order of its rows, hence the same bits.
 /// The sorted storage's per-pair force records are neither written nor read.
 fn serial_pair_forces(
-    (inter, _, obs): PairChunk<'_>,
-    fresh: PairChunk<'_>,
-    (force, torque): BodySums<'_>,
-    p: &Particles,
-    cell: &PeriodicCell,
-    law: LawParts<'_>,
-    (dt, observe): (f64, bool),
-) -> (ChunkResult, ChunkResult) {
+    main: PairRecords<'_>,
+    fresh: PairRecords<'_>,
+    sums: BodySums<'_>,
+    cx: &PairContext<'_>,
+) -> (LoopReport, LoopReport) {
+    let BodySums { force, torque } = sums;
     force.fill(Vec3::zeros());
     torque.fill(Vec3::zeros());
     let mut add = |it: &Interaction, pf: &PairForces| {
@@ -106,24 +195,32 @@ fn serial_pair_forces(
         add_pair_force(&mut force[i], &mut torque[i], pf, true);
         add_pair_force(&mut force[j], &mut torque[j], pf, false);
     };
-    let (fresh_inter, fresh_out, fresh_obs) = fresh;
-    let fresh_result = pair_forces_chunk(
-        0,
-        (fresh_inter, fresh_out, fresh_obs),
-        p,
-        cell,
-        law,
-        (dt, observe),
-    );
+    let PairRecords {
+        interactions: fresh_inter,
+        forces: fresh_out,
+        observed: fresh_obs,
+    } = fresh;
+    let fresh_chunk = PairRecords {
+        interactions: &mut *fresh_inter,
+        forces: &mut *fresh_out,
+        observed: fresh_obs,
+    };
+    let fresh_result = pair_forces_chunk(0, fresh_chunk, cx);
     let mut pending = fresh_inter.iter().zip(fresh_out.iter()).peekable();
     let mut scratch = [PairForces::default(); PAIR_CHUNK];
-    let mut main_result = no_result();
-    let chunks = inter.chunks_mut(PAIR_CHUNK).zip(obs.chunks_mut(PAIR_CHUNK));
+    let mut main_result = LoopReport::default();
+    let chunks = main
+        .interactions
+        .chunks_mut(PAIR_CHUNK)
+        .zip(main.observed.chunks_mut(PAIR_CHUNK));
     for (c, (inter, obs)) in chunks.enumerate() {
         let computed = &mut scratch[..inter.len()];
-        let chunk = (&mut *inter, &mut *computed, obs);
-        let r = pair_forces_chunk(c * PAIR_CHUNK, chunk, p, cell, law, (dt, observe));
-        main_result = combine(main_result, r);
+        let chunk = PairRecords {
+            interactions: &mut *inter,
+            forces: &mut *computed,
+            observed: obs,
+        };
+        main_result = main_result.then(pair_forces_chunk(c * PAIR_CHUNK, chunk, cx));
         for (it, pf) in inter.iter().zip(computed.iter()) {
             while let Some((f, fpf)) = pending.next_if(|(f, _)| f.key() < it.key()) {
                 add(f, fpf);
@@ -137,152 +234,82 @@ fn serial_pair_forces(
     (main_result, fresh_result)
 }
 
-/// The force and torque sums of the bodies.
-type BodySums<'a> = (&'a mut [Vec3], &'a mut [Vec3]);
-
 /// The pair loop over both storages (the sorted one, then the fresh interactions), in fixed
-/// chunks, as one parallel loop: for each storage the warning counts, the first law error,
-/// and the interactions the law ended. `law` is the law's settings with the scene's kernel.
-/// Each thread starts on the chunks whose first bodies are in its section of the bodies
-/// (`body_sections`, [`crate::par::for_each_in_sections`]), the same section whose bodies it
-/// then gathers and moves: from step to step a thread keeps its records, its bodies and their
-/// forces in its own core's cache (on two threads a tenth off the step).
+/// chunks, as one parallel loop: a report for each storage. Each thread starts on the chunks
+/// whose first bodies are in its section of the bodies (`body_sections`,
+/// [`crate::par::map_in_sections`]), the same section whose bodies it then gathers and moves:
+/// from step to step a thread keeps its records, its bodies and their forces in its own core's
+/// cache (on two threads a tenth off the step).
 fn pair_forces(
-    main: PairChunk<'_>,
-    fresh: PairChunk<'_>,
+    main: PairRecords<'_>,
+    fresh: PairRecords<'_>,
     body_sections: &[usize],
-    p: &Particles,
-    cell: &PeriodicCell,
-    law: LawParts<'_>,
-    (dt, observe): (f64, bool),
-) -> (ChunkResult, ChunkResult) {
+    cx: &PairContext<'_>,
+) -> (LoopReport, LoopReport) {
     // The sections of the chunks: where each section of the bodies starts among the sorted
     // interactions (whose rows are their first bodies'); the fresh chunks close the last one.
-    let total = main.0.len().div_ceil(PAIR_CHUNK) + fresh.0.len().div_ceil(PAIR_CHUNK);
+    let n_main = main.interactions.len().div_ceil(PAIR_CHUNK);
+    let total = n_main + fresh.interactions.len().div_ceil(PAIR_CHUNK);
     let mut bounds: Vec<usize> = body_sections
         .iter()
-        .map(|&b| main.0.partition_point(|it| (it.i as usize) < b) / PAIR_CHUNK)
+        .map(|&b| main.interactions.partition_point(|it| (it.i as usize) < b) / PAIR_CHUNK)
         .collect();
     bounds[0] = 0;
     *bounds.last_mut().expect("at least one section") = total;
-    let chunks: Vec<_> = storage_chunks(main, false)
-        .chain(storage_chunks(fresh, true))
-        .map(|c| Mutex::new(Some(c)))
-        .collect();
-    let results: Vec<Mutex<Option<(bool, ChunkResult)>>> =
-        (0..total).map(|_| Mutex::new(None)).collect();
-    crate::par::for_each_in_sections(&bounds, |k| {
-        let taken = chunks[k].lock().expect("chunk").take();
-        let (is_fresh, first, chunk) = taken.expect("each chunk runs once");
-        let r = pair_forces_chunk(first, chunk, p, cell, law, (dt, observe));
-        *results[k].lock().expect("result") = Some((is_fresh, r));
+    let chunks: Vec<_> = main.chunks().chain(fresh.chunks()).collect();
+    let reports = crate::par::map_in_sections(&bounds, chunks, |_, (first, chunk)| {
+        pair_forces_chunk(first, chunk, cx)
     });
-    let (mut m, mut f) = (no_result(), no_result());
-    for r in results {
-        let (is_fresh, r) = r.into_inner().expect("result").expect("every chunk ran");
-        if is_fresh {
-            f = combine(f, r);
+    let (mut m, mut f) = (LoopReport::default(), LoopReport::default());
+    for (k, r) in reports.into_iter().enumerate() {
+        if k < n_main {
+            m = m.then(r);
         } else {
-            m = combine(m, r);
+            f = f.then(r);
         }
     }
     (m, f)
 }
 
-/// One storage's interactions and their output records in the pair loop's fixed chunks, each
-/// with whether the storage is the fresh one and the index of its first interaction.
-fn storage_chunks<'a>(
-    (inter, out, obs): PairChunk<'a>,
-    is_fresh: bool,
-) -> impl Iterator<Item = (bool, usize, PairChunk<'a>)> {
-    inter
-        .chunks_mut(PAIR_CHUNK)
-        .zip(out.chunks_mut(PAIR_CHUNK))
-        .zip(obs.chunks_mut(PAIR_CHUNK))
-        .enumerate()
-        .map(move |(c, ((inter, out), obs))| (is_fresh, c * PAIR_CHUNK, (inter, out, obs)))
-}
-
-/// A chunk of interactions with their output records and observer-only outputs.
-type PairChunk<'a> = (
-    &'a mut [Interaction],
-    &'a mut [PairForces],
-    &'a mut [PairObservables],
-);
-
-/// Two chunk results of one storage, `a` before `b`: the counts added, the first error kept,
-/// the ended keys in storage order.
-fn combine(a: ChunkResult, b: ChunkResult) -> ChunkResult {
-    let (mut ev, ea, mut ended, ba) = a;
-    let (eb_ev, eb, nb, bb) = b;
-    ev.add(&eb_ev);
-    let err = match (ea, eb) {
-        (Some(x), Some(y)) => Some(if x.0 <= y.0 { x } else { y }),
-        (x, y) => x.or(y),
-    };
-    ended.extend(nb);
-    (ev, err, ended, ba + bb)
-}
-
-/// A result that reports nothing: the start of a combination of chunk results.
-fn no_result() -> ChunkResult {
-    (LawEvents::default(), None, Vec::new(), 0)
-}
-
 /// One chunk of the pair loop, its first interaction at index `first` of its storage: through
 /// the kernel's batch step where it has one, else pair by pair.
-fn pair_forces_chunk(
-    first: usize,
-    (inter, out, obs): PairChunk<'_>,
-    p: &Particles,
-    cell: &PeriodicCell,
-    law: LawParts<'_>,
-    (dt, observe): (f64, bool),
-) -> ChunkResult {
-    if let Some(batch) = law.2.batch() {
-        let chunk = (inter, out, obs);
-        return pair_forces_batched(batch, first, chunk, p, cell, law, (dt, observe));
+fn pair_forces_chunk(first: usize, chunk: PairRecords<'_>, cx: &PairContext<'_>) -> LoopReport {
+    if let Some(batch) = cx.kernel.batch() {
+        return pair_forces_batched(batch, first, chunk, cx);
     }
-    let mut acc = no_result();
-    let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
+    let mut acc = LoopReport::default();
+    let records = chunk
+        .interactions
+        .iter_mut()
+        .zip(chunk.forces.iter_mut())
+        .zip(chunk.observed.iter_mut());
     for (k, ((it, f), o)) in records.enumerate() {
         if it.ended {
             *f = PairForces::default();
             continue;
         }
-        scalar_pair(first + k, (it, f, o), p, cell, law, dt, &mut acc);
+        scalar_pair(first + k, (it, f, o), cx, &mut acc);
     }
     acc
 }
 
 /// One live interaction (at `index` of its storage) through the scalar kernel, into the
-/// chunk's result: the first law error, and the key of an interaction the law ended (whose
+/// chunk's report: the first law error, and the key of an interaction the law ended (whose
 /// forces are then zeros).
 fn scalar_pair(
     index: usize,
     (it, f, o): (&mut Interaction, &mut PairForces, &mut PairObservables),
-    p: &Particles,
-    cell: &PeriodicCell,
-    law: LawParts<'_>,
-    dt: f64,
-    (ev, err, ended, _): &mut ChunkResult,
+    cx: &PairContext<'_>,
+    acc: &mut LoopReport,
 ) {
-    if let Err(e) = pair_step(it, f, o, p, cell, law, dt, ev) {
-        err.get_or_insert((index, e));
+    if let Err(e) = pair_step(it, f, o, cx, &mut acc.events) {
+        acc.first_error.get_or_insert((index, e));
     }
     if it.ended {
         *f = PairForces::default();
-        ended.push(it.key());
+        acc.ended.push(it.key());
     }
 }
-
-/// The law's settings, the parameters every pair shares, and the scene's kernel.
-type LawParts<'a> = (&'a LubricationLaw, &'a SharedParams, &'a Kernel);
-
-/// What the pair loop over one storage (or one chunk of it) reports: warning counts, the first
-/// law error with its index, the keys of the interactions the law ended, how many pair steps
-/// the batch step took.
-type ChunkResult = (LawEvents, Option<(usize, LawError)>, Vec<(u32, u32)>, u64);
 
 /// One chunk of the pair loop through the kernel's batch step ([`crate::law::batch`]): batches
 /// of [`BATCH`] interactions, then the scalar kernel for the pairs a batch left off its common
@@ -290,39 +317,44 @@ type ChunkResult = (LawEvents, Option<(usize, LawError)>, Vec<(u32, u32)>, u64);
 fn pair_forces_batched(
     batch: BatchStep,
     first: usize,
-    (inter, out, obs): PairChunk<'_>,
-    p: &Particles,
-    cell: &PeriodicCell,
-    law: LawParts<'_>,
-    (dt, observe): (f64, bool),
-) -> ChunkResult {
-    let mut acc = no_result();
-    let cx = BatchContext {
-        law: law.0,
-        shared: law.1,
-        particles: p,
-        cell,
-        dt,
-        observe,
+    chunk: PairRecords<'_>,
+    cx: &PairContext<'_>,
+) -> LoopReport {
+    let mut acc = LoopReport::default();
+    let bcx = BatchContext {
+        law: cx.law,
+        shared: cx.shared,
+        particles: cx.particles,
+        cell: cx.cell,
+        dt: cx.dt,
+        observe: cx.observe,
     };
+    let PairRecords {
+        interactions,
+        forces,
+        observed,
+    } = chunk;
     LANES.with_borrow_mut(|lanes| {
-        let chunks = inter.chunks_mut(BATCH).zip(out.chunks_mut(BATCH));
-        for (b, ((inter, out), obs)) in chunks.zip(obs.chunks_mut(BATCH)).enumerate() {
+        let chunks = interactions
+            .chunks_mut(BATCH)
+            .zip(forces.chunks_mut(BATCH))
+            .zip(observed.chunks_mut(BATCH));
+        for (b, ((inter, out), obs)) in chunks.enumerate() {
             let mut scalar = [false; BATCH];
             let scalar = &mut scalar[..inter.len()];
-            batch(&cx, inter, out, obs, lanes, scalar);
+            batch(&bcx, inter, out, obs, lanes, scalar);
             let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
             for (k, ((it, f), o)) in records.enumerate() {
                 if !scalar[k] {
                     if it.ended {
                         *f = PairForces::default();
                     } else {
-                        acc.3 += 1;
+                        acc.batched += 1;
                     }
                     continue;
                 }
                 let index = first + b * BATCH + k;
-                scalar_pair(index, (it, f, o), p, cell, law, dt, &mut acc);
+                scalar_pair(index, (it, f, o), cx, &mut acc);
             }
         }
     });
@@ -337,18 +369,15 @@ thread_local! {
 
 /// One interaction's step: geometry, then the law, by the scene's kernel; results go to the
 /// history and to `out`.
-#[allow(clippy::too_many_arguments)]
 fn pair_step(
     it: &mut Interaction,
     out: &mut PairForces,
     obs: &mut PairObservables,
-    p: &Particles,
-    cell: &PeriodicCell,
-    (law, shared, kernel): LawParts<'_>,
-    dt: f64,
+    cx: &PairContext<'_>,
     events: &mut LawEvents,
 ) -> Result<(), LawError> {
     let (i, j) = (it.i as usize, it.j as usize);
+    let p = cx.particles;
     let input = PairInput {
         motion: BodyMotion {
             pos1: p.pos[i],
@@ -360,14 +389,16 @@ fn pair_step(
         },
         radius1: p.radius[i],
         radius2: p.radius[j],
-        cell,
+        cell: cx.cell,
         cell_dist: it.cell_dist,
-        dt,
+        dt: cx.dt,
     };
-    let params = PairParams::of_pair(&it.params, input.radius1, input.radius2, shared);
+    let params = PairParams::of_pair(&it.params, input.radius1, input.radius2, cx.shared);
     // The law works on its whole state: the record's history joined with the outputs.
     let mut state = LubricationState::join(&it.state, obs);
-    let outcome = kernel.step(law, &input, &params, &mut state, &mut it.normal, events);
+    let outcome = cx
+        .kernel
+        .step(cx.law, &input, &params, &mut state, &mut it.normal, events);
     (it.state, *obs) = state.split();
     match outcome? {
         LawOutcome::Applied {
