@@ -128,9 +128,6 @@ impl ScGeom {
 
     /// Carry a tangential vector into the current tangent plane (`ScGeom::rotate`).
     pub fn rotate(&self, v: &Vec3) -> Vec3 {
-        let mut r = *v;
-        r -= cross(&r, &self.orthonormal_axis);
-        r -= cross(&r, &self.twist_axis);
-        r
+        crate::law::formulas::rotate_with_pair(*v, &self.orthonormal_axis, &self.twist_axis)
     }
 }

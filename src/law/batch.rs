@@ -22,7 +22,7 @@
 //! for scenes with a fluid (η > 0) and resolution 0, the paper's case; other scenes use the
 //! scalar kernels throughout.
 
-use super::{libm_log, LubricationLaw, PairObservables, Resolution, SharedParams};
+use super::{formulas, libm_log, LubricationLaw, PairObservables, Resolution, SharedParams};
 use crate::cell::PeriodicCell;
 use crate::interactions::{Interaction, PairForces};
 use crate::particles::Particles;
@@ -479,25 +479,20 @@ fn normal_lane<const GENERAL: bool>(
     let (nu, k_n, keps) = (l.nun[k] * 3. / 2., l.kn[k], l.keps[k]);
     let eps = 2. * l.eps[k] * a;
     let with_contact = u_prev < 2. * l.eps[k] * a;
-    let (keff, un_eff) = if GENERAL && with_contact {
-        (k_n + keps, (k_n * un + keps * eps) / (k_n + keps))
-    } else {
-        (k_n, un)
-    };
+    let (keff, un_eff) = formulas::effective_spring(k_n, keps, eps, un, GENERAL && with_contact);
     let w = nu / (dt * keff);
-    let b = w / theta - un_eff;
-    let cc = (-l.prev_dot_u[k] * (1. - theta) / keff - w * u_prev) / theta;
+    let (b, cc) = formulas::theta_quadratic(w, theta, keff, un_eff, l.prev_dot_u[k], u_prev);
     let delta = b * b - 4. * cc;
     // The first-order roots where |c| ≪ Δ, else the quadratic formula (the scalar port's
     // choice).
-    let first_order = -cc < 1e-12 * delta;
-    let (rr0, rr1) = if GENERAL && first_order {
-        (-cc / b, cc / b)
+    let first_order = formulas::first_order_regime(cc, delta);
+    let rr = if GENERAL && first_order {
+        formulas::first_order_roots(b, cc)
     } else {
-        let sqrt_delta = delta.sqrt();
-        (0.5 * (-b + sqrt_delta), 0.5 * (-b - sqrt_delta))
+        formulas::quadratic_roots(b, delta)
     };
-    let first_root_kept = ((rr0 - u_prev).abs() < (rr1 - u_prev).abs()) & (rr0 > 0.) | (rr1 <= 0.);
+    let rr0 = rr[0];
+    let first_root_kept = formulas::first_root_kept(rr, u_prev);
     let u = rr0;
     let has_contact = u < eps;
     l.fast[k] = l.on_path[k]
@@ -506,9 +501,9 @@ fn normal_lane<const GENERAL: bool>(
         & (rr0 > 0.)
         & first_root_kept
         & (has_contact == with_contact);
-    l.new_prev_dot_u[k] = keff * u * (un_eff - u);
+    l.new_prev_dot_u[k] = formulas::dot_u_memory(keff, u, un_eff);
     l.new_u[k] = u;
-    l.force[k] = k_n * (un - u);
+    l.force[k] = formulas::spring_force(k_n, un, u);
     l.contact[k] = u < 2. * l.eps[k] * a;
     !GENERAL & (with_contact | first_order)
 }
@@ -605,44 +600,33 @@ fn tangential_lane<
     let pd = l.penetration_depth[k];
     let mut shear_force = Vec3::zeros();
     if T {
-        // ν_t (tangential_dashpot), with ln(2a + u) and ln u from the logarithm stage.
-        let nut = PI * l.eta[k] / 2. * (-2. * a + (2. * a + u) * (l.ln_2a_u[k] - l.ln_u[k]));
-        let prev = get(&l.prev_shear_force, k);
-        // ScGeom::rotate
-        let mut ft_prev = prev;
-        ft_prev -= cross(&ft_prev, &get(&l.orthonormal_axis, k));
-        ft_prev -= cross(&ft_prev, &get(&l.twist_axis, k));
-        let dus = get(&l.shear_inc, k);
-        let kt = l.ks[k];
-        let free = (ft_prev + dus * kt) * nut / (nut + kt * dt);
-        let (ft, contact_part, lubrication_part, slip) = if CONTACT && l.contact[k] {
-            // The two contact cases: below the Coulomb limit, and at it (slip).
-            let trial = ft_prev + dus * kt;
-            let limit = if F {
-                let fc = l.keps[k] * (u - 2. * l.eps[k] * a);
-                norm(&(normal * fc)) * l.mum[k].max(0.)
+        // ν_t, with ln(2a + u) and ln u from the logarithm stage.
+        let nut = formulas::tangential_dashpot(l.eta[k], a, u, l.ln_2a_u[k], l.ln_u[k]);
+        let ft_prev = formulas::rotate_with_pair(
+            get(&l.prev_shear_force, k),
+            &get(&l.orthonormal_axis, k),
+            &get(&l.twist_axis, k),
+        );
+        // The two contact cases, below the Coulomb limit and at it, only where CONTACT.
+        let coulomb = (CONTACT && l.contact[k]).then(|| {
+            if F {
+                let fc = formulas::asperity_force(l.keps[k], u, 2. * l.eps[k] * a);
+                formulas::coulomb_limit(&(normal * fc), l.mum[k])
             } else {
                 0.
-            };
-            if norm(&trial) > limit {
-                let capped = trial * (limit / norm(&trial));
-                let slipping = ((capped * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut);
-                (slipping, capped, dus * nut / dt, true)
-            } else {
-                (trial, trial, Vec3::zeros(), false)
             }
-        } else {
-            (free, Vec3::zeros(), free, false)
-        };
-        put(&mut l.shear_contact_force, k, contact_part);
-        put(&mut l.shear_lubrication_force, k, lubrication_part);
-        l.slip[k] = slip;
+        });
+        let dus = get(&l.shear_inc, k);
+        let ft = formulas::maxwell_step(ft_prev, dus, l.ks[k], nut, dt, coulomb, false);
+        put(&mut l.shear_contact_force, k, ft.contact);
+        put(&mut l.shear_lubrication_force, k, ft.lubrication);
+        l.slip[k] = ft.slip;
         l.nut[k] = nut;
-        shear_force = ft;
+        shear_force = ft.force;
     }
     put(&mut l.shear_force, k, shear_force);
     // Kept by the pair where ν_n = 0 (written back in `scatter` only where ν_n > 0).
-    l.cn[k] = 3. / 2. * l.nun[k] / u;
+    l.cn[k] = formulas::normal_damping(l.nun[k], u);
     if !(T || R || W) {
         put(&mut l.torque1, k, Vec3::zeros());
         put(&mut l.torque2, k, Vec3::zeros());
@@ -651,24 +635,29 @@ fn tangential_lane<
     let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
     if R || W {
         let rel = get(&l.ang_vel2, k) - get(&l.ang_vel1, k);
-        let twist_vel = normal * dot(&rel, &normal);
-        let roll_vel = rel - twist_vel;
+        let (roll_vel, twist_vel) = formulas::roll_and_twist(rel, &normal);
         // YADE applies the lubrication torques only where u < a.
         let near = a > u;
         let log_ratio = l.ln_a[k] - l.ln_u[k];
-        let nun = l.nun[k];
+        let (c_roll, c_twist) = formulas::roll_twist_coefficients(l.nun[k], a, u, log_ratio);
         if R {
-            let roll = roll_vel * (nun * (3. / 2. * a + 63. / 500. * u) * log_ratio);
-            cr = if near { roll } else { Vec3::zeros() };
+            cr = if near {
+                roll_vel * c_roll
+            } else {
+                Vec3::zeros()
+            };
         }
         if W {
-            let twist = twist_vel * (nun * u * log_ratio);
-            ct = if near { twist } else { Vec3::zeros() };
+            ct = if near {
+                twist_vel * c_twist
+            } else {
+                Vec3::zeros()
+            };
         }
     }
-    let arm = cross(&shear_force, &normal);
-    put(&mut l.torque1, k, arm * (-(r1 - pd / 2.)) + cr + ct);
-    put(&mut l.torque2, k, arm * (-(r2 - pd / 2.)) - cr - ct);
+    let (t1, t2) = formulas::torques(&shear_force, &normal, (r1, r2, pd), cr, ct);
+    put(&mut l.torque1, k, t1);
+    put(&mut l.torque2, k, t2);
 }
 
 /// Write the common-path lanes back to their interactions and output records; flag the others

@@ -439,7 +439,7 @@ fn shear_and_torques<const T: bool, const R: bool, const W: bool, const F: bool,
         LubricationLaw::no_shear_force(s);
     }
     if p.nun > 0. {
-        s.cn = 3. / 2. * p.nun / s.u;
+        s.cn = super::formulas::normal_damping(p.nun, s.u);
     }
     if !(T || roll || twist) {
         return (Vec3::zeros(), Vec3::zeros());
@@ -488,7 +488,7 @@ fn shear_and_torques_log<
         LubricationLaw::no_shear_force(s);
     }
     if p.nun > 0. {
-        s.cn = 3. / 2. * p.nun / s.u;
+        s.cn = super::formulas::normal_damping(p.nun, s.u);
     }
     if !(T || roll || twist) {
         return (Vec3::zeros(), Vec3::zeros());

@@ -18,6 +18,7 @@
 //! to the last bits; where an operation looks odd, it is because YADE does it that way.
 
 pub mod batch;
+pub mod formulas;
 pub mod kernel;
 pub mod libm_log;
 pub mod normal;

@@ -11,7 +11,7 @@
 //! `pkg/dem/Lubrication.cpp`, keeping its control flow (sub-stepping, fallbacks, contact switches)
 //! and its order of floating-point operations.
 
-use super::{LawEvents, LubricationLaw, LubricationState, PairParams, Resolution};
+use super::{formulas, LawEvents, LubricationLaw, LubricationState, PairParams, Resolution};
 use crate::error::LawError;
 use crate::geometry::ScGeom;
 
@@ -89,7 +89,7 @@ impl LubricationLaw {
         s.normal_force = geom.normal * force;
         s.contact = s.u < 2. * p.eps * a;
         let fc = if s.contact {
-            p.keps * (s.u - 2. * p.eps * a)
+            formulas::asperity_force(p.keps, s.u, 2. * p.eps * a)
         } else {
             0.
         };
@@ -116,18 +116,11 @@ impl LubricationLaw {
         events: &mut LawEvents,
     ) -> Result<f64, LawError> {
         let (k, keps, eps, nu, theta) = (c.k, c.keps, c.eps, c.nu, self.theta);
-        let (keff, un_eff) = if with_contact {
-            (k + keps, (k * un_curr + keps * eps) / (k + keps))
-        } else {
-            (k, un_curr)
-        };
+        let (keff, un_eff) = formulas::effective_spring(k, keps, eps, un_curr, with_contact);
         let w = nu / (dt * keff);
         // u² + b u + c = 0
         let (b, cc) = if depth <= self.max_sub_steps {
-            (
-                w / theta - un_eff,
-                (-m.prev_dot_u * (1. - theta) / keff - w * m.u_prev) / theta,
-            )
+            formulas::theta_quadratic(w, theta, keff, un_eff, m.prev_dot_u, m.u_prev)
         } else {
             (nu / dt / keff - un_eff, -w * m.u_prev) // backward Euler
         };
@@ -135,11 +128,11 @@ impl LubricationLaw {
         let delta = b * b - 4. * cc;
         if delta >= 0. {
             // (−b + √Δ)/2 loses all its digits when |c| ≪ Δ: use the first-order root −c/b.
-            if -cc < 1e-12 * delta {
-                rr = [-cc / b, cc / b];
+            rr = if formulas::first_order_regime(cc, delta) {
+                formulas::first_order_roots(b, cc)
             } else {
-                rr = [0.5 * (-b + delta.sqrt()), 0.5 * (-b - delta.sqrt())];
-            }
+                formulas::quadratic_roots(b, delta)
+            };
         }
         if delta < 0. || rr[0] < 0. {
             if depth < self.max_sub_steps {
@@ -184,22 +177,21 @@ impl LubricationLaw {
         if rr[0] == 0. {
             events.null_gap += 1;
         }
-        let u =
-            if ((rr[0] - m.u_prev).abs() < (rr[1] - m.u_prev).abs() && rr[0] > 0.) || rr[1] <= 0. {
-                rr[0]
-            } else {
-                events.second_root += 1;
-                rr[1]
-            };
+        let u = if formulas::first_root_kept(rr, m.u_prev) {
+            rr[0]
+        } else {
+            events.second_root += 1;
+            rr[1]
+        };
         let has_contact = u < eps;
         if with_contact != has_contact && !force {
             // Redo with the other status, once (`force` avoids ping-pong when u ≈ 2εa).
             return self.integrate_gap_exact(m, un_curr, c, dt, has_contact, depth, true, events);
         }
-        m.prev_dot_u = keff * u * (un_eff - u);
+        m.prev_dot_u = formulas::dot_u_memory(keff, u, un_eff);
         m.un_prev = un_curr;
         m.u_prev = u;
-        Ok(k * (un_curr - u))
+        Ok(formulas::spring_force(k, un_curr, u))
     }
 
     /// Resolution 3: mirrors `normalForce_trpz_adim`.

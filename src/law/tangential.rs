@@ -16,16 +16,16 @@
 //! `shearForce_firstOrder_log`, `computeShearForceAndTorques` and
 //! `computeShearForceAndTorques_log` (YADE `pkg/dem/Lubrication.cpp`).
 
-use super::{BodyMotion, LawEvents, LubricationLaw, LubricationState, PairParams};
+use super::{formulas, BodyMotion, LawEvents, LubricationLaw, LubricationState, PairParams};
 use crate::geometry::ScGeom;
-use crate::vec3::{cross, dot, norm, Vec3};
+use crate::vec3::Vec3;
 use std::f64::consts::PI;
 
 /// The tangential lubrication coefficient ν_t = (π η / 2) [−2a + (2a + u)(ln(2a + u) − ln u)]
 /// [N·s/m] at gap `u` (`ln_u` = ln u), as `computeShearForceAndTorques` evaluates it.
 #[inline]
 pub(super) fn tangential_dashpot(p: &PairParams, u: f64, ln_u: f64, a: f64) -> f64 {
-    PI * p.eta / 2. * (-2. * a + (2. * a + u) * ((2. * a + u).ln() - ln_u))
+    formulas::tangential_dashpot(p.eta, a, u, (2. * a + u).ln(), ln_u)
 }
 
 /// The same with δ = ln(u/a): ν_t = (π η a / 2) [−2 + (2 + e^δ)(ln(2 + e^δ) − δ)], as
@@ -54,39 +54,20 @@ impl LubricationLaw {
         log_variant: bool,
     ) {
         let ft_prev = geom.rotate(&s.shear_force);
-        let dus = geom.shear_inc;
-        let kt = p.ks;
-        s.shear_force = Vec3::zeros();
-        s.shear_lubrication_force = Vec3::zeros();
-        s.shear_contact_force = Vec3::zeros();
         s.cs = nut;
-        s.slip = false;
-        let ft = if s.contact {
-            let mut ft = ft_prev + dus * kt; // trial elastic force
-            s.shear_contact_force = ft;
-            let limit = if FRICTION {
-                norm(&s.normal_contact_force) * p.mum.max(0.)
+        let coulomb = s.contact.then(|| {
+            if FRICTION {
+                formulas::coulomb_limit(&s.normal_contact_force, p.mum)
             } else {
                 0.
-            };
-            if norm(&ft) > limit {
-                ft *= limit / norm(&ft);
-                s.shear_contact_force = ft;
-                ft = if log_variant {
-                    (ft * kt * dt + ft_prev * nut + dus * kt * nut) / (kt * dt + nut)
-                } else {
-                    ((ft * dt + dus * nut) * kt + ft_prev * nut) / (kt * dt + nut)
-                };
-                s.slip = true;
-                s.shear_lubrication_force = dus * nut / dt;
             }
-            ft
-        } else {
-            let ft = (ft_prev + dus * kt) * nut / (nut + kt * dt);
-            s.shear_lubrication_force = ft;
-            ft
-        };
-        s.shear_force = ft;
+        });
+        let ft =
+            formulas::maxwell_step(ft_prev, geom.shear_inc, p.ks, nut, dt, coulomb, log_variant);
+        s.shear_force = ft.force;
+        s.shear_contact_force = ft.contact;
+        s.shear_lubrication_force = ft.lubrication;
+        s.slip = ft.slip;
     }
 
     /// Zero tangential force when tangential lubrication is switched off.
@@ -103,17 +84,13 @@ impl LubricationLaw {
         roll: Vec3,
         twist: Vec3,
     ) -> (Vec3, Vec3) {
-        let arm = cross(shear_force, &geom.normal);
-        let c1 = arm * (-(geom.radius1 - geom.penetration_depth / 2.)) + roll + twist;
-        let c2 = arm * (-(geom.radius2 - geom.penetration_depth / 2.)) - roll - twist;
-        (c1, c2)
+        let arms = (geom.radius1, geom.radius2, geom.penetration_depth);
+        formulas::torques(shear_force, &geom.normal, arms, roll, twist)
     }
 
     /// Relative angular velocity split into its roll (tangent) and twist (normal) parts.
     pub(super) fn roll_and_twist_velocity(geom: &ScGeom, m: &BodyMotion) -> (Vec3, Vec3) {
-        let rel = m.ang_vel2 - m.ang_vel1;
-        let twist = geom.normal * dot(&rel, &geom.normal);
-        (rel - twist, twist)
+        formulas::roll_and_twist(m.ang_vel2 - m.ang_vel1, &geom.normal)
     }
 
     /// Resolutions 0 and 3: mirrors `computeShearForceAndTorques`. Returns the torques on
@@ -146,7 +123,7 @@ impl LubricationLaw {
             Self::no_shear_force(s);
         }
         if p.nun > 0. {
-            s.cn = 3. / 2. * p.nun / s.u;
+            s.cn = formulas::normal_damping(p.nun, s.u);
         }
         let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
         let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
@@ -173,14 +150,12 @@ impl LubricationLaw {
         a: f64,
     ) -> Option<(f64, f64)> {
         if a > u {
-            let log_ratio = p.ln_a - ln_u;
-            let coefficients = (
-                p.nun * (3. / 2. * a + 63. / 500. * u) * log_ratio,
-                p.nun * u * log_ratio,
-            );
-            #[cfg(feature = "mutants")]
-            let coefficients = mutate_roll_twist(coefficients);
-            Some(coefficients)
+            Some(formulas::roll_twist_coefficients(
+                p.nun,
+                a,
+                u,
+                p.ln_a - ln_u,
+            ))
         } else {
             None
         }
@@ -196,13 +171,7 @@ impl LubricationLaw {
         a: f64,
     ) -> Option<(f64, f64)> {
         if delta > 0. {
-            let coefficients = (
-                -p.nun * a * 3. / 2. * (21. / 250. * delta.exp() + 1.) * delta,
-                -p.nun * a * delta.exp() * delta,
-            );
-            #[cfg(feature = "mutants")]
-            let coefficients = mutate_roll_twist(coefficients);
-            Some(coefficients)
+            Some(formulas::roll_twist_coefficients_log(p.nun, a, delta))
         } else {
             None
         }
@@ -230,7 +199,7 @@ impl LubricationLaw {
             Self::no_shear_force(s);
         }
         if p.nun > 0. {
-            s.cn = 3. / 2. * p.nun / s.u;
+            s.cn = formulas::normal_damping(p.nun, s.u);
         }
         let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
         let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
@@ -244,18 +213,4 @@ impl LubricationLaw {
         }
         Self::total_torques(geom, &s.shear_force, cr, ct)
     }
-}
-
-/// The `twist_sign` and `roll_ulp` faults of [`crate::mutants`] on (c_roll, c_twist).
-#[cfg(feature = "mutants")]
-fn mutate_roll_twist((c_roll, c_twist): (f64, f64)) -> (f64, f64) {
-    use crate::mutants::is;
-    (
-        if is("roll_ulp") {
-            c_roll.next_up()
-        } else {
-            c_roll
-        },
-        if is("twist_sign") { -c_twist } else { c_twist },
-    )
 }
