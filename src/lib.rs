@@ -4,32 +4,36 @@
 //! contact (Chèvremont, Bodiguel & Chareyre 2020) in Rust, number for number.
 //!
 //! ## Where things are
+//! Four layers, one folder each, and the law beside them (`docs/architecture.md` draws the
+//! map and one step's data flow).
+//!
 //! | module | holds | YADE counterpart |
 //! |---|---|---|
-//! | [`vec3`] | 3-vectors and 3×3 matrices with Eigen's rounding | Eigen |
-//! | [`cell`] | the periodic cell under a velocity gradient | `Cell` |
-//! | [`geometry`] | sphere–sphere contact geometry | `ScGeom`, `Ig2_Sphere_Sphere_ScGeom` |
-//! | [`law`] | pair parameters, normal resolutions, tangential force, torques; the scene-minimal kernels ([`law::kernel`]) | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
-//! | [`pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
-//! | [`particles`] | spheres as struct-of-arrays | `Body`, `State` |
-//! | [`packing`] | seeded random clouds of non-overlapping spheres | `yade.pack.randomPeriPack` |
-//! | [`neighbors`] | Verlet candidate pairs from cell lists in a sheared cell | `InsertionSortCollider` |
-//! | [`interactions`] | per-pair history, sorted contiguous storage | `Interaction`, `InteractionContainer` |
-//! | [`integrator`] | leapfrog with the homothetic terms | `NewtonIntegrator` |
-//! | [`self_coupling`] | each sphere's own viscous coupling, for the opt-in implicit integrator | — |
-//! | [`timestep`] | fixed dt or the stiffness rule | `GlobalStiffnessTimeStepper` |
-//! | [`stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
-//! | [`sim`] | one time step of a scene, a file per stage: `sim/mod.rs` the cell, `sim/detection.rs` new interactions, `sim/pair_loop.rs` pair forces, `sim/gather.rs` gather and integration, `sim/storage.rs` the interactions' records | `Scene::moveToNextTimeStep` |
-//! | [`run`], [`output`] | running a scene file, its CSV outputs | `yade_scripts/run.py` |
-//! | [`protocol`] | the compress-then-shear protocol, steady-state rheology | the paper's scripts |
-//! | [`point`] | a flow-curve point from a suspension file: prepare, run, summary.json | — |
-//! | [`sweep`] | grids of points in parallel, Slurm arrays, flowcurves.csv | — |
-//! | [`stats`] | steady-state means, autocorrelation and blocking errors, replicas | — |
-//! | [`config`] | input files, strictly validated | — |
-//! | [`compare`] | per-column comparison against references | — |
-//! | [`analysis`] | critical scaling, rate exponents, soft granular rheology, figures | — |
-//! | [`bench_terms`] | `rheodem bench terms`: the cost of each optional term of the law per step | — |
-//! | [`charts`] | work-precision diagrams and stability maps of the pair law against its continuous model | — |
+//! | [`engine`] | **the many-body engine** | |
+//! | [`engine::simulation`] | one time step, a file per stage: `mod.rs` the cell, `detection.rs` new interactions, `pair_loop.rs` pair forces, `gather.rs` gather and integration, `storage.rs` the interactions' records | `Scene::moveToNextTimeStep` |
+//! | [`engine::cell`] | the periodic cell under a velocity gradient | `Cell` |
+//! | [`engine::particles`] | spheres as struct-of-arrays | `Body`, `State` |
+//! | [`engine::neighbors`] | Verlet candidate pairs from cell lists in a sheared cell | `InsertionSortCollider` |
+//! | [`engine::interactions`] | per-pair history, adjacency rows | `Interaction` |
+//! | [`engine::geometry`] | sphere–sphere contact geometry | `ScGeom`, `Ig2_Sphere_Sphere_ScGeom` |
+//! | [`engine::integrator`] | leapfrog with the homothetic terms | `NewtonIntegrator` |
+//! | [`engine::self_coupling`] | each sphere's own viscous coupling, for the opt-in implicit integrator | — |
+//! | [`engine::timestep`] | fixed dt or the stiffness rule | `GlobalStiffnessTimeStepper` |
+//! | [`engine::stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
+//! | [`engine::par`] | grain sizes and the sections of the parallel loops | — |
+//! | [`law`] | **the pair law**: parameters, normal resolutions, tangential force, torques; each formula once ([`law::formulas`]); the scene-minimal and batched kernels ([`law::kernel`], [`law::batch`]) | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
+//! | [`config`] | **inputs**, strictly validated: scene, suspension, pair case and sweep files; seeded random clouds ([`config::packing`]) | `yade.pack.randomPeriPack` |
+//! | [`drive`] | **what runs the engine** | |
+//! | [`drive::run`], [`drive::output`] | running a scene file, its CSV outputs, checkpoints | `yade_scripts/run.py` |
+//! | [`drive::pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
+//! | [`drive::protocol`] | the compress-then-shear protocol, steady-state rheology | the paper's scripts |
+//! | [`drive::point`] | a flow-curve point from a suspension file: prepare, run, summary.json | — |
+//! | [`drive::sweep`] | grids of points in parallel, Slurm arrays, flowcurves.csv | — |
+//! | [`drive::compare`] | per-column comparison against references | — |
+//! | [`mod@bench`] | **tools**: the cost of each term of the law ([`bench::terms`]), the ideal parallel loop ([`bench::scaling`]) | — |
+//! | [`analysis`], [`stats`] | critical scaling, rate exponents, soft granular rheology, figures; steady-state means, autocorrelation and blocking errors, replicas | — |
+//! | [`charts`] | work-precision diagrams and stability maps of the pair law and of the engine | — |
+//! | [`vec3`], [`error`] | 3-vectors and 3×3 matrices with Eigen's rounding; the error types | Eigen |
 //!
 //! ## Order of one step (YADE's)
 //! cell update → (neighbours) → geometry → pair law → integration → observables.
@@ -45,34 +49,16 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
-pub mod bench_scaling;
-pub mod bench_terms;
-pub mod cell;
+pub mod bench;
 pub mod charts;
-pub mod compare;
 pub mod config;
+pub mod drive;
+pub mod engine;
 pub mod error;
-pub mod geometry;
-pub mod integrator;
-pub mod interactions;
 pub mod law;
 #[cfg(feature = "mutants")]
 pub mod mutants;
-pub mod neighbors;
-pub mod output;
-pub mod packing;
-pub mod pair;
-pub mod par;
-pub mod particles;
-pub mod point;
-pub mod protocol;
-pub mod run;
-pub mod self_coupling;
-pub mod sim;
 pub mod stats;
-pub mod stress;
-pub mod sweep;
-pub mod timestep;
 pub mod vec3;
 
 /// The version of rheodem, as recorded in outputs.

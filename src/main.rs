@@ -131,7 +131,7 @@ enum Command {
         row_rtol: Option<f64>,
         /// Absolute floor of the row error: a reference value smaller than this in magnitude
         /// counts as this large.
-        #[arg(long, default_value_t = rheodem::compare::DEFAULT_FLOOR)]
+        #[arg(long, default_value_t = rheodem::drive::compare::DEFAULT_FLOOR)]
         floor: f64,
     },
     /// Fit flow curves: critical scaling, rate exponents, soft granular rheology.
@@ -143,7 +143,7 @@ enum Command {
     Chart(rheodem::charts::command::ChartArgs),
     /// Benchmarks: `bench terms`, the cost of each optional term of the law on a dense scene;
     /// `bench scaling`, the two-thread speedup of an ideal parallel loop on this machine.
-    Bench(rheodem::bench_terms::BenchArgs),
+    Bench(rheodem::bench::terms::BenchArgs),
 }
 
 fn read_case(path: &PathBuf) -> Result<PairCase, Error> {
@@ -172,13 +172,13 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench(args) => {
-            rheodem::bench_terms::run_bench(args)?;
+            rheodem::bench::terms::run_bench(args)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Pair { case, out } => {
             let c = read_case(&case)?;
-            let run = rheodem::pair::run_pair(&c)?;
-            rheodem::pair::write_csv(&out, &run.rows)?;
+            let run = rheodem::drive::pair::run_pair(&c)?;
+            rheodem::drive::pair::write_csv(&out, &run.rows)?;
             println!(
                 "rheodem pair: {} steps written to {}",
                 run.rows.len(),
@@ -204,17 +204,17 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     std::process::exit(130);
                 }
             });
-            let opts = rheodem::run::RunOptions {
+            let opts = rheodem::drive::run::RunOptions {
                 progress: !quiet,
                 checkpoint_seconds: 60.0 * checkpoint_minutes,
                 resume,
                 interrupt: Some(interrupt),
             };
-            let report = if rheodem::point::is_suspension_file(&scene)? {
-                rheodem::point::run_point(&scene, &out, &opts)?
+            let report = if rheodem::drive::point::is_suspension_file(&scene)? {
+                rheodem::drive::point::run_point(&scene, &out, &opts)?
             } else {
                 let sc = rheodem::config::scene::Scene::from_file(&scene)?;
-                rheodem::run::run_scene_with(&sc, &out, &opts)?
+                rheodem::drive::run::run_scene_with(&sc, &out, &opts)?
             };
             if report.interrupted {
                 eprintln!(
@@ -257,7 +257,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             out,
             emit_slurm,
         } => {
-            let sw = rheodem::sweep::Sweep::from_file(&sweep)?;
+            let sw = rheodem::drive::sweep::Sweep::from_file(&sweep)?;
             let out = out.unwrap_or_else(|| {
                 let stem = sweep
                     .file_stem()
@@ -272,7 +272,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             if emit_slurm {
                 let dirs = sw.lay_out(&out)?;
                 let script = out.join("sweep.slurm");
-                std::fs::write(&script, rheodem::sweep::slurm_script(&dirs, &me)).map_err(
+                std::fs::write(&script, rheodem::drive::sweep::slurm_script(&dirs, &me)).map_err(
                     |source| Error::Io {
                         path: script.display().to_string(),
                         source,
@@ -286,7 +286,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 );
                 return Ok(ExitCode::SUCCESS);
             }
-            let (ran, skipped, failed) = rheodem::sweep::run_sweep(&sw, &out, &me)?;
+            let (ran, skipped, failed) = rheodem::drive::sweep::run_sweep(&sw, &out, &me)?;
             println!(
                 "rheodem sweep: {ran} point(s) run, {skipped} already done, {} failed; {}",
                 failed.len(),
@@ -302,7 +302,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             })
         }
         Command::Collect { dir } => {
-            let n = rheodem::sweep::collect(&dir)?;
+            let n = rheodem::drive::sweep::collect(&dir)?;
             println!(
                 "rheodem collect: {n} point(s) in {}",
                 dir.join("flowcurves.csv").display()
@@ -310,7 +310,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Prepare { suspension, out } => {
-            let (_, scene) = rheodem::point::prepare(&suspension, &out)?;
+            let (_, scene) = rheodem::drive::point::prepare(&suspension, &out)?;
             println!(
                 "rheodem prepare: {} spheres, dt = {:?}; wrote {} and {}",
                 scene.spheres.len(),
@@ -337,7 +337,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             record_every,
             out,
         } => {
-            use rheodem::packing::{
+            use rheodem::config::packing::{
                 dense_packing, paper_scene_toml, write_particles, CloudSpec, PaperScene,
             };
             let bad = |source| Error::Config {
@@ -414,8 +414,8 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                     ),
                 });
             }
-            let tol = rheodem::compare::Tolerance { rtol, row_rtol };
-            let report = rheodem::compare::compare_files(&reference, &ours, floor)?;
+            let tol = rheodem::drive::compare::Tolerance { rtol, row_rtol };
+            let report = rheodem::drive::compare::compare_files(&reference, &ours, floor)?;
             print!("{}", report.table(&tol));
             if report.passes(&tol) {
                 println!(

@@ -18,9 +18,9 @@ use std::path::Path;
 use common::{body_bits, scene_with, state_bits, vbits};
 
 use rheodem::config::scene::Scene;
+use rheodem::engine::simulation::Simulation;
 use rheodem::law::kernel::Terms;
 use rheodem::law::{LubricationState, Resolution};
-use rheodem::sim::Simulation;
 
 fn small_scene(name: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -186,7 +186,7 @@ fn unobserved_steps_change_nothing_but_the_skipped_outputs() {
             assert_eq!(states(&always), states(&sometimes), "states at step {step}");
             let stress = |s: &mut Simulation| {
                 s.compact();
-                rheodem::stress::stresses(&s.cell, &s.particles, s.live_pairs())
+                rheodem::engine::stress::stresses(&s.cell, &s.particles, s.live_pairs())
             };
             assert_eq!(
                 stress(&mut always),

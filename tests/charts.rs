@@ -197,7 +197,7 @@ fn the_yade_fallback_reference_case_is_capped() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/pair/substep_fallback_res0.toml");
     let case =
         rheodem::config::PairCase::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let run = rheodem::pair::run_pair(&case).unwrap();
+    let run = rheodem::drive::pair::run_pair(&case).unwrap();
     assert!(stability::hit_cap(&run.events));
     assert_eq!(run.events.min_sub_step, 2);
 }

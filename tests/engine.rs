@@ -4,12 +4,12 @@
 
 use std::path::PathBuf;
 
+use rheodem::config::packing::{random_cloud, CloudSpec};
 use rheodem::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
-use rheodem::integrator::Integrator;
+use rheodem::engine::integrator::Integrator;
+use rheodem::engine::neighbors::{brute_force_candidates, cell_list_candidates, NeighborMode};
+use rheodem::engine::simulation::Simulation;
 use rheodem::law::{FluidParams, LubricationLaw, Material};
-use rheodem::neighbors::{brute_force_candidates, cell_list_candidates, NeighborMode};
-use rheodem::packing::{random_cloud, CloudSpec};
-use rheodem::sim::Simulation;
 use rheodem::vec3::{Mat3, Vec3};
 
 fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
@@ -169,8 +169,8 @@ fn one_and_two_threads_give_identical_bits() {
     assert_eq!(one.particles.pos, two.particles.pos);
     assert_eq!(one.particles.vel, two.particles.vel);
     assert_eq!(one.particles.ang_vel, two.particles.ang_vel);
-    let s1 = rheodem::stress::stresses(&one.cell, &one.particles, one.live_pairs());
-    let s2 = rheodem::stress::stresses(&two.cell, &two.particles, two.live_pairs());
+    let s1 = rheodem::engine::stress::stresses(&one.cell, &one.particles, one.live_pairs());
+    let s2 = rheodem::engine::stress::stresses(&two.cell, &two.particles, two.live_pairs());
     assert_eq!(s1, s2);
 }
 
@@ -229,10 +229,11 @@ fn a_flipped_cell_is_the_same_physics() {
         .map(|(a, b)| (a - b).norm())
         .fold(0.0, f64::max);
     assert!(dmax < 1e-9, "positions agree: {dmax}");
-    let s1 = rheodem::stress::stresses(&plain.cell, &plain.particles, plain.live_pairs())
+    let s1 = rheodem::engine::stress::stresses(&plain.cell, &plain.particles, plain.live_pairs())
         .total_interparticle();
-    let s2 = rheodem::stress::stresses(&flipped.cell, &flipped.particles, flipped.live_pairs())
-        .total_interparticle();
+    let s2 =
+        rheodem::engine::stress::stresses(&flipped.cell, &flipped.particles, flipped.live_pairs())
+            .total_interparticle();
     assert!(
         (s1 - s2).norm() <= 1e-8 * s1.norm(),
         "stress continuous across the flip"

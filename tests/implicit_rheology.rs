@@ -66,7 +66,7 @@ fn implicit_point(point: &str, seed: u64) -> PointRun {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("suspension.toml");
     std::fs::write(&path, &text).unwrap();
-    rheodem::point::run_point(&path, &dir, &Default::default()).unwrap();
+    rheodem::drive::point::run_point(&path, &dir, &Default::default()).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let mut v = BTreeMap::new();

@@ -28,15 +28,15 @@ use common::{body_bits, scene_with, state_bits, vbits};
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rheodem::cell::PeriodicCell;
 use rheodem::config::scene::Scene;
+use rheodem::engine::cell::PeriodicCell;
+use rheodem::engine::simulation::Simulation;
 use rheodem::error::LawError;
 use rheodem::law::kernel::{Kernel, PairInput, Terms};
 use rheodem::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material,
     PairParams, Resolution,
 };
-use rheodem::sim::Simulation;
 use rheodem::vec3::{cross, norm, Mat3, Vec3};
 
 // ---------------------------------------------------------------------------------------------

@@ -8,8 +8,8 @@
 
 use proptest::prelude::*;
 use rheodem::config::pair_case::{MotionSegment, PairCase, SphereSpec};
+use rheodem::drive::pair::{run_pair, PairRow};
 use rheodem::law::{FluidParams, LubricationLaw, Material, Resolution};
-use rheodem::pair::{run_pair, PairRow};
 use rheodem::vec3::{cross, Mat3, Vec3};
 
 const FORCE: usize = 0; // index of normal_force in PairRow::vectors

@@ -15,10 +15,10 @@
 use std::path::{Path, PathBuf};
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use rheodem::compare::{compare_tables, read_table, Table, Tolerance};
 use rheodem::config::PairCase;
+use rheodem::drive::compare::{compare_tables, read_table, Table, Tolerance};
+use rheodem::drive::pair::{header, run_pair};
 use rheodem::law::LawEvents;
-use rheodem::pair::{header, run_pair};
 
 fn case_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/pair")

@@ -6,8 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
-use rheodem::compare::{compare_tables, read_table, Tolerance};
 use rheodem::config::scene::Scene;
+use rheodem::drive::compare::{compare_tables, read_table, Tolerance};
 
 #[test]
 fn protocol_timeseries_agree_with_yade() {
@@ -27,7 +27,7 @@ fn protocol_timeseries_agree_with_yade() {
             .unwrap_or_else(|| p.join("yade"));
         let scene = Scene::from_file(&p.join("derived.toml")).unwrap();
         let out = tempfile::tempdir().unwrap();
-        rheodem::run::run_scene(&scene, out.path()).unwrap();
+        rheodem::drive::run::run_scene(&scene, out.path()).unwrap();
         let yade = read_table(&ydir.join("timeseries.csv")).unwrap();
         let ours = read_table(&out.path().join("timeseries.csv")).unwrap();
         let report = compare_tables(&yade, &ours, "yade", "rheodem").unwrap();

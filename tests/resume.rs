@@ -92,20 +92,20 @@ fn interrupted_then_resumed_equals_uninterrupted() {
         std::thread::sleep(Duration::from_millis(100));
         setter.store(true, Ordering::SeqCst);
     });
-    let opts = rheodem::run::RunOptions {
+    let opts = rheodem::drive::run::RunOptions {
         progress: false,
         checkpoint_seconds: 0.0,
         resume: false,
         interrupt: Some(flag),
     };
-    let first = rheodem::point::run_point(&point, &out, &opts).unwrap();
+    let first = rheodem::drive::point::run_point(&point, &out, &opts).unwrap();
     t.join().unwrap();
     assert!(first.interrupted, "stopped by the flag");
     assert!(out.join("checkpoint.bin").exists());
-    let resumed = rheodem::point::run_point(
+    let resumed = rheodem::drive::point::run_point(
         &point,
         &out,
-        &rheodem::run::RunOptions {
+        &rheodem::drive::run::RunOptions {
             resume: true,
             ..Default::default()
         },

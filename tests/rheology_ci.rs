@@ -13,9 +13,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use rheodem::compare::read_table;
 use rheodem::config::scene::Scene;
-use rheodem::protocol::{samples_from_timeseries, steady_rheology};
+use rheodem::drive::compare::read_table;
+use rheodem::drive::protocol::{samples_from_timeseries, steady_rheology};
 
 #[path = "common/replicas.rs"]
 mod replicas;
@@ -68,7 +68,7 @@ fn seed_values(dir: &Path) -> (Steady, Steady) {
     let scene = Scene::from_file(&dir.join("derived.toml")).unwrap();
     let out = tempfile::tempdir().unwrap();
     let start = Instant::now();
-    rheodem::run::run_scene(&scene, out.path()).unwrap();
+    rheodem::drive::run::run_scene(&scene, out.path()).unwrap();
     eprintln!(
         "{}: rheodem run in {:.1} s",
         dir.display(),

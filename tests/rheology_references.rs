@@ -10,9 +10,9 @@
 
 use std::path::{Path, PathBuf};
 
-use rheodem::compare::read_table;
 use rheodem::config::scene::Scene;
-use rheodem::protocol::{samples_from_timeseries, steady_rheology};
+use rheodem::drive::compare::read_table;
+use rheodem::drive::protocol::{samples_from_timeseries, steady_rheology};
 
 fn points() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/rheology");
@@ -34,7 +34,7 @@ fn check_point(p: &Path) -> Vec<String> {
     let scene = Scene::from_file(&p.join("derived.toml")).unwrap();
     let spec = scene.protocol.clone().expect("a protocol scene");
     let out = tempfile::tempdir().unwrap();
-    rheodem::run::run_scene(&scene, out.path()).unwrap();
+    rheodem::drive::run::run_scene(&scene, out.path()).unwrap();
     let n = scene.spheres.len();
     let steady = |file: &Path| {
         steady_rheology(

@@ -28,8 +28,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use rheodem::compare::{compare_column, read_table, same_bits, Table, DEFAULT_FLOOR};
 use rheodem::config::scene::Scene;
+use rheodem::drive::compare::{compare_column, read_table, same_bits, Table, DEFAULT_FLOOR};
 
 /// Steps of the early window (checks 1 and 3).
 const EARLY_STEPS: u64 = 100;
@@ -369,7 +369,8 @@ fn run_scene(dir: &Path, name: &str) -> Result<(), Failed> {
         return Err(format!("{name}: scene.toml must record a trajectory").into());
     }
     let out = tempfile::tempdir().map_err(|e| e.to_string())?;
-    rheodem::run::run_scene(&scene, out.path()).map_err(|e| format!("rheodem failed: {e}"))?;
+    rheodem::drive::run::run_scene(&scene, out.path())
+        .map_err(|e| format!("rheodem failed: {e}"))?;
     let note = check_interactions(
         &ydir.join("interactions.csv"),
         &out.path().join("interactions.csv"),

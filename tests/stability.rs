@@ -114,7 +114,7 @@ fn contact_time_ratio(factor: f64) -> f64 {
     let rho = scene.material.density;
     let m = 4. / 3. * std::f64::consts::PI * r.powi(3) * rho;
     let t_contact = (m / (scene.material.young * r)).sqrt();
-    let t_rot = rheodem::packing::t_rot(r, rho, scene.fluid.eta, scene.fluid.eps);
+    let t_rot = rheodem::config::packing::t_rot(r, rho, scene.fluid.eta, scene.fluid.eps);
     // The committed scene runs at 0.15 t_rot (scene_with scales its dt from there).
     let rheodem::config::scene::TimeStep::Fixed(dt) = scene.run.time_step else {
         panic!("the bench scene has a fixed dt");

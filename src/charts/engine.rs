@@ -5,14 +5,14 @@
 //! ## Methods
 //! An [`EngineMethod`] is everything that says how the engine integrates one step: the normal
 //! resolution and θ of the law and the integrator of the spheres (YADE's leapfrog, or the
-//! implicit self-coupling integrator of [`crate::self_coupling`]). The charts take a list of
+//! implicit self-coupling integrator of [`crate::engine::self_coupling`]). The charts take a list of
 //! them; another integrator is one more entry of that list.
 //!
 //! ## Preparation
 //! * [`prepare_suspension`]: a suspension file's compress-then-shear protocol (`docs/protocol.md`,
-//!   driven by [`crate::protocol::Controller`] exactly as `rheodem run` drives it) up to a
+//!   driven by [`crate::drive::protocol::Controller`] exactly as `rheodem run` drives it) up to a
 //!   post-compression strain; the state is then in steady shear at the target φ.
-//! * [`prepare_packed`]: a dense FIRE packing at φ ([`crate::packing::dense_packing`]), set in
+//! * [`prepare_packed`]: a dense FIRE packing at φ ([`crate::config::packing::dense_packing`]), set in
 //!   simple shear from rest (as `rheodem pack` scenes are) and sheared to a strain.
 //!
 //! ## A continued run ([`run_shear`])
@@ -34,16 +34,16 @@
 
 use std::time::Instant;
 
+use crate::config::packing::{dense_packing, CloudSpec};
 use crate::config::scene::{CellSpec, RunSpec, Scene, SphereRow, TimeStep};
 use crate::config::suspension::{Suspension, TimeScales};
+use crate::drive::protocol::{Controller, Phase, Sample};
+pub use crate::engine::integrator::Integrator;
+use crate::engine::simulation::{Simulation, Snapshot};
+use crate::engine::stress::{phi, stresses};
 use crate::error::Error;
-pub use crate::integrator::Integrator;
 use crate::law::kernel::Kernel;
 use crate::law::{FluidParams, Resolution};
-use crate::packing::{dense_packing, CloudSpec};
-use crate::protocol::{Controller, Phase, Sample};
-use crate::sim::{Simulation, Snapshot};
-use crate::stress::{phi, stresses};
 use crate::vec3::{mat_vec, Mat3, Vec3};
 
 /// A fluctuating velocity above this many γ̇ ℓ (ℓ the cell's smallest width) is a blow-up: a
@@ -77,7 +77,7 @@ impl EngineMethod {
         }
     }
 
-    /// The implicit self-coupling integrator ([`crate::self_coupling`]) with resolution `r`
+    /// The implicit self-coupling integrator ([`crate::engine::self_coupling`]) with resolution `r`
     /// and θ.
     pub fn implicit(r: Resolution, theta: f64) -> Self {
         Self {
@@ -190,7 +190,7 @@ pub fn min_width_under_shear(h: &Mat3) -> f64 {
         .map(|&s| {
             let mut g = *h;
             g[(0, 1)] = s * h[(1, 1)];
-            crate::neighbors::perpendicular_widths(&g)
+            crate::engine::neighbors::perpendicular_widths(&g)
                 .into_iter()
                 .fold(f64::INFINITY, f64::min)
         })
@@ -443,7 +443,7 @@ fn affine_spin(l: &Mat3) -> Vec3 {
 /// Why the state is unphysical, if it is (see the module docs); `ke0` is the fluctuating
 /// kinetic energy at the start of the run (NaN: no growth check).
 pub fn unphysical(sim: &Simulation, gdot: f64, ke0: f64) -> Option<String> {
-    if let Some(why) = crate::run::blow_up(sim) {
+    if let Some(why) = crate::drive::run::blow_up(sim) {
         return Some(why);
     }
     for (it, obs) in sim.live_pairs() {
@@ -464,7 +464,7 @@ pub fn unphysical(sim: &Simulation, gdot: f64, ke0: f64) -> Option<String> {
     let p = &sim.particles;
     let l = &sim.cell.vel_grad;
     let spin = affine_spin(l);
-    let width = crate::neighbors::perpendicular_widths(&sim.cell.h)
+    let width = crate::engine::neighbors::perpendicular_widths(&sim.cell.h)
         .into_iter()
         .fold(f64::INFINITY, f64::min);
     let limit = RUNAWAY_FACTOR * gdot * width;
@@ -574,7 +574,7 @@ pub fn continued(
         let df = 1.0 + 0.5 * m;
         sim.law.max_dist = m;
         sim.detection_factor = df;
-        sim.neighbors = crate::neighbors::NeighborList::new(df, sim.neighbors.skin);
+        sim.neighbors = crate::engine::neighbors::NeighborList::new(df, sim.neighbors.skin);
     }
     if change.no_roll_twist {
         sim.law.roll = false;
@@ -669,7 +669,7 @@ pub fn run_shear(
 pub fn steady(
     prep: &Prepared,
     samples: &[Sample],
-) -> Result<crate::protocol::SteadyRheology, crate::stats::StatsError> {
+) -> Result<crate::drive::protocol::SteadyRheology, crate::stats::StatsError> {
     let last = samples.last().map_or(0.0, |s| s.strain);
     let first = samples.first().map_or(0.0, |s| s.strain);
     let spec = crate::config::suspension::ProtocolSpec {
@@ -681,7 +681,7 @@ pub fn steady(
         strain: last,
         average_strain: (last - first).max(0.0) + 1e-12,
     };
-    crate::protocol::steady_rheology(samples, &spec, prep.n, prep.eta)
+    crate::drive::protocol::steady_rheology(samples, &spec, prep.n, prep.eta)
 }
 
 #[cfg(test)]

@@ -33,9 +33,9 @@ use super::engine::{
 };
 use super::{num, sci, write_csv, FONT};
 use crate::config::suspension::Suspension;
+use crate::drive::protocol::{Estimate, SteadyRheology};
 use crate::error::Error;
 use crate::law::Resolution;
-use crate::protocol::{Estimate, SteadyRheology};
 
 /// The suspension the chart uses unless told otherwise (250 spheres, φ = 0.58, γ̇* = 10⁻³,
 /// St = 0.07), as committed in `examples/charts/dense_small.toml`.

@@ -23,9 +23,9 @@ use super::engine::{prepare_suspension, run_shear, steady, EngineMethod, LawChan
 use super::many_body::{method_color, QUANTITIES};
 use super::{num, sci, write_csv, FONT};
 use crate::config::suspension::Suspension;
+use crate::drive::protocol::{Estimate, SteadyRheology};
 use crate::error::Error;
 use crate::law::Resolution;
-use crate::protocol::{Estimate, SteadyRheology};
 
 /// The suspension of the full chart (500 spheres, φ = 0.58, γ̇* = 10⁻³, St = 0.07), as committed
 /// in `examples/charts/dense_500.toml`; `--quick` uses the 250 spheres of

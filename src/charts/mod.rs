@@ -65,8 +65,8 @@ pub mod work_precision;
 
 use std::path::{Path, PathBuf};
 
+use crate::engine::geometry::ScGeom;
 use crate::error::Error;
-use crate::geometry::ScGeom;
 use crate::law::{
     BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material,
     PairParams, Resolution,
@@ -433,7 +433,7 @@ pub(crate) fn write_csv(path: &Path, header: &[&str], rows: &[Vec<String>]) -> R
 
 /// A number as CSV text (shortest round trip; `nan` for NaN).
 pub(crate) fn num(x: f64) -> String {
-    crate::pair::fmt_f64(x)
+    crate::drive::pair::fmt_f64(x)
 }
 
 /// `prefix.ext`.

@@ -1,8 +1,12 @@
-//! Input files: strict TOML reading ([`reader`]) and the pair case format ([`pair_case`]).
+//! Input files: strict TOML reading ([`reader`]), the scene ([`scene`]), suspension
+//! ([`suspension`]) and pair case ([`pair_case`]) formats, and seeded random clouds of spheres
+//! for them ([`packing`]); CSV tables of numbers ([`table`]).
 
+pub mod packing;
 pub mod pair_case;
 pub mod reader;
 pub mod scene;
 pub mod suspension;
+pub mod table;
 
 pub use pair_case::PairCase;

@@ -367,7 +367,7 @@ impl PairCase {
         let [s1, s2] = &self.spheres;
         let mut p2 = s2.position;
         if let Some(c) = &self.cell {
-            let cell = crate::cell::PeriodicCell::new(c.h, c.vel_grad);
+            let cell = crate::engine::cell::PeriodicCell::new(c.h, c.vel_grad);
             p2 += cell.shift_pos(&cell.nearest_image(&s1.position, &s2.position));
         }
         let dist = (p2 - s1.position).norm();

@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 
 use super::pair_case::{read_law, read_material, LAW_KEYS};
 use super::reader::{parse_toml, TableReader};
+use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
-use crate::integrator::Integrator;
 use crate::law::{FluidParams, LubricationLaw, Material};
 use crate::vec3::{det, Mat3, Vec3};
 
@@ -369,7 +369,7 @@ impl Scene {
         }
         let rmax = self.spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
         let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);
-        let widths = crate::neighbors::perpendicular_widths(&self.cell.h);
+        let widths = crate::engine::neighbors::perpendicular_widths(&self.cell.h);
         let wmin = widths.iter().cloned().fold(f64::INFINITY, f64::min);
         if wmin < 2. * reach {
             return Err(ConfigError::new(
@@ -384,7 +384,7 @@ impl Scene {
 
 /// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`; ids must be 0, 1, 2, … in order.
 pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
-    let table = crate::compare::read_table(path)?;
+    let table = super::table::read_table(path)?;
     let p = path.display().to_string();
     let col = |name: &str| table.header.iter().position(|h| h == name);
     let bad = |message: String| Error::Config {

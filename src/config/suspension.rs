@@ -7,10 +7,10 @@ use std::path::Path;
 use super::pair_case::LAW_KEYS;
 use super::reader::{parse_toml, TableReader};
 use super::scene::{CellSpec, RunSpec, Scene, TimeStep};
+use crate::config::packing::{random_cloud, CloudSpec};
+use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
-use crate::integrator::Integrator;
 use crate::law::{FluidParams, LubricationLaw, Material};
-use crate::packing::{random_cloud, CloudSpec};
 use crate::vec3::Mat3;
 
 /// The `[suspension]` table.
@@ -325,7 +325,7 @@ impl Suspension {
         let nut = PI / 2. * (-2. * r + (2. * r + u) * ((2. * r + u) / u).ln());
         TimeScales {
             t_contact: (m / kn).sqrt(),
-            t_rot: crate::packing::t_rot(r, rho, 1.0, self.spec.eps),
+            t_rot: crate::config::packing::t_rot(r, rho, 1.0, self.spec.eps),
             t_tangential: m / nut,
         }
     }
@@ -495,7 +495,7 @@ impl Derived {
             source,
         };
         std::fs::create_dir_all(dir).map_err(io)?;
-        crate::packing::write_particles(&dir.join("initial.csv"), &self.scene.spheres)
+        crate::config::packing::write_particles(&dir.join("initial.csv"), &self.scene.spheres)
             .map_err(io)?;
         std::fs::write(dir.join("derived.toml"), self.to_toml(source)).map_err(io)
     }

@@ -23,9 +23,9 @@
 //! scalar kernels throughout.
 
 use super::{formulas, libm_log, LubricationLaw, PairObservables, Resolution, SharedParams};
-use crate::cell::PeriodicCell;
-use crate::interactions::{Interaction, PairForces};
-use crate::particles::Particles;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::interactions::{Interaction, PairForces};
+use crate::engine::particles::Particles;
 use crate::vec3::{cross, dot, norm, Vec3};
 use std::f64::consts::PI;
 
@@ -170,7 +170,7 @@ impl Default for Lanes {
 
 /// What every batch of a step reads: the law, the parameters all pairs share, the bodies, the
 /// cell, dt, and whether the observer-only outputs are written this step
-/// ([`crate::sim::Simulation::observe_parts`]).
+/// ([`crate::engine::simulation::Simulation::observe_parts`]).
 #[derive(Clone, Copy)]
 pub struct BatchContext<'a> {
     /// The law's settings.
@@ -392,9 +392,9 @@ fn gather(l: &mut Lanes, inter: &[Interaction], cx: &BatchContext<'_>) {
     }
 }
 
-/// `ScGeom` of every lane ([`crate::geometry::ScGeom::compute`], or `compute_normal` without
+/// `ScGeom` of every lane ([`crate::engine::geometry::ScGeom::compute`], or `compute_normal` without
 /// the tangential force) and the normal relative velocity u̇n that Law2 takes from it
-/// ([`crate::geometry::ScGeom::incident_velocity_at_contact`]).
+/// ([`crate::engine::geometry::ScGeom::incident_velocity_at_contact`]).
 #[inline(always)]
 fn geometry<const T: bool>(l: &mut Lanes, dt: f64) {
     for k in 0..BATCH {

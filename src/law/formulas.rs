@@ -80,7 +80,7 @@ pub fn spring_force(kn: f64, un: f64, u: f64) -> f64 {
     kn * (un - u)
 }
 
-/// The normal viscous coefficient (3/2) ν_n / u [N·s/m] (YADE's `cn`).
+/// The normal viscous coefficient (3/2) ν_n / u \[N·s/m\] (YADE's `cn`).
 #[inline(always)]
 pub fn normal_damping(nun: f64, u: f64) -> f64 {
     3. / 2. * nun / u
@@ -103,7 +103,7 @@ pub fn asperity_force(keps: f64, u: f64, eps: f64) -> f64 {
 }
 
 /// The tangential lubrication coefficient ν_t = (π η / 2) [−2a + (2a + u)(ln(2a + u) − ln u)]
-/// [N·s/m], from the two logarithms.
+/// \[N·s/m\], from the two logarithms.
 #[inline(always)]
 pub fn tangential_dashpot(eta: f64, a: f64, u: f64, ln_2a_u: f64, ln_u: f64) -> f64 {
     PI * eta / 2. * (-2. * a + (2. * a + u) * (ln_2a_u - ln_u))
@@ -112,7 +112,7 @@ pub fn tangential_dashpot(eta: f64, a: f64, u: f64, ln_2a_u: f64, ln_u: f64) -> 
 /// The tangential force of the Maxwell element over one step and its parts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MaxwellForce {
-    /// The force applied [N].
+    /// The force applied \[N\].
     pub force: Vec3,
     /// Its asperity-contact part (the spring's).
     pub contact: Vec3,
@@ -177,7 +177,7 @@ pub fn coulomb_limit(normal_contact_force: &Vec3, mum: f64) -> f64 {
     norm(normal_contact_force) * mum.max(0.)
 }
 
-/// Resolutions 0 and 3: the roll and twist lubrication coefficients [N·m·s] at gap u,
+/// Resolutions 0 and 3: the roll and twist lubrication coefficients \[N·m·s\] at gap u,
 /// c_roll = ν_n (3a/2 + 63u/500) ln(a/u) and c_twist = ν_n u ln(a/u), from `log_ratio` =
 /// ln a − ln u.
 #[inline(always)]

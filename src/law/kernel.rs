@@ -25,7 +25,7 @@
 //! per pair that the kernels take at run time exactly as the full kernel does.
 //!
 //! **Selection.** [`Kernel::select`] reads the law's switches, the fluid's η and the material's
-//! friction angle once, when a [`crate::sim::Simulation`] is built from a scene or a snapshot,
+//! friction angle once, when a [`crate::engine::simulation::Simulation`] is built from a scene or a snapshot,
 //! and returns the kernel with exactly the terms the scene uses ([`Terms::of_scene`]). The
 //! parallel pair loop then calls that one function for every interaction. Anything outside the
 //! cases the kernels cover (η not a number) selects the full kernel.
@@ -48,9 +48,9 @@
 use super::batch::BatchStep;
 use super::{BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState};
 use super::{Material, PairParams};
-use crate::cell::PeriodicCell;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::geometry::ScGeom;
 use crate::error::LawError;
-use crate::geometry::ScGeom;
 use crate::vec3::Vec3;
 
 /// The optional terms of the law, as one kernel has them compiled in.
@@ -79,7 +79,7 @@ impl Terms {
     };
 
     /// The terms a scene uses, from the law's switches, the fluid's viscosity and the material's
-    /// friction angle (one material for every sphere, as a [`crate::sim::Simulation`] has it);
+    /// friction angle (one material for every sphere, as a [`crate::engine::simulation::Simulation`] has it);
     /// `None` where no specialised kernel applies (η is NaN: the full kernel then runs).
     ///
     /// The pair's friction coefficient is μ = tan(min(φ₁, φ₂)) (`Ip2_FrictMat_FrictMat_

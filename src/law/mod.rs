@@ -24,8 +24,8 @@ pub mod libm_log;
 pub mod normal;
 pub mod tangential;
 
+use crate::engine::geometry::ScGeom;
 use crate::error::LawError;
-use crate::geometry::ScGeom;
 use crate::vec3::{dot, Vec3};
 
 /// A `FrictMat` material: the properties a sphere carries.
@@ -349,7 +349,7 @@ impl LawEvents {
 /// first what the law reads back ([`PairHistory`]), then the outputs only observers read
 /// ([`PairObservables`]: the normal force and the parts of the force for the stress
 /// decomposition, the deflection and the damping coefficients), which the batch step leaves
-/// unwritten on steps nobody observes ([`crate::sim::Simulation::observe_parts`]). The engine
+/// unwritten on steps nobody observes ([`crate::engine::simulation::Simulation::observe_parts`]). The engine
 /// stores the two parts apart.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
@@ -417,7 +417,7 @@ impl Default for LubricationState {
 }
 
 /// The part of a [`LubricationState`] the law reads back on the next step: what an
-/// interaction of the many-body engine carries in its record ([`crate::interactions`]).
+/// interaction of the many-body engine carries in its record ([`crate::engine::interactions`]).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct PairHistory {

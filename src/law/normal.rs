@@ -12,8 +12,8 @@
 //! and its order of floating-point operations.
 
 use super::{formulas, LawEvents, LubricationLaw, LubricationState, PairParams, Resolution};
+use crate::engine::geometry::ScGeom;
 use crate::error::LawError;
-use crate::geometry::ScGeom;
 
 /// The history of the resolution-0 integration that sub-steps update in place.
 #[derive(Debug, Clone, Copy)]

@@ -17,7 +17,7 @@
 //! `computeShearForceAndTorques_log` (YADE `pkg/dem/Lubrication.cpp`).
 
 use super::{formulas, BodyMotion, LawEvents, LubricationLaw, LubricationState, PairParams};
-use crate::geometry::ScGeom;
+use crate::engine::geometry::ScGeom;
 use crate::vec3::Vec3;
 use std::f64::consts::PI;
 

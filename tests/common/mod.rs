@@ -1,9 +1,9 @@
 //! Helpers shared by the integration tests that compare runs bit for bit.
 
 use rheodem::config::scene::Scene;
+use rheodem::engine::simulation::Simulation;
 use rheodem::law::kernel::Terms;
 use rheodem::law::LubricationState;
-use rheodem::sim::Simulation;
 use rheodem::vec3::Vec3;
 
 /// The bits of a vector's components.

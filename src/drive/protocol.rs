@@ -10,9 +10,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::suspension::ProtocolSpec;
-use crate::sim::Simulation;
+use crate::engine::simulation::Simulation;
+use crate::engine::stress::phi;
 use crate::stats::{autocorrelation_estimate, StatsError, SteadyState};
-use crate::stress::phi;
 use crate::vec3::Mat3;
 
 /// Phase of the protocol.
@@ -232,7 +232,7 @@ pub fn steady_rheology(
 
 /// Samples read back from a protocol run's `timeseries.csv` (rheodem's or YADE's
 /// `yade_scripts/rheology.py`, same columns).
-pub fn samples_from_timeseries(t: &crate::compare::Table) -> Result<Vec<Sample>, String> {
+pub fn samples_from_timeseries(t: &crate::drive::compare::Table) -> Result<Vec<Sample>, String> {
     let col = |name: &str| {
         t.column(name)
             .ok_or_else(|| format!("timeseries has no column `{name}`"))

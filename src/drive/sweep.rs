@@ -322,7 +322,7 @@ pub fn collect(dir: &Path) -> Result<usize, Error> {
     for r in &rows {
         text += &r
             .iter()
-            .map(|x| crate::pair::fmt_f64(*x))
+            .map(|x| crate::drive::pair::fmt_f64(*x))
             .collect::<Vec<_>>()
             .join(",");
         text += "\n";

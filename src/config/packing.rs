@@ -144,10 +144,10 @@ pub fn random_cloud(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigEr
 /// A dense random packing at `spec.phi` (up to about 0.63 with 10 % polydispersity): uniformly
 /// random centres at the full radii, then FIRE minimisation (Bitzek et al. 2006) of the harmonic
 /// overlap energy ½ Σ max(0, rᵢ + rⱼ + margin − d)² until every surface gap is at least
-/// `spec.min_gap`. Neighbours come from [`crate::neighbors::cell_list_candidates`], so the cost per iteration is
+/// `spec.min_gap`. Neighbours come from [`crate::engine::neighbors::cell_list_candidates`], so the cost per iteration is
 /// O(N). Deterministic for a given seed (the minimisation runs in one thread order).
 pub fn dense_packing(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigError> {
-    use crate::neighbors::cell_list_candidates;
+    use crate::engine::neighbors::cell_list_candidates;
     if !(spec.phi > 0. && spec.phi <= 0.64) {
         return Err(ConfigError::new(
             "phi",

@@ -1,5 +1,5 @@
 //! Each sphere's own viscous coupling, for the opt-in implicit integrator
-//! ([`crate::integrator::Integrator::Implicit`]).
+//! ([`crate::engine::integrator::Integrator::Implicit`]).
 //!
 //! # Why
 //! YADE's `NewtonIntegrator` updates velocities explicitly: ω ← ω + dt T/I. The roll and twist
@@ -43,7 +43,7 @@
 //! The normal dashpot is left explicit: the law's own series spring bounds it by kn·dt, which is
 //! the contact-stiffness limit the time step keeps anyway.
 
-use crate::interactions::Interaction;
+use crate::engine::interactions::Interaction;
 use crate::law::{LubricationLaw, PairObservables, PairParams, Resolution, SharedParams};
 use crate::vec3::Vec3;
 

@@ -6,7 +6,7 @@
 //! and this step's per-pair forces; per body, adjacency rows into each, which the gather merges
 //! by key so that the order of the sums does not depend on where an interaction is stored.
 
-use crate::interactions::{Adjacency, Interaction, PairForces};
+use crate::engine::interactions::{Adjacency, Interaction, PairForces};
 use crate::law::PairObservables;
 
 use super::Simulation;

@@ -3,11 +3,11 @@
 
 use rayon::prelude::*;
 
-use crate::integrator::Integrator;
-use crate::interactions::{Entry, Interaction, PairForces};
+use crate::engine::integrator::Integrator;
+use crate::engine::interactions::{Entry, Interaction, PairForces};
+use crate::engine::particles::Particles;
+use crate::engine::self_coupling::{PairCoupling, SelfBlock};
 use crate::law::{PairObservables, SharedParams};
-use crate::particles::Particles;
-use crate::self_coupling::{PairCoupling, SelfBlock};
 use crate::vec3::Vec3;
 
 use super::{Simulation, BODY_BLOCK};
@@ -29,9 +29,9 @@ impl Simulation {
     /// interactions' merged, so that the bits do not depend on when the storage was last
     /// compacted — or takes the sums the pair loop made in that order (one thread, leapfrog),
     /// then the integrator moves it
-    /// ([`crate::integrator::BodyUpdate::advance`]; a pending velocity gradient takes effect
+    /// ([`crate::engine::integrator::BodyUpdate::advance`]; a pending velocity gradient takes effect
     /// first). For the implicit integrator the body's self-coupling block
-    /// ([`crate::self_coupling`]) is summed in the same pass and order. A body's sums read only
+    /// ([`crate::engine::self_coupling`]) is summed in the same pass and order. A body's sums read only
     /// the pairs' forces, never another body's motion, so the two stages can share the pass.
     pub(super) fn gather_and_integrate(&mut self, dt: f64) {
         if !self.sums_made {
@@ -102,11 +102,11 @@ impl Simulation {
                 self_blocks: if implicit { self_blocks.next() } else { None },
             })
             .collect();
-        let bounds: Vec<usize> = crate::par::sections(n, BODY_BLOCK)
+        let bounds: Vec<usize> = crate::engine::par::sections(n, BODY_BLOCK)
             .iter()
             .map(|b| b.div_ceil(BODY_BLOCK))
             .collect();
-        crate::par::map_in_sections(&bounds, blocks, |k, block| {
+        crate::engine::par::map_in_sections(&bounds, blocks, |k, block| {
             let BodyBlock {
                 pos,
                 vel,
@@ -196,7 +196,7 @@ fn for_each_pair_of_body(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::interactions::Adjacency;
+    use crate::engine::interactions::Adjacency;
     use crate::law::{FluidParams, Material, StoredParams};
 
     /// A body's two rows, the sorted storage's and the fresh interactions', merged by key,

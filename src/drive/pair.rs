@@ -15,10 +15,10 @@
 
 use std::io::Write;
 
-use crate::cell::PeriodicCell;
 use crate::config::PairCase;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::geometry::{within_detection, ScGeom};
 use crate::error::{Error, LawError};
-use crate::geometry::{within_detection, ScGeom};
 use crate::law::{BodyMotion, LawEvents, LawOutcome, LubricationState, PairParams};
 use crate::vec3::Vec3;
 

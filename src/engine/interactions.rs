@@ -14,7 +14,7 @@ use crate::vec3::Vec3;
 /// One real interaction between bodies `i < j` (body `j` through image `cell_dist`): what it
 /// must remember from step to step — and nothing else: this step's outputs that only observers
 /// read ([`crate::law::PairObservables`]) live in an array of their own beside the records
-/// ([`crate::sim::Simulation::live_pairs`]).
+/// ([`crate::engine::simulation::Simulation::live_pairs`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[repr(C)]
 pub struct Interaction {

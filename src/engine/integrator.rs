@@ -9,8 +9,8 @@
 //! spinning at −γ̇/2 about z.
 //! A velocity gradient set by the user takes effect at the start of this stage.
 
-use crate::cell::PeriodicCell;
-use crate::self_coupling::SelfBlock;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::self_coupling::SelfBlock;
 use crate::vec3::{mat_vec, Mat3, Vec3};
 
 /// How velocities are updated from the forces of the step.
@@ -20,7 +20,7 @@ pub enum Integrator {
     #[default]
     Leapfrog,
     /// Leapfrog with each sphere's own viscous coupling (roll, twist and tangential
-    /// lubrication on its own velocities) taken implicitly ([`crate::self_coupling`]): stable
+    /// lubrication on its own velocities) taken implicitly ([`crate::engine::self_coupling`]): stable
     /// for time steps up to the contact-stiffness limit. Not in YADE; opt-in.
     Implicit,
 }

@@ -12,10 +12,10 @@
 
 use rayon::prelude::*;
 
-use crate::cell::PeriodicCell;
-use crate::interactions::Interaction;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::interactions::Interaction;
+use crate::engine::particles::Particles;
 use crate::law::PairObservables;
-use crate::particles::Particles;
 use crate::vec3::{mat_vec, Mat3, Vec3};
 use std::f64::consts::PI;
 
@@ -61,7 +61,7 @@ fn outer(a: &Vec3, b: &Vec3) -> Mat3 {
 }
 
 /// All stress parts at the current state, summed over `inter` — interactions with their
-/// observer-only outputs ([`crate::sim::Simulation::live_pairs`]) — in its order.
+/// observer-only outputs ([`crate::engine::simulation::Simulation::live_pairs`]) — in its order.
 pub fn stresses<'a>(
     cell: &PeriodicCell,
     p: &Particles,

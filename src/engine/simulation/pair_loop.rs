@@ -3,17 +3,17 @@
 //! and its own [`PairForces`]. On one thread (leapfrog) the loop also makes the bodies' force
 //! sums, in the gather's order.
 
-use crate::cell::PeriodicCell;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::integrator::Integrator;
+use crate::engine::interactions::{Interaction, PairForces};
+use crate::engine::particles::Particles;
 use crate::error::{Error, LawError};
-use crate::integrator::Integrator;
-use crate::interactions::{Interaction, PairForces};
 use crate::law::batch::{BatchContext, BatchStep, Lanes, BATCH};
 use crate::law::kernel::{Kernel, PairInput};
 use crate::law::{
     BodyMotion, LawEvents, LawOutcome, LubricationLaw, LubricationState, PairObservables,
     PairParams, SharedParams,
 };
-use crate::particles::Particles;
 use crate::vec3::Vec3;
 
 use super::gather::add_pair_force;
@@ -157,7 +157,7 @@ impl Simulation {
             };
             serial_pair_forces(main, fresh, sums, &cx)
         } else {
-            let sections = crate::par::sections(n, BODY_BLOCK);
+            let sections = crate::engine::par::sections(n, BODY_BLOCK);
             pair_forces(main, fresh, &sections, &cx)
         };
         self.events.add(&main.events);
@@ -237,7 +237,7 @@ fn serial_pair_forces(
 /// The pair loop over both storages (the sorted one, then the fresh interactions), in fixed
 /// chunks, as one parallel loop: a report for each storage. Each thread starts on the chunks
 /// whose first bodies are in its section of the bodies (`body_sections`,
-/// [`crate::par::map_in_sections`]), the same section whose bodies it then gathers and moves:
+/// [`crate::engine::par::map_in_sections`]), the same section whose bodies it then gathers and moves:
 /// from step to step a thread keeps its records, its bodies and their forces in its own core's
 /// cache (on two threads a tenth off the step).
 fn pair_forces(
@@ -257,7 +257,7 @@ fn pair_forces(
     bounds[0] = 0;
     *bounds.last_mut().expect("at least one section") = total;
     let chunks: Vec<_> = main.chunks().chain(fresh.chunks()).collect();
-    let reports = crate::par::map_in_sections(&bounds, chunks, |_, (first, chunk)| {
+    let reports = crate::engine::par::map_in_sections(&bounds, chunks, |_, (first, chunk)| {
         pair_forces_chunk(first, chunk, cx)
     });
     let (mut m, mut f) = (LoopReport::default(), LoopReport::default());

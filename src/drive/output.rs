@@ -5,10 +5,10 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use crate::drive::pair::fmt_f64;
+use crate::engine::simulation::Simulation;
+use crate::engine::stress::{phi, porosity, stresses};
 use crate::error::Error;
-use crate::pair::fmt_f64;
-use crate::sim::Simulation;
-use crate::stress::{phi, porosity, stresses};
 use crate::vec3::Mat3;
 
 const AXES: [&str; 9] = ["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"];

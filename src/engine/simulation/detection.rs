@@ -6,10 +6,10 @@
 
 use rayon::prelude::*;
 
-use crate::geometry::within_detection;
-use crate::interactions::Interaction;
+use crate::engine::geometry::within_detection;
+use crate::engine::interactions::Interaction;
+use crate::engine::neighbors::Candidate;
 use crate::law::{PairObservables, StoredParams};
-use crate::neighbors::Candidate;
 
 use super::storage::{merge_sorted, Storage};
 use super::Simulation;

@@ -12,7 +12,7 @@
 use std::fmt;
 
 use crate::config::scene::Scene;
-use crate::sim::Simulation;
+use crate::engine::simulation::Simulation;
 use crate::vec3::Vec3;
 
 /// Which limit set the time step.
@@ -63,7 +63,7 @@ pub fn initial_dt(scene: &Scene) -> f64 {
         crate::config::scene::TimeStep::Stiffness { safety, .. } => safety,
         crate::config::scene::TimeStep::Fixed(_) => 1.0,
     };
-    let mut p = crate::particles::Particles::default();
+    let mut p = crate::engine::particles::Particles::default();
     for s in &scene.spheres {
         p.push(s.pos, s.radius, scene.material.density, s.vel, s.ang_vel);
     }

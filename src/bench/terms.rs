@@ -36,9 +36,9 @@ use std::time::Instant;
 use clap::{Args, Subcommand};
 
 use crate::config::scene::{Scene, TimeStep};
+use crate::engine::simulation::{Simulation, Snapshot};
 use crate::error::{ConfigError, Error};
 use crate::law::kernel::Kernel;
-use crate::sim::{Simulation, Snapshot};
 
 /// `rheodem bench …`
 #[derive(Debug, Args)]
@@ -57,8 +57,8 @@ pub enum BenchCommand {
     Terms(TermsArgs),
     /// The two-thread speedup this machine gives right now to an ideal parallel loop
     /// (independent arithmetic, no shared data): the yardstick for the engine's 2-thread /
-    /// 1-thread ratio ([`crate::bench_scaling`]).
-    Scaling(crate::bench_scaling::ScalingArgs),
+    /// 1-thread ratio ([`crate::bench::scaling`]).
+    Scaling(crate::bench::scaling::ScalingArgs),
 }
 
 /// Options of `rheodem bench terms`.
@@ -95,7 +95,7 @@ pub fn run_bench(args: BenchArgs) -> Result<(), Error> {
             }
             Ok(())
         }
-        BenchCommand::Scaling(a) => crate::bench_scaling::run_scaling(&a),
+        BenchCommand::Scaling(a) => crate::bench::scaling::run_scaling(&a),
     }
 }
 

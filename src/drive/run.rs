@@ -15,16 +15,16 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::config::scene::{Scene, TimeStep};
-use crate::error::{ConfigError, Error};
-use crate::integrator::Integrator;
-use crate::output::{
+use crate::drive::output::{
     interaction_changes, interactions_header, timeseries_header, timeseries_row, trajectory_frame,
     trajectory_header, CsvSink, InteractionKey,
 };
-use crate::protocol::{steady_rheology, Controller, Next, Phase, Sample};
-use crate::sim::{Simulation, Snapshot};
-use crate::stress::{phi, stresses};
-use crate::timestep::StiffnessTimeStepper;
+use crate::drive::protocol::{steady_rheology, Controller, Next, Phase, Sample};
+use crate::engine::integrator::Integrator;
+use crate::engine::simulation::{Simulation, Snapshot};
+use crate::engine::stress::{phi, stresses};
+use crate::engine::timestep::StiffnessTimeStepper;
+use crate::error::{ConfigError, Error};
 
 /// How to run.
 #[derive(Debug, Clone)]
@@ -119,7 +119,7 @@ impl RunState {
         // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
         let dt = match scene.run.time_step {
             TimeStep::Fixed(dt) => dt,
-            TimeStep::Stiffness { .. } => crate::timestep::YADE_DEFAULT_DT,
+            TimeStep::Stiffness { .. } => crate::engine::timestep::YADE_DEFAULT_DT,
         };
         let stepper = match scene.run.time_step {
             TimeStep::Stiffness {
@@ -130,7 +130,7 @@ impl RunState {
                 safety,
                 visc_el,
                 every,
-                crate::timestep::initial_dt(scene),
+                crate::engine::timestep::initial_dt(scene),
             )),
             TimeStep::Fixed(_) => None,
         };
@@ -405,7 +405,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             if let Some(c) = &st.controller {
                 let shear = c.phase == Phase::Shear;
                 row.push((shear as u8).to_string());
-                row.push(crate::pair::fmt_f64(c.strain));
+                row.push(crate::drive::pair::fmt_f64(c.strain));
                 let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_pairs());
                 let flat = |m: &crate::vec3::Mat3| {
                     let mut a = [0.0; 9];

@@ -244,7 +244,7 @@ impl NeighborList {
         let max_ds = pos
             .par_iter()
             .zip(self.ref_red.par_iter())
-            .with_min_len(crate::par::MIN_BODIES_PER_TASK)
+            .with_min_len(crate::engine::par::MIN_BODIES_PER_TASK)
             .map(|(x, s0)| (hinv * x - s0).norm())
             .reduce(|| 0.0, f64::max);
         let ref_hinv = self.ref_h.try_inverse().expect("cell has positive volume");

@@ -16,18 +16,18 @@ mod gather;
 mod pair_loop;
 mod storage;
 
-use crate::cell::{int_mat_vec, inverse_flip, PeriodicCell};
 use crate::config::scene::Scene;
+use crate::engine::cell::{int_mat_vec, inverse_flip, PeriodicCell};
+use crate::engine::integrator::{Integrator, Newton};
+use crate::engine::interactions::Interaction;
+use crate::engine::neighbors::NeighborList;
+use crate::engine::particles::Particles;
+use crate::engine::self_coupling::{PairCoupling, SelfBlock};
 use crate::error::Error;
-use crate::integrator::{Integrator, Newton};
-use crate::interactions::Interaction;
 use crate::law::kernel::Kernel;
 use crate::law::{
     FluidParams, LawEvents, LubricationLaw, LubricationState, Material, PairObservables,
 };
-use crate::neighbors::NeighborList;
-use crate::particles::Particles;
-use crate::self_coupling::{PairCoupling, SelfBlock};
 use crate::vec3::Vec3;
 
 use detection::Pending;

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use crate::config::scene::Scene;
 use crate::config::suspension::Suspension;
+use crate::drive::run::{run_scene_with, write_json, RunOptions, RunReport};
 use crate::error::Error;
-use crate::run::{run_scene_with, write_json, RunOptions, RunReport};
 
 /// Whether a TOML file is a suspension file (it has a `[suspension]` table).
 pub fn is_suspension_file(path: &Path) -> Result<bool, Error> {

@@ -1,0 +1,5 @@
+//! Benchmarks: `rheodem bench terms` (the cost of each optional term of the law per step) and
+//! `rheodem bench scaling` (the two-thread speedup of an ideal parallel loop on this machine).
+
+pub mod scaling;
+pub mod terms;
