@@ -338,8 +338,9 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             out,
         } => {
             use rheodem::config::packing::{
-                dense_packing, paper_scene_toml, write_particles, CloudSpec, PaperScene,
+                dense_packing, paper_scene_toml, CloudSpec, PaperScene,
             };
+            use rheodem::config::particle_file::write_particles;
             let bad = |source| Error::Config {
                 path: "rheodem pack".into(),
                 source,

@@ -35,7 +35,8 @@
 use std::time::Instant;
 
 use crate::config::packing::{dense_packing, CloudSpec};
-use crate::config::scene::{CellSpec, RunSpec, Scene, SphereRow, TimeStep};
+use crate::config::particle_file::SphereRow;
+use crate::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
 use crate::config::suspension::{Suspension, TimeScales};
 use crate::drive::protocol::{Controller, Phase, Sample};
 pub use crate::engine::integrator::Integrator;
@@ -672,7 +673,7 @@ pub fn steady(
 ) -> Result<crate::drive::protocol::SteadyRheology, crate::stats::StatsError> {
     let last = samples.last().map_or(0.0, |s| s.strain);
     let first = samples.first().map_or(0.0, |s| s.strain);
-    let spec = crate::config::suspension::ProtocolSpec {
+    let spec = crate::config::scene::ProtocolSpec {
         phi: prep.phi,
         phi_init: 0.1,
         gdot: prep.gdot,

@@ -1,9 +1,11 @@
-//! Input files: strict TOML reading ([`reader`]), the scene ([`scene`]), suspension
+//! Input files: strict TOML reading ([`reader`]), the scene ([`scene`]) and its particle file
+//! ([`particle_file`]), suspension
 //! ([`suspension`]) and pair case ([`pair_case`]) formats, and seeded random clouds of spheres
 //! for them ([`packing`]); CSV tables of numbers ([`table`]).
 
 pub mod packing;
 pub mod pair_case;
+pub mod particle_file;
 pub mod reader;
 pub mod scene;
 pub mod suspension;

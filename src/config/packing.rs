@@ -11,7 +11,7 @@
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::scene::SphereRow;
+use crate::config::particle_file::SphereRow;
 use crate::error::ConfigError;
 use crate::vec3::{Mat3, Vec3};
 use std::f64::consts::PI;
@@ -281,21 +281,6 @@ pub fn sort_spatially(side: f64, spheres: &mut [SphereRow]) {
     spheres.sort_by_key(|s| morton(q(s.pos.x), q(s.pos.y), q(s.pos.z)));
 }
 
-/// Write spheres as a particle file (`id,x,y,z,radius`).
-pub fn write_particles(path: &std::path::Path, spheres: &[SphereRow]) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "id,x,y,z,radius")?;
-    for (k, s) in spheres.iter().enumerate() {
-        writeln!(
-            w,
-            "{k},{:?},{:?},{:?},{:?}",
-            s.pos.x, s.pos.y, s.pos.z, s.radius
-        )?;
-    }
-    w.flush()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -403,7 +388,7 @@ pub struct PaperScene {
 pub fn t_rot(r_min: f64, density: f64, eta: f64, eps: f64) -> f64 {
     let m = 4. / 3. * PI * r_min.powi(3) * density;
     let inertia = 0.4 * m * r_min * r_min;
-    inertia / (1.5 * PI * eta * r_min.powi(3) * (1. / (2. * eps)).ln())
+    crate::law::formulas::rotational_time(inertia, r_min, eta, eps)
 }
 
 /// Scene TOML text for spheres in the cubic cell of side `side` under simple shear.

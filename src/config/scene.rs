@@ -3,11 +3,12 @@
 use std::path::{Path, PathBuf};
 
 use super::pair_case::{read_law, read_material, LAW_KEYS};
+use super::particle_file::{read_particles, SphereRow};
 use super::reader::{parse_toml, TableReader};
 use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
 use crate::law::{FluidParams, LubricationLaw, Material};
-use crate::vec3::{det, Mat3, Vec3};
+use crate::vec3::{det, Mat3};
 
 /// The `[cell]` table.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,17 +58,23 @@ pub struct RunSpec {
     pub integrator: Integrator,
 }
 
-/// One sphere of the particle file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SphereRow {
-    /// Position \[m\].
-    pub pos: Vec3,
-    /// Radius \[m\].
-    pub radius: f64,
-    /// Initial velocity [m/s].
-    pub vel: Vec3,
-    /// Initial angular velocity [rad/s].
-    pub ang_vel: Vec3,
+/// The resolved protocol (`[protocol]` of a derived scene).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProtocolSpec {
+    /// Target volume fraction.
+    pub phi: f64,
+    /// Volume fraction of the initial cloud.
+    pub phi_init: f64,
+    /// Shear rate [1/s].
+    pub gdot: f64,
+    /// Fraction of the remaining density gap closed per step.
+    pub compression_gain: f64,
+    /// Compression stops once |φ_target − φ| is below this.
+    pub switch_tolerance: f64,
+    /// Post-compression strain of the run.
+    pub strain: f64,
+    /// Steady-state averages over this last part of the strain.
+    pub average_strain: f64,
 }
 
 /// A whole scene.
@@ -90,7 +97,7 @@ pub struct Scene {
     /// Run control.
     pub run: RunSpec,
     /// The compress-then-shear protocol, for derived suspension scenes (`docs/protocol.md`).
-    pub protocol: Option<super::suspension::ProtocolSpec>,
+    pub protocol: Option<ProtocolSpec>,
 }
 
 fn m3(rows: [[f64; 3]; 3]) -> Mat3 {
@@ -318,7 +325,7 @@ impl Scene {
                         Err(ConfigError::new(t.field(k), v.to_string(), "must be > 0"))
                     }
                 };
-                let p = super::suspension::ProtocolSpec {
+                let p = ProtocolSpec {
                     phi: get("phi")?,
                     phi_init: get("phi_init")?,
                     gdot: get("gdot")?,
@@ -380,69 +387,4 @@ impl Scene {
         }
         Ok(())
     }
-}
-
-/// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`; ids must be 0, 1, 2, … in order.
-pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
-    let table = super::table::read_table(path)?;
-    let p = path.display().to_string();
-    let col = |name: &str| table.header.iter().position(|h| h == name);
-    let bad = |message: String| Error::Config {
-        path: p.clone(),
-        source: ConfigError::new("particles.file", p.clone(), message),
-    };
-    let need = ["id", "x", "y", "z", "radius"];
-    let idx: Vec<usize> = need
-        .iter()
-        .map(|n| col(n).ok_or_else(|| bad(format!("has no column `{n}` (needs id,x,y,z,radius)"))))
-        .collect::<Result<_, _>>()?;
-    let vel_cols: Option<Vec<usize>> = ["vx", "vy", "vz", "wx", "wy", "wz"]
-        .iter()
-        .map(|n| col(n))
-        .collect();
-    for h in &table.header {
-        if ![
-            "id", "x", "y", "z", "radius", "vx", "vy", "vz", "wx", "wy", "wz",
-        ]
-        .contains(&h.as_str())
-        {
-            return Err(bad(format!("unknown column `{h}`")));
-        }
-    }
-    let mut out = Vec::with_capacity(table.rows.len());
-    for (k, row) in table.rows.iter().enumerate() {
-        let line = k + 2;
-        let id = row[idx[0]];
-        if id != k as f64 {
-            return Err(bad(format!(
-                "line {line}: id = {id}, expected {k} (ids are 0, 1, 2, … in order)"
-            )));
-        }
-        let radius = row[idx[4]];
-        if !(radius > 0. && radius.is_finite()) {
-            return Err(bad(format!("line {line}: radius = {radius} must be > 0")));
-        }
-        let pos = Vec3::new(row[idx[1]], row[idx[2]], row[idx[3]]);
-        let (vel, ang_vel) = match &vel_cols {
-            Some(v) => (
-                Vec3::new(row[v[0]], row[v[1]], row[v[2]]),
-                Vec3::new(row[v[3]], row[v[4]], row[v[5]]),
-            ),
-            None => (Vec3::zeros(), Vec3::zeros()),
-        };
-        let values = [pos, vel, ang_vel];
-        let names = ["x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"];
-        for (n, x) in names.iter().zip(values.iter().flat_map(|v| v.iter())) {
-            if !x.is_finite() {
-                return Err(bad(format!("line {line}: {n} = {x} must be finite")));
-            }
-        }
-        out.push(SphereRow {
-            pos,
-            radius,
-            vel,
-            ang_vel,
-        });
-    }
-    Ok(out)
 }

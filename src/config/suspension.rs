@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::pair_case::LAW_KEYS;
 use super::reader::{parse_toml, TableReader};
-use super::scene::{CellSpec, RunSpec, Scene, TimeStep};
+use super::scene::{CellSpec, ProtocolSpec, RunSpec, Scene, TimeStep};
 use crate::config::packing::{random_cloud, CloudSpec};
 use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
@@ -36,25 +36,6 @@ pub struct SuspensionSpec {
     pub poisson: f64,
     /// Seed of the initial cloud.
     pub seed: u64,
-}
-
-/// The resolved protocol (`[protocol]` of a derived scene).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ProtocolSpec {
-    /// Target volume fraction.
-    pub phi: f64,
-    /// Volume fraction of the initial cloud.
-    pub phi_init: f64,
-    /// Shear rate [1/s].
-    pub gdot: f64,
-    /// Fraction of the remaining density gap closed per step.
-    pub compression_gain: f64,
-    /// Compression stops once |φ_target − φ| is below this.
-    pub switch_tolerance: f64,
-    /// Post-compression strain of the run.
-    pub strain: f64,
-    /// Steady-state averages over this last part of the strain.
-    pub average_strain: f64,
 }
 
 /// The time-step constraints of a suspension, for its smallest sphere \[s\].
@@ -495,7 +476,7 @@ impl Derived {
             source,
         };
         std::fs::create_dir_all(dir).map_err(io)?;
-        crate::config::packing::write_particles(&dir.join("initial.csv"), &self.scene.spheres)
+        super::particle_file::write_particles(&dir.join("initial.csv"), &self.scene.spheres)
             .map_err(io)?;
         std::fs::write(dir.join("derived.toml"), self.to_toml(source)).map_err(io)
     }

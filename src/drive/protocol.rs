@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::suspension::ProtocolSpec;
+use crate::config::scene::ProtocolSpec;
 use crate::engine::simulation::Simulation;
 use crate::engine::stress::phi;
 use crate::stats::{autocorrelation_estimate, StatsError, SteadyState};

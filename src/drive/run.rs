@@ -260,8 +260,8 @@ fn stability_hint(sim: &Simulation) -> String {
         .unwrap_or(0);
     let r = p.radius.get(b).copied().unwrap_or(1.0);
     let eta = sim.fluid.eta.max(f64::MIN_POSITIVE);
-    let t_rot = p.inertia.get(b).copied().unwrap_or(0.0)
-        / (1.5 * std::f64::consts::PI * eta * r.powi(3) * (1. / (2. * sim.fluid.eps)).ln());
+    let inertia = p.inertia.get(b).copied().unwrap_or(0.0);
+    let t_rot = crate::law::formulas::rotational_time(inertia, r, eta, sim.fluid.eps);
     // kn of two equal spheres of radius r: E r.
     let t_contact = (p.mass.get(b).copied().unwrap_or(0.0) / (sim.material.young * r)).sqrt();
     match sim.integrator {

@@ -96,6 +96,15 @@ pub fn rotate_with_pair(v: Vec3, orthonormal_axis: &Vec3, twist_axis: &Vec3) -> 
     r
 }
 
+/// The rotational lubrication time t_rot = I / ((3/2) π η r³ ln(1/(2ε))) \[s\] of a sphere of
+/// radius `r` and moment of inertia `inertia`: how fast the roll lubrication torque at the
+/// smallest gap, 2εr, damps its spin, which bounds the explicit leapfrog's dt (in YADE
+/// 2023.02a 0.15 t_rot was stable in the paper's scenes, 0.3 t_rot blew up at φ = 0.64).
+#[inline]
+pub fn rotational_time(inertia: f64, r: f64, eta: f64, eps: f64) -> f64 {
+    inertia / (1.5 * PI * eta * r.powi(3) * (1. / (2. * eps)).ln())
+}
+
 /// The asperity contact force magnitude k_ε (u − 2εa) (`eps` = 2εa), negative in contact.
 #[inline(always)]
 pub fn asperity_force(keps: f64, u: f64, eps: f64) -> f64 {
