@@ -33,6 +33,7 @@
 //! | [`mod@bench`] | **tools**: the cost of each term of the law ([`bench::terms`]), the ideal parallel loop ([`bench::scaling`]) | — |
 //! | [`analysis`], [`stats`] | critical scaling, rate exponents, soft granular rheology, figures; steady-state means, autocorrelation and blocking errors, replicas | — |
 //! | [`charts`] | work-precision diagrams and stability maps of the pair law and of the engine | — |
+//! | [`figure`] | the figure kit: embedded font, PNG and SVG from one drawing, axis labels | — |
 //! | [`vec3`], [`error`] | 3-vectors and 3×3 matrices with Eigen's rounding; the error types | Eigen |
 //!
 //! ## Order of one step (YADE's)
@@ -55,6 +56,7 @@ pub mod config;
 pub mod drive;
 pub mod engine;
 pub mod error;
+pub mod figure;
 pub mod law;
 #[cfg(feature = "mutants")]
 pub mod mutants;

@@ -16,7 +16,6 @@
 use std::error::Error as StdError;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -30,56 +29,7 @@ use super::sgr::SgrParams;
 
 type DrawResult<T> = std::result::Result<T, Box<dyn StdError>>;
 
-const FONT: &str = "sans-serif";
-static FONT_ONCE: Once = Once::new();
-
-pub(crate) fn ensure_font() {
-    FONT_ONCE.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-        plotters::style::register_font(FONT, FontStyle::Normal, bytes)
-            .unwrap_or_else(|_| panic!("the embedded DejaVu Sans is a valid font"));
-    });
-}
-
-/// Write `prefix.png` and `prefix.svg` with the same drawing.
-macro_rules! render {
-    ($prefix:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
-        ensure_font();
-        let prefix: &Path = $prefix;
-        let png = suffixed(prefix, "png");
-        let svg = suffixed(prefix, "svg");
-        if let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| plot_err(&png, e.to_string()))?;
-        }
-        {
-            let root = BitMapBackend::new(&png, $size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| plot_err(&png, e.to_string()))?;
-            $draw(&root, $($arg),*).map_err(|e| plot_err(&png, e.to_string()))?;
-            root.present().map_err(|e| plot_err(&png, e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, $size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| plot_err(&svg, e.to_string()))?;
-            $draw(&root, $($arg),*).map_err(|e| plot_err(&svg, e.to_string()))?;
-            root.present().map_err(|e| plot_err(&svg, e.to_string()))?;
-        }
-        Ok(vec![png, svg])
-    }};
-}
-
-fn suffixed(prefix: &Path, ext: &str) -> PathBuf {
-    let mut s = prefix.as_os_str().to_owned();
-    s.push(".");
-    s.push(ext);
-    PathBuf::from(s)
-}
-
-fn plot_err(path: &Path, message: String) -> AnalysisError {
-    AnalysisError::Plot {
-        path: path.display().to_string(),
-        message,
-    }
-}
+use crate::figure::{render, sci, FONT};
 
 fn lerp_stops(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
@@ -135,19 +85,6 @@ fn r_color(r: f64) -> RGBColor {
 
 const MODEL_BLUE: RGBColor = RGBColor(31, 90, 200);
 const PHI_C_GREEN: RGBColor = RGBColor(0, 150, 60);
-
-fn sci(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    let e = v.abs().log10().floor() as i32;
-    let m = v / 10f64.powi(e);
-    if (m - 1.0).abs() < 1e-6 {
-        format!("1e{e}")
-    } else {
-        format!("{m:.1}e{e}")
-    }
-}
 
 fn log_range(vals: impl Iterator<Item = f64>) -> Range<f64> {
     let (lo, hi) = vals

@@ -621,7 +621,7 @@ pub fn write(
         (560 * stokes.len() as u32 + 330).max(1200),
         480 * methods.len() as u32 + 120,
     );
-    files.extend(render_both!(
+    files.extend(crate::figure::render!(
         &prefix,
         size,
         draw(points, &methods, &stokes, opts)

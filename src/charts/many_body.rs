@@ -402,7 +402,7 @@ pub fn write(res: &ManyBodyResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     write_csv(&csv, &h, &rows)?;
     let mut files = vec![csv];
     let prefix = dir.join("many_body_work_precision");
-    files.extend(render_both!(&prefix, (1900, 1150), draw(res))?);
+    files.extend(crate::figure::render!(&prefix, (1900, 1150), draw(res))?);
     Ok(files)
 }
 

@@ -336,7 +336,7 @@ pub fn write(res: &MaxDistResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     write_csv(&csv, &h, &rows)?;
     let mut files = vec![csv];
     let prefix = dir.join("max_dist");
-    files.extend(render_both!(&prefix, (1900, 700), draw(res))?);
+    files.extend(crate::figure::render!(&prefix, (1900, 700), draw(res))?);
     Ok(files)
 }
 

@@ -26,44 +26,16 @@
 //! for rolling. The pair starts at rest in equilibrium (`u̇ = 0`, which every resolution stores
 //! as `prevDotU = 0`), so no start-up step of YADE's (`u = −1`) enters the comparison.
 
-pub mod reference;
-/// Write `prefix.png` and `prefix.svg` with the same drawing function
-/// `draw(&root, args…) -> Result<(), Box<dyn Error>>`; evaluates to the two paths.
-macro_rules! render_both {
-    ($prefix:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
-        use plotters::prelude::*;
-        crate::analysis::plots::ensure_font();
-        let prefix: &std::path::Path = $prefix;
-        let png = crate::charts::suffixed(prefix, "png");
-        let svg = crate::charts::suffixed(prefix, "svg");
-        if let Some(dir) = png.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| crate::charts::plot_err(&png, e.to_string()))?;
-        }
-        {
-            let root = BitMapBackend::new(&png, $size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| crate::charts::plot_err(&png, e.to_string()))?;
-            $draw(&root, $($arg),*).map_err(|e| crate::charts::plot_err(&png, e.to_string()))?;
-            root.present().map_err(|e| crate::charts::plot_err(&png, e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, $size).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| crate::charts::plot_err(&svg, e.to_string()))?;
-            $draw(&root, $($arg),*).map_err(|e| crate::charts::plot_err(&svg, e.to_string()))?;
-            root.present().map_err(|e| crate::charts::plot_err(&svg, e.to_string()))?;
-        }
-        Ok::<Vec<std::path::PathBuf>, crate::error::Error>(vec![png, svg])
-    }};
-}
-
 pub mod command;
 pub mod engine;
 pub mod engine_stability;
 pub mod many_body;
 pub mod max_dist;
+pub mod reference;
 pub mod stability;
 pub mod work_precision;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::engine::geometry::ScGeom;
 use crate::error::Error;
@@ -436,40 +408,7 @@ pub(crate) fn num(x: f64) -> String {
     crate::drive::pair::fmt_f64(x)
 }
 
-/// `prefix.ext`.
-pub(crate) fn suffixed(prefix: &Path, ext: &str) -> PathBuf {
-    let mut s = prefix.as_os_str().to_owned();
-    s.push(".");
-    s.push(ext);
-    PathBuf::from(s)
-}
-
-/// A figure error as the crate's error.
-pub(crate) fn plot_err(path: &Path, message: String) -> Error {
-    Error::Analysis(crate::analysis::AnalysisError::Plot {
-        path: path.display().to_string(),
-        message,
-    })
-}
-
-/// The font family the figures use (DejaVu Sans, embedded).
-pub(crate) const FONT: &str = "sans-serif";
-
-/// Short scientific notation for axis labels: 1e-3, 3.2e-6.
-pub(crate) fn sci(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    let e = v.abs().log10().floor() as i32;
-    let m = v / 10f64.powi(e);
-    if (m - 1.0).abs() < 1e-6 {
-        format!("1e{e}")
-    } else if (m - 10.0).abs() < 1e-6 {
-        format!("1e{}", e + 1)
-    } else {
-        format!("{m:.1}e{e}")
-    }
-}
+pub(crate) use crate::figure::{sci, FONT};
 
 #[cfg(test)]
 mod tests {

@@ -478,7 +478,11 @@ pub fn write(points: &[MapPoint], dir: &Path) -> Result<Vec<PathBuf>, Error> {
     for s in speeds {
         let pts: Vec<&MapPoint> = points.iter().filter(|p| p.speed == s).collect();
         let prefix = dir.join(format!("stability_uehd{}", sci(s)));
-        files.extend(render_both!(&prefix, (2000, 1280), draw_maps(&pts, s))?);
+        files.extend(crate::figure::render!(
+            &prefix,
+            (2000, 1280),
+            draw_maps(&pts, s)
+        )?);
     }
     Ok(files)
 }

@@ -433,7 +433,7 @@ pub fn write(
             continue;
         }
         let prefix = dir.join(format!("work_precision_{}", motion.name));
-        files.extend(render_both!(
+        files.extend(crate::figure::render!(
             &prefix,
             (1900, 820),
             draw_motion(&pts, &motion.title, timed)
@@ -443,7 +443,7 @@ pub fn write(
     if !stiff.is_empty() {
         let names: Vec<&Motion> = motions.iter().filter(|m| reaches_contact(m)).collect();
         let prefix = dir.join("work_precision_keps5e4");
-        files.extend(render_both!(
+        files.extend(crate::figure::render!(
             &prefix,
             (1900, 1000),
             draw_stiff(&stiff, &names)
