@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::drive::pair::fmt_f64;
 use crate::engine::simulation::Simulation;
-use crate::engine::stress::{phi, porosity, stresses};
+use crate::engine::stress::{phi, porosity, StressParts};
 use crate::error::Error;
 use crate::vec3::Mat3;
 
@@ -79,8 +79,15 @@ impl CsvSink {
     }
 }
 
-/// The timeseries row of the step just completed (`step` and `time` as during that step).
-pub fn timeseries_row(sim: &Simulation, step: u64, time: f64, dt: f64) -> Vec<String> {
+/// The timeseries row of the step just completed (`step` and `time` as during that step), with
+/// its stresses `s` ([`crate::engine::stress::stresses`]).
+pub fn timeseries_row(
+    sim: &Simulation,
+    step: u64,
+    time: f64,
+    dt: f64,
+    s: &StressParts,
+) -> Vec<String> {
     let mut row = vec![step.to_string(), fmt_f64(time), fmt_f64(dt)];
     push_mat(&mut row, &sim.cell.trsf);
     push_mat(&mut row, &sim.cell.h);
@@ -89,7 +96,6 @@ pub fn timeseries_row(sim: &Simulation, step: u64, time: f64, dt: f64) -> Vec<St
     row.push(fmt_f64(porosity(&sim.cell, &sim.particles)));
     row.push(sim.interaction_count().to_string());
     row.push(sim.contacts().to_string());
-    let s = stresses(&sim.cell, &sim.particles, sim.live_pairs());
     for (_, m) in s.named() {
         push_mat(&mut row, m);
     }

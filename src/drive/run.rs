@@ -401,12 +401,13 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             done = c.after_step(&mut st.sim, step, time) == Next::Done;
         }
         if recording {
-            let mut row = timeseries_row(&st.sim, step, time, dt);
+            // The stresses of this step, once: for the row and for the protocol's sample.
+            let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_pairs());
+            let mut row = timeseries_row(&st.sim, step, time, dt, &s);
             if let Some(c) = &st.controller {
                 let shear = c.phase == Phase::Shear;
                 row.push((shear as u8).to_string());
                 row.push(crate::drive::pair::fmt_f64(c.strain));
-                let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_pairs());
                 let flat = |m: &crate::vec3::Mat3| {
                     let mut a = [0.0; 9];
                     for i in 0..3 {
