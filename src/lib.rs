@@ -15,13 +15,14 @@
 //! | [`engine::particles`] | spheres as struct-of-arrays | `Body`, `State` |
 //! | [`engine::neighbors`] | Verlet candidate pairs from cell lists in a sheared cell | `InsertionSortCollider` |
 //! | [`engine::interactions`] | per-pair history, adjacency rows | `Interaction` |
-//! | [`engine::geometry`] | sphere–sphere contact geometry | `ScGeom`, `Ig2_Sphere_Sphere_ScGeom` |
+//! | [`engine::geometry`] | the geometry stage: each pair's `ScGeom` from its bodies | `Ig2_Sphere_Sphere_ScGeom`, `ScGeom::precompute` |
+//! | [`engine::kernel`], [`engine::batch`] | one pair's step (geometry, then the law) compiled for the scene's terms; the same over 32 pairs | `InteractionLoop` |
 //! | [`engine::integrator`] | leapfrog with the homothetic terms | `NewtonIntegrator` |
 //! | [`engine::self_coupling`] | each sphere's own viscous coupling, for the opt-in implicit integrator | — |
 //! | [`engine::timestep`] | fixed dt or the stiffness rule | `GlobalStiffnessTimeStepper` |
 //! | [`engine::stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
 //! | [`engine::par`] | grain sizes and the sections of the parallel loops | — |
-//! | [`law`] | **the pair law**: parameters, normal resolutions, tangential force, torques; each formula once ([`law::formulas`]); the scene-minimal and batched kernels ([`law::kernel`], [`law::batch`]) | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
+//! | [`law`] | **the pair law**: parameters, normal resolutions, tangential force, torques; each formula once ([`law::formulas`]); the step generic over its optional terms ([`law::terms`]); it reads the geometry as data ([`law::ScGeom`]) and imports nothing of the engine | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
 //! | [`config`] | **inputs**, strictly validated: scene, suspension, pair case and sweep files; seeded random clouds ([`config::packing`]) | `yade.pack.randomPeriPack` |
 //! | [`drive`] | **what runs the engine** | |
 //! | [`drive::run`], [`drive::output`] | running a scene file, its CSV outputs, checkpoints | `yade_scripts/run.py` |

@@ -19,7 +19,7 @@ use common::{body_bits, scene_with, state_bits, vbits};
 
 use rheodem::config::scene::Scene;
 use rheodem::engine::simulation::Simulation;
-use rheodem::law::kernel::Terms;
+use rheodem::law::terms::Terms;
 use rheodem::law::{LubricationState, Resolution};
 
 fn small_scene(name: &str) -> Scene {
@@ -54,10 +54,10 @@ struct Seen {
 
 /// Run `sc` with and without the batch for `steps` steps, asserting the same bits throughout.
 fn compare(sc: &Scene, dt: f64, steps: usize, what: &str) -> Seen {
-    let mut batch = Simulation::from_scene(sc, dt);
-    let mut portable = Simulation::from_scene(sc, dt);
+    let mut batch = sc.simulation(dt);
+    let mut portable = sc.simulation(dt);
     portable.kernel = portable.kernel.with_portable_batch();
-    let mut scalar = Simulation::from_scene(sc, dt);
+    let mut scalar = sc.simulation(dt);
     scalar.kernel = scalar.kernel.without_batch();
     assert!(scalar.kernel.batch().is_none());
     let mut seen = Seen::default();
@@ -102,7 +102,7 @@ fn the_batch_equals_the_scalar_kernel_for_every_kernel_with_a_fluid() {
     for terms in Terms::all_kernels().into_iter().filter(|t| t.fluid) {
         kernels += 1;
         let sc = scene_with(&base, terms);
-        assert!(Simulation::from_scene(&sc, 0.0219).kernel.batch().is_some());
+        assert!(sc.simulation(0.0219).kernel.batch().is_some());
         let seen = compare(&sc, 0.0219, 80, &terms.name());
         // Both paths ran: most pair steps in the batch, some through the scalar kernel.
         assert!(
@@ -146,8 +146,8 @@ fn other_resolutions_never_take_the_batch() {
 #[test]
 fn the_comparison_sees_one_ulp() {
     let sc = small_scene("r256_phi062_shear");
-    let mut a = Simulation::from_scene(&sc, 0.02);
-    let mut b = Simulation::from_scene(&sc, 0.02);
+    let mut a = sc.simulation(0.02);
+    let mut b = sc.simulation(0.02);
     b.particles.pos[7].x = f64::from_bits(b.particles.pos[7].x.to_bits() + 1);
     let mut differ = false;
     for _ in 0..5 {
@@ -165,8 +165,8 @@ fn the_comparison_sees_one_ulp() {
 #[test]
 fn unobserved_steps_change_nothing_but_the_skipped_outputs() {
     let sc = contact_scene();
-    let mut always = Simulation::from_scene(&sc, 0.02);
-    let mut sometimes = Simulation::from_scene(&sc, 0.02);
+    let mut always = sc.simulation(0.02);
+    let mut sometimes = sc.simulation(0.02);
     let mut skipped_differ = false;
     for step in 0..120 {
         sometimes.observe_parts = step % 10 == 0;

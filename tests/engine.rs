@@ -65,7 +65,7 @@ fn shear_and_compression() -> Mat3 {
 }
 
 fn run(sc: &Scene, steps: usize, mode: NeighborMode) -> Simulation {
-    let mut sim = Simulation::from_scene(sc, 0.05);
+    let mut sim = sc.simulation(0.05);
     sim.neighbors.mode = mode;
     for _ in 0..steps {
         sim.step().expect("step");

@@ -1,8 +1,8 @@
-//! The scene-minimal kernels (`src/law/kernel.rs`) against the full kernel.
+//! The scene-minimal kernels (`src/engine/kernel.rs`) against the full kernel.
 //!
 //! For every one of the 15 specialised kernels, on a law, fluid and material with exactly its
 //! terms (the others switched off or zeroed), the specialised kernel and the full kernel
-//! (`ScGeom::compute` + `LubricationLaw::apply`, every term at run time) must produce the same
+//! (`geometry::sc_geom` + `LubricationLaw::apply`, every term at run time) must produce the same
 //! bits: forces, torques, every field of the pair state, the normal carried to the next step,
 //! the warning counts and the errors. Checked
 //!
@@ -30,12 +30,14 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rheodem::config::scene::Scene;
 use rheodem::engine::cell::PeriodicCell;
+use rheodem::engine::geometry::BodyMotion;
+use rheodem::engine::kernel::{Kernel, PairInput};
 use rheodem::engine::simulation::Simulation;
 use rheodem::error::LawError;
-use rheodem::law::kernel::{Kernel, PairInput, Terms};
+use rheodem::law::terms::Terms;
 use rheodem::law::{
-    BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material,
-    PairParams, Resolution,
+    FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material, PairParams,
+    Resolution,
 };
 use rheodem::vec3::{cross, norm, Mat3, Vec3};
 
@@ -360,7 +362,11 @@ fn run_pair(
     let mut m = case.motion;
     for k in 0..case.steps {
         let input = PairInput {
-            motion: m,
+            // The kernel takes the interacting image of body 2.
+            motion: BodyMotion {
+                pos2: m.pos2 + case.cell.shift_pos(&case.cell_dist),
+                ..m
+            },
             radius1: case.radius[0],
             radius2: case.radius[1],
             cell: &case.cell,
@@ -624,8 +630,8 @@ fn every_kernel_equals_the_full_kernel_in_a_many_body_run() {
         let sc = scene_with(&base, terms);
         // Dry, the 5e4 asperities have no damping: a smaller step keeps the run finite.
         let dt = if terms.fluid { dt } else { dt / 20. };
-        let mut full = Simulation::from_scene(&sc, dt);
-        let mut kern = Simulation::from_scene(&sc, dt);
+        let mut full = sc.simulation(dt);
+        let mut kern = sc.simulation(dt);
         assert_eq!(kern.kernel.terms(), Some(terms), "from_scene selects");
         full.kernel = Kernel::full();
         for step in 0..BODY_STEPS {
@@ -671,8 +677,8 @@ fn every_kernel_equals_the_full_kernel_in_a_many_body_run() {
 #[test]
 fn a_many_body_run_with_a_term_dropped_differs() {
     let sc = scene_with(&friction_scene(), Terms::ALL);
-    let mut full = Simulation::from_scene(&sc, 0.0219);
-    let mut wrong = Simulation::from_scene(&sc, 0.0219);
+    let mut full = sc.simulation(0.0219);
+    let mut wrong = sc.simulation(0.0219);
     full.kernel = Kernel::full();
     wrong.kernel = Kernel::specialised(Terms {
         roll: false,

@@ -1,6 +1,6 @@
 //! `rheodem bench terms`: what each optional term of the law costs per step of a dense scene,
 //! with the full kernel (every term switched at run time) and with the scene-minimal kernel
-//! that the scene selects ([`crate::law::kernel`]).
+//! that the scene selects ([`crate::engine::kernel`]).
 //!
 //! The scene (by default the committed `bench/paper_n1000`: N = 1000, φ = 0.60, the paper's
 //! parameters) is run in these configurations:
@@ -36,9 +36,9 @@ use std::time::Instant;
 use clap::{Args, Subcommand};
 
 use crate::config::scene::{Scene, TimeStep};
+use crate::engine::kernel::Kernel;
 use crate::engine::simulation::{Simulation, Snapshot};
 use crate::error::{ConfigError, Error};
-use crate::law::kernel::Kernel;
 
 /// `rheodem bench …`
 #[derive(Debug, Args)]
@@ -283,7 +283,7 @@ fn run_in_pool(args: &TermsArgs, scene: &Scene, dt: f64) -> Result<TermsReport, 
     let configs = configurations(scene);
     let mut starts = Vec::new();
     for c in &configs {
-        let mut sim = Simulation::from_scene(&c.scene, dt);
+        let mut sim = c.scene.simulation(dt);
         for _ in 0..args.warmup {
             sim.step()?;
         }
@@ -456,7 +456,7 @@ impl TermsReport {
         );
         for r in &self.configurations {
             let t = r.kernel.terms();
-            let flag = |f: fn(&crate::law::kernel::Terms) -> bool| match &t {
+            let flag = |f: fn(&crate::law::terms::Terms) -> bool| match &t {
                 Some(t) => (f(t) as u8).to_string(),
                 None => String::new(),
             };

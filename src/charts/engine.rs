@@ -40,10 +40,10 @@ use crate::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
 use crate::config::suspension::{Suspension, TimeScales};
 use crate::drive::protocol::{Controller, Phase, Sample};
 pub use crate::engine::integrator::Integrator;
+use crate::engine::kernel::Kernel;
 use crate::engine::simulation::{Simulation, Snapshot};
 use crate::engine::stress::{phi, stresses};
 use crate::error::Error;
-use crate::law::kernel::Kernel;
 use crate::law::{FluidParams, Resolution};
 use crate::vec3::{mat_vec, Mat3, Vec3};
 
@@ -280,7 +280,7 @@ pub fn prepare_suspension(susp: &Suspension, shear_strain: f64) -> Result<Prepar
     let TimeStep::Fixed(dt) = scene.run.time_step else {
         unreachable!("derived scenes have a fixed dt")
     };
-    let mut sim = Simulation::from_scene(scene, dt);
+    let mut sim = scene.simulation(dt);
     let mut c = Controller::new(derived.protocol.clone(), scene.fluid.eps);
     let cap = scene.run.steps;
     let ke0 = f64::NAN;
@@ -397,7 +397,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
         },
         protocol: None,
     };
-    let mut sim = Simulation::from_scene(&scene, dt);
+    let mut sim = scene.simulation(dt);
     for step in 0..steps {
         if let Err(e) = sim.step() {
             return Err(blown_up_during_preparation(step, dt, e.to_string()));

@@ -37,11 +37,11 @@ pub mod work_precision;
 
 use std::path::Path;
 
-use crate::engine::geometry::ScGeom;
+use crate::engine::geometry::{normal_velocity, BodyMotion};
 use crate::error::Error;
 use crate::law::{
-    BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material,
-    PairParams, Resolution,
+    FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState, Material, PairParams,
+    Resolution, ScGeom,
 };
 use crate::vec3::Vec3;
 
@@ -288,17 +288,20 @@ pub fn run_law(method: &Method, motion: &Motion, steps: usize) -> LawTrace {
             ang_vel2: -spin,
         };
         let pd = -un;
-        let geom = ScGeom {
+        let mut geom = ScGeom {
             normal: Vec3::new(1.0, 0.0, 0.0),
             penetration_depth: pd,
             contact_point: Vec3::new(RADIUS - 0.5 * pd, 0.0, 0.0),
             radius1: RADIUS,
             radius2: RADIUS,
+            normal_velocity: 0.,
+            relative_spin: m.ang_vel2 - m.ang_vel1,
             shear_inc: Vec3::new(0.0, motion.slide_speed * (t - t_prev), 0.0),
             twist_axis: zero,
             orthonormal_axis: zero,
         };
-        match law.apply(&p, &mut state, &geom, &m, &zero, &zero, dt, &mut tr.events) {
+        geom.normal_velocity = normal_velocity(&geom, &m, &zero);
+        match law.apply(&p, &mut state, &geom, dt, &mut tr.events) {
             Ok(LawOutcome::Applied { torque1, .. }) => {
                 tr.u.push(state.u);
                 tr.normal.push(state.normal_force.x);

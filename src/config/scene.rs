@@ -5,7 +5,11 @@ use std::path::{Path, PathBuf};
 use super::pair_case::{read_law, read_material, LAW_KEYS};
 use super::particle_file::{read_particles, SphereRow};
 use super::reader::{parse_toml, TableReader};
-use crate::engine::integrator::Integrator;
+use crate::engine::cell::PeriodicCell;
+use crate::engine::integrator::{Integrator, Newton};
+use crate::engine::particles::Particles;
+use crate::engine::simulation::{Setup, Simulation};
+use crate::engine::timestep::pwave_time_step;
 use crate::error::{ConfigError, Error};
 use crate::law::{FluidParams, LubricationLaw, Material};
 use crate::vec3::{det, Mat3};
@@ -122,6 +126,42 @@ fn positive_int(
 }
 
 impl Scene {
+    /// The spheres as the engine holds them (struct-of-arrays, masses from the density).
+    pub fn particles(&self) -> Particles {
+        let mut particles = Particles::default();
+        for s in &self.spheres {
+            particles.push(s.pos, s.radius, self.material.density, s.vel, s.ang_vel);
+        }
+        particles
+    }
+
+    /// The scene's simulation at step 0, with time step `dt`.
+    pub fn simulation(&self, dt: f64) -> Simulation {
+        Simulation::new(Setup {
+            cell: PeriodicCell::new(self.cell.h, self.cell.vel_grad),
+            particles: self.particles(),
+            law: self.law,
+            fluid: self.fluid,
+            material: self.material,
+            detection_factor: self.detection_factor,
+            flip: self.cell.flip,
+            newton: Newton::new(self.cell.homo_deform),
+            integrator: self.run.integrator,
+            dt,
+        })
+    }
+
+    /// The time stepper's fallback dt before any loaded contact: safety · `PWaveTimeStep`
+    /// (`GlobalStiffnessTimeStepper::defaultDt`; safety 1 with a fixed dt).
+    pub fn stepper_fallback_dt(&self) -> f64 {
+        let safety = match self.run.time_step {
+            TimeStep::Stiffness { safety, .. } => safety,
+            TimeStep::Fixed(_) => 1.0,
+        };
+        let p = self.particles();
+        safety * pwave_time_step(self.material.young, &p.radius, &p.mass)
+    }
+
     /// Read and validate a scene file; the particle file is resolved relative to it.
     pub fn from_file(path: &Path) -> Result<Self, Error> {
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {

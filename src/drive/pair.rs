@@ -17,9 +17,9 @@ use std::io::Write;
 
 use crate::config::PairCase;
 use crate::engine::cell::PeriodicCell;
-use crate::engine::geometry::{within_detection, ScGeom};
+use crate::engine::geometry::{sc_geom, within_detection, BodyMotion, ImageVelocity};
 use crate::error::{Error, LawError};
-use crate::law::{BodyMotion, LawEvents, LawOutcome, LubricationState, PairParams};
+use crate::law::{LawEvents, LawOutcome, LubricationState, PairParams, ScGeom};
 use crate::vec3::Vec3;
 
 /// Names of the vector columns, each written as `_x`, `_y`, `_z`.
@@ -150,38 +150,43 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
             }
         }
         let seg = case.segment_at(k);
+        // Collider + Ig2: create the interaction when within detection range, else update it.
+        let (cell_dist, previous_normal) = match inter.as_ref() {
+            Some(i) => (i.cell_dist, Some(i.geom.normal)),
+            None => (
+                cell.as_ref()
+                    .map_or([0; 3], |c| c.nearest_image(&pos[0], &pos[1])),
+                None,
+            ),
+        };
+        let (shift2, image) = match cell.as_ref() {
+            Some(c) => (
+                c.shift_pos(&cell_dist),
+                ImageVelocity {
+                    for_shear: c.shift_vel(&cell_dist),
+                    current: c.shift_vel_current(&cell_dist),
+                },
+            ),
+            None => (Vec3::zeros(), ImageVelocity::none()),
+        };
+        // The image position as YADE forms it, x₂ + shift (also without a cell: + 0).
         let motion = BodyMotion {
             pos1: pos[0],
-            pos2: pos[1],
+            pos2: pos[1] + shift2,
             vel1: seg.velocity[0],
             vel2: seg.velocity[1],
             ang_vel1: seg.angular_velocity[0],
             ang_vel2: seg.angular_velocity[1],
         };
-
-        // Collider + Ig2: create the interaction when within detection range, else update it.
+        let radii = (s1.radius, s2.radius);
         match inter.as_mut() {
             Some(i) => {
-                i.geom = geometry(
-                    Some(&i.geom),
-                    &motion,
-                    s1.radius,
-                    s2.radius,
-                    cell.as_ref(),
-                    &i.cell_dist,
-                    dt,
-                );
+                i.geom = sc_geom(previous_normal.as_ref(), &motion, radii, &image, dt);
             }
             None => {
-                let cell_dist = cell
-                    .as_ref()
-                    .map_or([0; 3], |c| c.nearest_image(&pos[0], &pos[1]));
-                let shift2 = cell
-                    .as_ref()
-                    .map_or(Vec3::zeros(), |c| c.shift_pos(&cell_dist));
                 if within_detection(
-                    &pos[0],
-                    &(pos[1] + shift2),
+                    &motion.pos1,
+                    &motion.pos2,
                     s1.radius,
                     s2.radius,
                     case.detection_factor,
@@ -196,15 +201,7 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
                             &case.fluid,
                         ),
                         state: LubricationState::new(),
-                        geom: geometry(
-                            None,
-                            &motion,
-                            s1.radius,
-                            s2.radius,
-                            cell.as_ref(),
-                            &cell_dist,
-                            dt,
-                        ),
+                        geom: sc_geom(None, &motion, radii, &image, dt),
                         cell_dist,
                     });
                 }
@@ -213,22 +210,9 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
 
         let mut row = PairRow::empty(k, time);
         if let Some(i) = inter.as_mut() {
-            let (shift2, shift_vel) = match cell.as_ref() {
-                Some(c) => (c.shift_pos(&i.cell_dist), c.shift_vel_current(&i.cell_dist)),
-                None => (Vec3::zeros(), Vec3::zeros()),
-            };
             let outcome = case
                 .law
-                .apply(
-                    &i.params,
-                    &mut i.state,
-                    &i.geom,
-                    &motion,
-                    &shift2,
-                    &shift_vel,
-                    dt,
-                    &mut events,
-                )
+                .apply(&i.params, &mut i.state, &i.geom, dt, &mut events)
                 .map_err(|source: LawError| Error::Law { step: k, source })?;
             match outcome {
                 LawOutcome::Ended => inter = None,
@@ -267,30 +251,6 @@ pub fn run_pair(case: &PairCase) -> Result<PairRun, Error> {
         events,
         created,
     })
-}
-
-fn geometry(
-    previous: Option<&ScGeom>,
-    motion: &BodyMotion,
-    r1: f64,
-    r2: f64,
-    cell: Option<&PeriodicCell>,
-    cell_dist: &[i32; 3],
-    dt: f64,
-) -> ScGeom {
-    let (shift2, shift_vel) = match cell {
-        Some(c) => (c.shift_pos(cell_dist), c.shift_vel(cell_dist)),
-        None => (Vec3::zeros(), Vec3::zeros()),
-    };
-    ScGeom::compute(
-        previous.map(|g| &g.normal),
-        motion,
-        r1,
-        r2,
-        &shift2,
-        &shift_vel,
-        dt,
-    )
 }
 
 /// Write rows as CSV with the shared header.

@@ -130,12 +130,12 @@ impl RunState {
                 safety,
                 visc_el,
                 every,
-                crate::engine::timestep::initial_dt(scene),
+                scene.stepper_fallback_dt(),
             )),
             TimeStep::Fixed(_) => None,
         };
         Self {
-            sim: Simulation::from_scene(scene, dt),
+            sim: scene.simulation(dt),
             controller: scene
                 .protocol
                 .clone()

@@ -1,10 +1,12 @@
 //! The many-body engine: the cell, the spheres, their neighbours and interactions, one time
 //! step in YADE's order ([`simulation`]), and the observables it samples.
 
+pub mod batch;
 pub mod cell;
 pub mod geometry;
 pub mod integrator;
 pub mod interactions;
+pub mod kernel;
 pub mod neighbors;
 pub mod par;
 pub mod particles;

@@ -11,7 +11,6 @@
 
 use std::fmt;
 
-use crate::config::scene::Scene;
 use crate::engine::simulation::Simulation;
 use crate::vec3::Vec3;
 
@@ -55,19 +54,6 @@ pub fn pwave_time_step(young: f64, radius: &[f64], mass: &[f64]) -> f64 {
             r / (young / density).sqrt()
         })
         .fold(f64::INFINITY, f64::min)
-}
-
-/// The stepper's fallback dt before any loaded contact: safety · PWaveTimeStep (`defaultDt`).
-pub fn initial_dt(scene: &Scene) -> f64 {
-    let safety = match scene.run.time_step {
-        crate::config::scene::TimeStep::Stiffness { safety, .. } => safety,
-        crate::config::scene::TimeStep::Fixed(_) => 1.0,
-    };
-    let mut p = crate::engine::particles::Particles::default();
-    for s in &scene.spheres {
-        p.push(s.pos, s.radius, scene.material.density, s.vel, s.ang_vel);
-    }
-    safety * pwave_time_step(scene.material.young, &p.radius, &p.mass)
 }
 
 /// The stepper's state between updates.

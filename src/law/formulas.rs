@@ -1,5 +1,5 @@
 //! The law's formulas, each written once: pure functions of numbers, called by the scalar port
-//! ([`super::normal`], [`super::tangential`]), the scene-minimal kernels ([`super::kernel`]) and
+//! ([`super::normal`], [`super::tangential`]), the scene-minimal kernels ([`crate::engine::kernel`]) and
 //! the batch step ([`super::batch`], lane by lane), so that all three compute the same
 //! operations in the same order and agree bit for bit (`tests/kernels.rs`, `tests/batch.rs`).
 //!

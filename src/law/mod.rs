@@ -7,9 +7,14 @@
 //!   normal direction solved by one of four `resolution` methods ([`normal`]), the visco-elastic
 //!   tangential force with Coulomb slip and the roll and twist lubrication torques
 //!   ([`tangential`]).
-//! * [`kernel`] — the same pair step (geometry, then Law2) compiled once per combination of the
-//!   terms a scene can leave out (tangential force, roll, twist, friction, fluid), selected once
-//!   per simulation; `apply` is the full kernel they are tested against, bit for bit.
+//! * [`LubricationLaw::apply_with`] — the same step with the terms a scene can leave out
+//!   (tangential force, roll, twist, friction, fluid) switched at compile time ([`terms`]); the
+//!   engine's scene-minimal kernels ([`crate::engine::kernel`]) are built from it, and `apply`
+//!   is the full kernel they are tested against, bit for bit;
+//! * [`batch`] — the law's stages of resolution 0 over 32 pairs at once.
+//!
+//! The law reads the pair's geometry as plain data ([`ScGeom`], filled by the engine's geometry
+//! stage) and never looks at the bodies: nothing in this module imports the engine.
 //!
 //! Units are those of the input (SI in YADE's docs): lengths m, forces N, viscosity Pa·s.
 //! The state of one pair between steps is [`LubricationState`] (YADE's `LubricationPhys`).
@@ -19,14 +24,17 @@
 
 pub mod batch;
 pub mod formulas;
-pub mod kernel;
+pub mod geometry;
 pub mod libm_log;
 pub mod normal;
 pub mod tangential;
+pub mod terms;
 
-use crate::engine::geometry::ScGeom;
+pub use geometry::ScGeom;
+use terms::{RunTime, Switches};
+
 use crate::error::LawError;
-use crate::vec3::{dot, Vec3};
+use crate::vec3::Vec3;
 
 /// A `FrictMat` material: the properties a sphere carries.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -528,23 +536,6 @@ impl LubricationState {
     }
 }
 
-/// Kinematics of the two bodies that the law reads.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyMotion {
-    /// Position of body 1 \[m\].
-    pub pos1: Vec3,
-    /// Position of body 2, before the periodic shift \[m\].
-    pub pos2: Vec3,
-    /// Velocity of body 1 [m/s].
-    pub vel1: Vec3,
-    /// Velocity of body 2 [m/s].
-    pub vel2: Vec3,
-    /// Angular velocity of body 1 [rad/s].
-    pub ang_vel1: Vec3,
-    /// Angular velocity of body 2 [rad/s].
-    pub ang_vel2: Vec3,
-}
-
 /// What one application of the law produced.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LawOutcome {
@@ -562,33 +553,39 @@ pub enum LawOutcome {
 }
 
 impl LubricationLaw {
-    /// Mirrors `Law2_ScGeom_ImplicitLubricationPhys::go`: one step of one pair.
+    /// Mirrors `Law2_ScGeom_ImplicitLubricationPhys::go`: one step of one pair, from its
+    /// geometry and relative motion ([`ScGeom`]), its parameters and its state (updated).
     ///
-    /// `shift2` is the periodic image shift of body 2 (`hSize·cellDist`), `shift_vel` its
-    /// velocity as Law2 computes it (`velGrad·hSize·cellDist`); both zero when not periodic.
-    ///
-    /// Every term is switched at run time from `self` and `params`: this is the full kernel,
-    /// the reference that the scene-minimal kernels of [`kernel`] are tested against.
-    #[allow(clippy::too_many_arguments)]
+    /// Every term is switched at run time from `self` and `params` ([`RunTime`]): this is the
+    /// full kernel, the reference that the scene-minimal kernels are tested against.
     pub fn apply(
         &self,
         params: &PairParams,
         state: &mut LubricationState,
         geom: &ScGeom,
-        motion: &BodyMotion,
-        shift2: &Vec3,
-        shift_vel: &Vec3,
         dt: f64,
         events: &mut LawEvents,
     ) -> Result<LawOutcome, LawError> {
-        if !self.normal_step(params, state, geom, motion, shift2, shift_vel, dt, events)? {
+        self.apply_with(RunTime, params, state, (geom, dt), events)
+    }
+
+    /// The same step with the terms that `sw` computes ([`terms`]): [`RunTime`] for the full
+    /// kernel, [`terms::Compiled`] for a scene-minimal one. The normal step is the same for all;
+    /// the tangential force and the torques follow the switches.
+    #[inline(always)]
+    pub fn apply_with<S: Switches>(
+        &self,
+        sw: S,
+        params: &PairParams,
+        state: &mut LubricationState,
+        (geom, dt): (&ScGeom, f64),
+        events: &mut LawEvents,
+    ) -> Result<LawOutcome, LawError> {
+        if !self.normal_step(params, state, geom, dt, events)? {
             return Ok(LawOutcome::Ended);
         }
-        let (torque1, torque2) = if self.resolution.uses_log_gap() {
-            self.shear_force_and_torques_log(params, state, geom, motion, dt)
-        } else {
-            self.shear_force_and_torques(params, state, geom, motion, dt, events)
-        };
+        let (torque1, torque2) =
+            self.shear_force_and_torques(sw, params, state, (geom, dt), events);
         Ok(LawOutcome::Applied {
             force1: state.normal_force + state.shear_force,
             torque1,
@@ -600,21 +597,16 @@ impl LubricationLaw {
     /// force: the end of the interaction beyond MaxDist, the start of a new one, and the normal
     /// resolution. Returns `false` when the interaction ends (nothing else is then done).
     /// Shared by the full kernel and every scene-minimal kernel: no term is optional here.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn normal_step(
+    #[inline]
+    fn normal_step(
         &self,
         params: &PairParams,
         state: &mut LubricationState,
         geom: &ScGeom,
-        motion: &BodyMotion,
-        shift2: &Vec3,
-        shift_vel: &Vec3,
         dt: f64,
         events: &mut LawEvents,
     ) -> Result<bool, LawError> {
-        let a = (geom.radius1 + geom.radius2) / 2.;
-        let rel_v = geom.incident_velocity_at_contact(motion, shift2, shift_vel);
-        let undot = dot(&rel_v, &geom.normal);
+        let a = geom.mean_radius();
         let gap = -geom.penetration_depth;
 
         // An interaction ends beyond MaxDist unless it is still elastically held (u > 0.99 un).
@@ -633,16 +625,17 @@ impl LubricationLaw {
         if params.keps != params.kn && self.resolution != Resolution::Exact {
             events.keps_ignored += 1;
         }
+        let step = normal::NormalStep {
+            law: self,
+            p: params,
+            geom,
+            dt,
+            is_new,
+        };
         match self.resolution {
-            Resolution::Exact => {
-                self.normal_force_exact(params, state, geom, undot, is_new, dt, events)?
-            }
-            Resolution::NewtonRaphson | Resolution::Dichotomy => {
-                self.normal_force_log_gap(params, state, geom, undot, is_new, dt, events)?
-            }
-            Resolution::ExactAdim => {
-                self.normal_force_exact_adim(params, state, geom, undot, is_new, dt, events)?
-            }
+            Resolution::Exact => step.exact(state, events)?,
+            Resolution::NewtonRaphson | Resolution::Dichotomy => step.log_gap(state, events)?,
+            Resolution::ExactAdim => step.exact_adim(state, events)?,
         }
         if state.u == 0. {
             events.zero_gap += 1;

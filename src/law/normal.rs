@@ -11,9 +11,24 @@
 //! `pkg/dem/Lubrication.cpp`, keeping its control flow (sub-stepping, fallbacks, contact switches)
 //! and its order of floating-point operations.
 
-use super::{formulas, LawEvents, LubricationLaw, LubricationState, PairParams, Resolution};
-use crate::engine::geometry::ScGeom;
+use super::{
+    formulas, LawEvents, LubricationLaw, LubricationState, PairParams, Resolution, ScGeom,
+};
 use crate::error::LawError;
+
+/// One pair's normal step: what every resolution reads and never writes.
+pub(super) struct NormalStep<'a> {
+    /// The law's settings.
+    pub(super) law: &'a LubricationLaw,
+    /// The pair's parameters.
+    pub(super) p: &'a PairParams,
+    /// Its geometry and relative motion (u̇n is `geom.normal_velocity`).
+    pub(super) geom: &'a ScGeom,
+    /// Time step \[s\].
+    pub(super) dt: f64,
+    /// The interaction was created this step (it starts from its current gap).
+    pub(super) is_new: bool,
+}
 
 /// The history of the resolution-0 integration that sub-steps update in place.
 #[derive(Debug, Clone, Copy)]
@@ -36,22 +51,35 @@ struct ExactCoefficients {
     keps: f64,
     /// Asperity height 2εa [m].
     eps: f64,
+    /// θ of the θ-method.
+    theta: f64,
+    /// Deepest sub-stepping level.
+    max_sub_steps: i32,
 }
 
-impl LubricationLaw {
+/// One (sub-)step of the resolution-0 integration.
+#[derive(Debug, Clone, Copy)]
+struct SubStep {
+    /// Its length \[s\].
+    dt: f64,
+    /// The contact status it assumes.
+    with_contact: bool,
+    /// Its sub-stepping depth; beyond `max_sub_steps`, backward Euler.
+    depth: i32,
+    /// Redone once with the other contact status: keep the result whatever its status.
+    forced: bool,
+}
+
+impl NormalStep<'_> {
     /// Resolution 0: mirrors `normalForce_trapezoidal`.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn normal_force_exact(
+    pub(super) fn exact(
         &self,
-        p: &PairParams,
         s: &mut LubricationState,
-        geom: &ScGeom,
-        undot: f64,
-        is_new: bool,
-        dt: f64,
         events: &mut LawEvents,
     ) -> Result<(), LawError> {
-        let a = (geom.radius1 + geom.radius2) / 2.;
+        let (p, geom, dt, is_new) = (self.p, self.geom, self.dt, self.is_new);
+        let undot = geom.normal_velocity;
+        let a = geom.mean_radius();
         let un = -geom.penetration_depth;
         if is_new {
             s.prev_un = un - undot * dt;
@@ -63,6 +91,8 @@ impl LubricationLaw {
             k: p.kn,
             keps: p.keps,
             eps: 2. * p.eps * a,
+            theta: self.law.theta,
+            max_sub_steps: self.law.max_sub_steps,
         };
         let mut mem = ExactMemory {
             prev_dot_u: s.prev_dot_u,
@@ -71,17 +101,14 @@ impl LubricationLaw {
         };
         let with_contact = s.u < 2. * p.eps * a;
         // A new interaction starts with backward Euler (depth beyond the sub-stepping range).
-        let depth = if is_new { self.max_sub_steps + 1 } else { 0 };
-        let force = self.integrate_gap_exact(
-            &mut mem,
-            un,
-            &coeffs,
+        let depth = if is_new { coeffs.max_sub_steps + 1 } else { 0 };
+        let sub = SubStep {
             dt,
             with_contact,
             depth,
-            false,
-            events,
-        )?;
+            forced: false,
+        };
+        let force = coeffs.integrate(&mut mem, un, sub, events)?;
         s.prev_dot_u = mem.prev_dot_u;
         s.prev_un = mem.un_prev;
         s.u = mem.u_prev;
@@ -98,24 +125,27 @@ impl LubricationLaw {
         s.ue = un - s.u;
         Ok(())
     }
+}
 
+impl ExactCoefficients {
     /// Mirrors `trapz_integrate_u`: one θ-method step of the gap, a quadratic in u solved in
     /// closed form. Without a positive root it halves the step (down to `max_sub_steps` levels),
     /// then falls back to backward Euler; when the contact status of the result differs from
     /// the assumed one it redoes the step once with the other status. Returns k (un − u).
-    #[allow(clippy::too_many_arguments)]
-    fn integrate_gap_exact(
+    fn integrate(
         &self,
         m: &mut ExactMemory,
         un_curr: f64,
-        c: &ExactCoefficients,
-        dt: f64,
-        with_contact: bool,
-        depth: i32,
-        force: bool,
+        sub: SubStep,
         events: &mut LawEvents,
     ) -> Result<f64, LawError> {
-        let (k, keps, eps, nu, theta) = (c.k, c.keps, c.eps, c.nu, self.theta);
+        let (k, keps, eps, nu, theta) = (self.k, self.keps, self.eps, self.nu, self.theta);
+        let SubStep {
+            dt,
+            with_contact,
+            depth,
+            forced,
+        } = sub;
         let (keff, un_eff) = formulas::effective_spring(k, keps, eps, un_curr, with_contact);
         let w = nu / (dt * keff);
         // u² + b u + c = 0
@@ -135,44 +165,26 @@ impl LubricationLaw {
             };
         }
         if delta < 0. || rr[0] < 0. {
+            let deeper = SubStep {
+                depth: depth + 1,
+                forced: false,
+                ..sub
+            };
             if depth < self.max_sub_steps {
                 let un_mid = m.un_prev + 0.5 * (un_curr - m.un_prev);
-                self.integrate_gap_exact(
-                    m,
-                    un_mid,
-                    c,
-                    dt / 2.,
-                    with_contact,
-                    depth + 1,
-                    false,
-                    events,
-                )?;
-                return self.integrate_gap_exact(
-                    m,
-                    un_curr,
-                    c,
-                    dt / 2.,
-                    with_contact,
-                    depth + 1,
-                    false,
-                    events,
-                );
+                let half = SubStep {
+                    dt: dt / 2.,
+                    ..deeper
+                };
+                self.integrate(m, un_mid, half, events)?;
+                return self.integrate(m, un_curr, half, events);
             }
             events.min_sub_step += 1;
             if depth > self.max_sub_steps {
                 // Backward Euler itself failed; YADE recurses here without end.
                 return Err(LawError::NoPositiveRoot { u_prev: m.u_prev });
             }
-            return self.integrate_gap_exact(
-                m,
-                un_curr,
-                c,
-                dt,
-                with_contact,
-                depth + 1,
-                false,
-                events,
-            );
+            return self.integrate(m, un_curr, deeper, events);
         }
         if rr[0] == 0. {
             events.null_gap += 1;
@@ -184,42 +196,43 @@ impl LubricationLaw {
             rr[1]
         };
         let has_contact = u < eps;
-        if with_contact != has_contact && !force {
-            // Redo with the other status, once (`force` avoids ping-pong when u ≈ 2εa).
-            return self.integrate_gap_exact(m, un_curr, c, dt, has_contact, depth, true, events);
+        if with_contact != has_contact && !forced {
+            // Redo with the other status, once (`forced` avoids ping-pong when u ≈ 2εa).
+            let other = SubStep {
+                with_contact: has_contact,
+                forced: true,
+                ..sub
+            };
+            return self.integrate(m, un_curr, other, events);
         }
         m.prev_dot_u = formulas::dot_u_memory(keff, u, un_eff);
         m.un_prev = un_curr;
         m.u_prev = u;
         Ok(formulas::spring_force(k, un_curr, u))
     }
+}
 
+impl NormalStep<'_> {
     /// Resolution 3: mirrors `normalForce_trpz_adim`.
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn normal_force_exact_adim(
+    pub(super) fn exact_adim(
         &self,
-        p: &PairParams,
         s: &mut LubricationState,
-        geom: &ScGeom,
-        undot: f64,
-        is_new: bool,
-        dt: f64,
         events: &mut LawEvents,
     ) -> Result<(), LawError> {
+        let (p, geom, dt) = (self.p, self.geom, self.dt);
         if p.nun <= 0. {
-            return self.normal_force_exact(p, s, geom, undot, is_new, dt, events);
+            return self.exact(s, events);
         }
-        let a = (geom.radius1 + geom.radius2) / 2.;
+        let a = geom.mean_radius();
         let pd = geom.penetration_depth;
-        if is_new {
+        if self.is_new {
             s.u = -pd;
         }
-        let uprim = self.integrate_gap_exact_adim(
-            -pd / a,
-            2. * p.eps,
+        let uprim = integrate_gap_exact_adim(
+            self.law.theta,
+            (-pd / a, 2. * p.eps),
             dt * a * p.kn / (p.nun * 3. / 2.),
-            s.u / a,
-            s.contact,
+            (s.u / a, s.contact),
             &mut s.prev_dot_u,
         );
         s.u = a * uprim;
@@ -235,53 +248,19 @@ impl LubricationLaw {
         Ok(())
     }
 
-    /// Mirrors `trapz_integrate_u_adim`: the θ-method in dimensionless form (lengths over a,
-    /// time over 3ν_n/(2 a kn)), predicting the instant `dtc` at which the gap crosses the
-    /// asperity height and integrating the rest of the step with the other contact status.
-    fn integrate_gap_exact_adim(
-        &self,
-        u_n: f64,
-        eps: f64,
-        dt: f64,
-        prev_u: f64,
-        in_contact: bool,
-        prev_dot_u: &mut f64,
-    ) -> f64 {
-        let theta = self.theta;
-        let dtc =
-            (prev_u - eps) / (theta * eps * (eps - u_n) + (1. - theta) * *prev_dot_u * prev_u);
-        let (mut u_, mut c, mut dt_) = (prev_u, in_contact, dt);
-        if dtc > 0. && dt > dtc {
-            c = !c;
-            u_ = eps;
-            dt_ = dt - dtc;
-        }
-        let a = if c { 1. } else { 0. };
-        let b = theta * (u_n + a * eps) - 1. / dt_;
-        let ac = 4. * theta * (1. + a) * ((1. - theta) * *prev_dot_u * prev_u + u_ / dt_);
-        let u = (b + (b * b + ac).sqrt()) / (2. * theta * (1. + a));
-        *prev_dot_u = -(1. + a) * u + a * eps + u_n;
-        u
-    }
-
     /// Resolutions 1 and 2: mirrors `normalForce_AdimExp`, solving for δ = ln(u/a).
-    #[allow(clippy::too_many_arguments)]
-    pub(super) fn normal_force_log_gap(
+    pub(super) fn log_gap(
         &self,
-        p: &PairParams,
         s: &mut LubricationState,
-        geom: &ScGeom,
-        undot: f64,
-        is_new: bool,
-        dt: f64,
         events: &mut LawEvents,
     ) -> Result<(), LawError> {
+        let (law, p, geom, dt) = (self.law, self.p, self.geom, self.dt);
         if p.nun <= 0. {
-            return self.normal_force_exact(p, s, geom, undot, is_new, dt, events);
+            return self.exact(s, events);
         }
-        let a = (geom.radius1 + geom.radius2) / 2.;
+        let a = geom.mean_radius();
         let pd = geom.penetration_depth;
-        if is_new {
+        if self.is_new {
             s.u = -pd;
             if s.u < 0. {
                 events.negative_start += 1;
@@ -289,23 +268,20 @@ impl LubricationLaw {
             s.delta = (s.u / a).ln();
         }
         let un = -pd / a;
-        let eps = 2. * p.eps;
         let dt_adim = dt * a * p.kn / (p.nun * 3. / 2.);
-        let undot_adim = (3. / 2. * p.nun) / p.kn / (a * a) * undot;
-        let d = if self.resolution == Resolution::Dichotomy {
-            self.dichotomy_log_gap(un, eps, 1., &mut s.prev_dot_u, dt_adim, s.delta, events)?
+        let problem = LogGapProblem {
+            theta: law.theta,
+            max_iter: law.max_iter,
+            max_sub_steps: law.max_sub_steps,
+            solution_tol: law.solution_tol,
+            eps: 2. * p.eps,
+            alpha: 1.,
+            undot: (3. / 2. * p.nun) / p.kn / (a * a) * geom.normal_velocity,
+        };
+        let d = if law.resolution == Resolution::Dichotomy {
+            problem.dichotomy(un, &mut s.prev_dot_u, dt_adim, s.delta, events)?
         } else {
-            self.newton_log_gap(
-                un,
-                eps,
-                1.,
-                &mut s.prev_dot_u,
-                dt_adim,
-                s.delta,
-                undot_adim,
-                0,
-                events,
-            )
+            problem.newton(un, &mut s.prev_dot_u, (dt_adim, s.delta), 0, events)
         };
         let ed = d.exp();
         s.contact = ed < 2. * p.eps;
@@ -321,23 +297,67 @@ impl LubricationLaw {
         s.ue = -pd - s.u;
         Ok(())
     }
+}
 
+/// Mirrors `trapz_integrate_u_adim`: the θ-method in dimensionless form (lengths over a,
+/// time over 3ν_n/(2 a kn)), predicting the instant `dtc` at which the gap crosses the
+/// asperity height and integrating the rest of the step with the other contact status.
+/// `(u_n, eps)`: the undeformed gap and the asperity height; `(prev_u, in_contact)`: the gap
+/// and the contact status at the start of the step.
+fn integrate_gap_exact_adim(
+    theta: f64,
+    (u_n, eps): (f64, f64),
+    dt: f64,
+    (prev_u, in_contact): (f64, bool),
+    prev_dot_u: &mut f64,
+) -> f64 {
+    let dtc = (prev_u - eps) / (theta * eps * (eps - u_n) + (1. - theta) * *prev_dot_u * prev_u);
+    let (mut u_, mut c, mut dt_) = (prev_u, in_contact, dt);
+    if dtc > 0. && dt > dtc {
+        c = !c;
+        u_ = eps;
+        dt_ = dt - dtc;
+    }
+    let a = if c { 1. } else { 0. };
+    let b = theta * (u_n + a * eps) - 1. / dt_;
+    let ac = 4. * theta * (1. + a) * ((1. - theta) * *prev_dot_u * prev_u + u_ / dt_);
+    let u = (b + (b * b + ac).sqrt()) / (2. * theta * (1. + a));
+    *prev_dot_u = -(1. + a) * u + a * eps + u_n;
+    u
+}
+
+/// The dimensionless θ-step in δ = ln(u/a) of resolutions 1 and 2: what stays fixed while
+/// Newton–Raphson or the dichotomy iterates.
+struct LogGapProblem {
+    /// θ of the θ-method.
+    theta: f64,
+    /// Iteration cap.
+    max_iter: i32,
+    /// Deepest sub-stepping level (Newton–Raphson).
+    max_sub_steps: i32,
+    /// Residual tolerance.
+    solution_tol: f64,
+    /// Asperity height 2ε (over a).
+    eps: f64,
+    /// Weight of the asperity stiffness in contact (1: keps = kn).
+    alpha: f64,
+    /// Dimensionless normal velocity, for the sub-steps' interpolation of un.
+    undot: f64,
+}
+
+impl LogGapProblem {
     /// Mirrors `NRAdimExp_integrate_u`: Newton–Raphson on δ, sub-stepping (halving dt and
     /// interpolating un linearly with the normal velocity) when `max_iter` is reached.
-    #[allow(clippy::too_many_arguments)]
-    fn newton_log_gap(
+    /// `(dt, prev_d)`: the (sub-)step and δ at its start.
+    fn newton(
         &self,
         un: f64,
-        eps: f64,
-        alpha: f64,
         prev_dot_u: &mut f64,
-        dt: f64,
-        prev_d: f64,
-        undot: f64,
+        (dt, prev_d): (f64, f64),
         depth: i32,
         events: &mut LawEvents,
     ) -> f64 {
-        let theta = self.theta;
+        let (theta, eps, alpha) = (self.theta, self.eps, self.alpha);
         let mut d = prev_d;
         let mut a = 0.;
         let mut i = 0;
@@ -365,43 +385,14 @@ impl LubricationLaw {
             *prev_dot_u = -(1. + a) * d.exp() + a * eps + un;
             return d;
         }
-        let d_mid = self.newton_log_gap(
-            un - undot * dt / 2.,
-            eps,
-            alpha,
-            prev_dot_u,
-            dt / 2.,
-            prev_d,
-            undot,
-            depth + 1,
-            events,
-        );
-        self.newton_log_gap(
-            un,
-            eps,
-            alpha,
-            prev_dot_u,
-            dt / 2.,
-            d_mid,
-            undot,
-            depth + 1,
-            events,
-        )
+        let un_mid = un - self.undot * dt / 2.;
+        let d_mid = self.newton(un_mid, prev_dot_u, (dt / 2., prev_d), depth + 1, events);
+        self.newton(un, prev_dot_u, (dt / 2., d_mid), depth + 1, events)
     }
 
     /// The residual of the θ-method in δ (YADE's `ObjF`).
-    #[allow(clippy::too_many_arguments)]
-    fn log_gap_residual(
-        &self,
-        un: f64,
-        eps: f64,
-        alpha: f64,
-        prev_dot_u: f64,
-        dt: f64,
-        prev_d: f64,
-        d: f64,
-    ) -> f64 {
-        let theta = self.theta;
+    fn residual(&self, un: f64, prev_dot_u: f64, (dt, prev_d): (f64, f64), d: f64) -> f64 {
+        let (theta, eps, alpha) = (self.theta, self.eps, self.alpha);
         let a = if d.exp() < eps { alpha } else { 0. };
         theta * (-(1. + a) * d.exp() + a * eps + un)
             + (1. - theta) * prev_dot_u * (prev_d - d).exp()
@@ -410,18 +401,15 @@ impl LubricationLaw {
 
     /// Mirrors `DichoAdimExp_integrate_u`: bracket the root by shifting a unit window in δ, then
     /// bisect until |residual| < `solution_tol` or `max_iter` halvings.
-    #[allow(clippy::too_many_arguments)]
-    fn dichotomy_log_gap(
+    fn dichotomy(
         &self,
         un: f64,
-        eps: f64,
-        alpha: f64,
         prev_dot_u: &mut f64,
         dt: f64,
         prev_d: f64,
         events: &mut LawEvents,
     ) -> Result<f64, LawError> {
-        let obj = |d: f64| self.log_gap_residual(un, eps, alpha, *prev_dot_u, dt, prev_d, d);
+        let obj = |d: f64| self.residual(un, *prev_dot_u, (dt, prev_d), d);
         let (mut d_left, mut d_right) = (prev_d - 1., prev_d + 1.);
         let (mut f_left, mut f_right) = (obj(d_left), obj(d_right));
         let mut inc = if f_left < 0. { 1. } else { -1. };
@@ -458,6 +446,7 @@ impl LubricationLaw {
             events.max_iter += 1;
         }
         let _ = f_right;
+        let (eps, alpha) = (self.eps, self.alpha);
         let a = if d.exp() < eps { alpha } else { 0. };
         *prev_dot_u = -(1. + a) * d.exp() + a * eps + un;
         Ok(d)

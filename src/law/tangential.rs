@@ -14,10 +14,13 @@
 //!
 //! Ported from `Law2_ScGeom_VirtualLubricationPhys::shearForce_firstOrder`,
 //! `shearForce_firstOrder_log`, `computeShearForceAndTorques` and
-//! `computeShearForceAndTorques_log` (YADE `pkg/dem/Lubrication.cpp`).
+//! `computeShearForceAndTorques_log` (YADE `pkg/dem/Lubrication.cpp`). The two gap variables
+//! (u for resolutions 0 and 3, δ = ln(u/a) for 1 and 2) share one control flow,
+//! `LubricationLaw::shear_force_and_torques`, generic over the terms a kernel computes
+//! ([`Switches`]).
 
-use super::{formulas, BodyMotion, LawEvents, LubricationLaw, LubricationState, PairParams};
-use crate::engine::geometry::ScGeom;
+use super::terms::Switches;
+use super::{formulas, LawEvents, LubricationLaw, LubricationState, PairParams, ScGeom};
 use crate::vec3::Vec3;
 use std::f64::consts::PI;
 
@@ -40,23 +43,22 @@ impl LubricationLaw {
     /// The Maxwell tangential force, given ν_t; shared by both gap variables.
     ///
     /// `log_variant` selects the algebraically equal but differently rounded slip update of
-    /// `shearForce_firstOrder_log`. `FRICTION` computes the Coulomb limit μ |F_n,contact| as
-    /// YADE does; without it the limit is 0, which is the same number whenever the pair's μ is
-    /// +0 and the normal contact force is finite (the frictionless kernels of
-    /// [`super::kernel`]). The full kernel always takes `FRICTION = true`.
-    pub(super) fn maxwell_shear_force<const FRICTION: bool>(
-        &self,
+    /// `shearForce_firstOrder_log`. With `friction` the Coulomb limit is μ |F_n,contact| as
+    /// YADE computes it; without, the limit is 0, which is the same number whenever the pair's μ
+    /// is +0 and the normal contact force is finite (the frictionless kernels).
+    #[inline(always)]
+    fn maxwell_shear_force(
         p: &PairParams,
         s: &mut LubricationState,
         geom: &ScGeom,
-        nut: f64,
-        dt: f64,
+        (nut, dt): (f64, f64),
+        friction: bool,
         log_variant: bool,
     ) {
         let ft_prev = geom.rotate(&s.shear_force);
         s.cs = nut;
         let coulomb = s.contact.then(|| {
-            if FRICTION {
+            if friction {
                 formulas::coulomb_limit(&s.normal_contact_force, p.mum)
             } else {
                 0.
@@ -71,71 +73,81 @@ impl LubricationLaw {
     }
 
     /// Zero tangential force when tangential lubrication is switched off.
-    pub(super) fn no_shear_force(s: &mut LubricationState) {
+    #[inline(always)]
+    fn no_shear_force(s: &mut LubricationState) {
         s.shear_force = Vec3::zeros();
         s.shear_contact_force = Vec3::zeros();
         s.shear_lubrication_force = Vec3::zeros();
     }
 
-    /// Torques from the tangential force acting at the contact point plus the lubrication torques.
-    pub(super) fn total_torques(
-        geom: &ScGeom,
-        shear_force: &Vec3,
-        roll: Vec3,
-        twist: Vec3,
-    ) -> (Vec3, Vec3) {
-        let arms = (geom.radius1, geom.radius2, geom.penetration_depth);
-        formulas::torques(shear_force, &geom.normal, arms, roll, twist)
-    }
-
-    /// Relative angular velocity split into its roll (tangent) and twist (normal) parts.
-    pub(super) fn roll_and_twist_velocity(geom: &ScGeom, m: &BodyMotion) -> (Vec3, Vec3) {
-        formulas::roll_and_twist(m.ang_vel2 - m.ang_vel1, &geom.normal)
-    }
-
-    /// Resolutions 0 and 3: mirrors `computeShearForceAndTorques`. Returns the torques on
-    /// bodies 1 and 2. With a fluid and u ≤ 0 YADE skips the whole computation, leaving the
-    /// previous tangential force in place (and applied) and no torque.
-    pub(super) fn shear_force_and_torques(
+    /// Mirrors `computeShearForceAndTorques` (resolutions 0 and 3) and
+    /// `computeShearForceAndTorques_log` (resolutions 1 and 2, with δ = ln(u/a)): the
+    /// tangential force, the normal damping coefficient, and the torques on bodies 1 and 2
+    /// from the tangential force at the contact point plus the roll and twist lubrication
+    /// torques. `sw` says which terms are computed ([`Switches`]).
+    ///
+    /// With u: where a fluid is present and u ≤ 0 YADE skips the whole computation, leaving
+    /// the previous tangential force in place (and applied) and no torque. With δ: the torques
+    /// vanish unless δ > 0, i.e. whenever u < a (YADE's behaviour, kept).
+    // `!(u > 0)`, not `u <= 0`: a NaN gap takes the early return, as in YADE.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    #[inline(always)]
+    pub(super) fn shear_force_and_torques<S: Switches>(
         &self,
+        sw: S,
         p: &PairParams,
         s: &mut LubricationState,
-        geom: &ScGeom,
-        m: &BodyMotion,
-        dt: f64,
+        (geom, dt): (&ScGeom, f64),
         events: &mut LawEvents,
     ) -> (Vec3, Vec3) {
-        let a = (geom.radius1 + geom.radius2) / 2.;
-        if !(p.eta <= 0. || s.u > 0.) {
+        let log = self.resolution.uses_log_gap();
+        let a = geom.mean_radius();
+        if !log && sw.skips_closed_gap(p) && !(s.u > 0.) {
             events.negative_gap += 1;
             return (Vec3::zeros(), Vec3::zeros());
         }
         // ln u serves both the tangential dashpot and the torques (YADE takes it twice).
-        let ln_u = if p.eta > 0. { s.u.ln() } else { 0. };
-        if self.tangential {
-            let nut = if p.eta > 0. {
-                tangential_dashpot(p, s.u, ln_u, a)
-            } else {
-                0.
+        let ln_u = if !log && sw.needs_ln_gap(self, p) {
+            s.u.ln()
+        } else {
+            0.
+        };
+        if sw.tangential(self) {
+            let nut = match (sw.fluid(p), log) {
+                (false, _) => 0.,
+                (true, false) => tangential_dashpot(p, s.u, ln_u, a),
+                (true, true) => tangential_dashpot_log(p, s.delta, a),
             };
-            self.maxwell_shear_force::<true>(p, s, geom, nut, dt, false);
+            Self::maxwell_shear_force(p, s, geom, (nut, dt), sw.friction(), log);
         } else {
             Self::no_shear_force(s);
         }
         if p.nun > 0. {
             s.cn = formulas::normal_damping(p.nun, s.u);
         }
-        let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
+        if !sw.any_torque(self, p) {
+            return (Vec3::zeros(), Vec3::zeros());
+        }
+        let (roll, twist) = (sw.roll(self, p), sw.twist(self, p));
         let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
-        if let Some((c_roll, c_twist)) = self.roll_twist_coefficients(p, s.u, ln_u, a) {
-            if self.roll && p.eta > 0. {
-                cr = roll_vel * c_roll;
-            }
-            if self.twist && p.eta > 0. {
-                ct = twist_vel * c_twist;
+        if roll || twist {
+            let (roll_vel, twist_vel) = formulas::roll_and_twist(geom.relative_spin, &geom.normal);
+            let coefficients = if log {
+                self.roll_twist_coefficients_log(p, s.delta, a)
+            } else {
+                self.roll_twist_coefficients(p, s.u, ln_u, a)
+            };
+            if let Some((c_roll, c_twist)) = coefficients {
+                if roll {
+                    cr = roll_vel * c_roll;
+                }
+                if twist {
+                    ct = twist_vel * c_twist;
+                }
             }
         }
-        Self::total_torques(geom, &s.shear_force, cr, ct)
+        let arms = (geom.radius1, geom.radius2, geom.penetration_depth);
+        formulas::torques(&s.shear_force, &geom.normal, arms, cr, ct)
     }
 
     /// Resolutions 0 and 3: the roll and twist lubrication coefficients [N·m·s] at gap `u`
@@ -175,42 +187,5 @@ impl LubricationLaw {
         } else {
             None
         }
-    }
-
-    /// Resolutions 1 and 2: mirrors `computeShearForceAndTorques_log`, with ln(u/a) = δ. The
-    /// torques vanish unless δ > 0, i.e. whenever u < a (YADE's behaviour, kept).
-    pub(super) fn shear_force_and_torques_log(
-        &self,
-        p: &PairParams,
-        s: &mut LubricationState,
-        geom: &ScGeom,
-        m: &BodyMotion,
-        dt: f64,
-    ) -> (Vec3, Vec3) {
-        let a = (geom.radius1 + geom.radius2) / 2.;
-        if self.tangential {
-            let nut = if p.eta > 0. {
-                tangential_dashpot_log(p, s.delta, a)
-            } else {
-                0.
-            };
-            self.maxwell_shear_force::<true>(p, s, geom, nut, dt, true);
-        } else {
-            Self::no_shear_force(s);
-        }
-        if p.nun > 0. {
-            s.cn = formulas::normal_damping(p.nun, s.u);
-        }
-        let (roll_vel, twist_vel) = Self::roll_and_twist_velocity(geom, m);
-        let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
-        if let Some((c_roll, c_twist)) = self.roll_twist_coefficients_log(p, s.delta, a) {
-            if self.roll && p.eta > 0. {
-                cr = roll_vel * c_roll;
-            }
-            if self.twist && p.eta > 0. {
-                ct = twist_vel * c_twist;
-            }
-        }
-        Self::total_torques(geom, &s.shear_force, cr, ct)
     }
 }

@@ -2,7 +2,7 @@
 
 use rheodem::config::scene::Scene;
 use rheodem::engine::simulation::Simulation;
-use rheodem::law::kernel::Terms;
+use rheodem::law::terms::Terms;
 use rheodem::law::LubricationState;
 use rheodem::vec3::Vec3;
 

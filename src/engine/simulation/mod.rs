@@ -16,15 +16,14 @@ mod gather;
 mod pair_loop;
 mod storage;
 
-use crate::config::scene::Scene;
 use crate::engine::cell::{int_mat_vec, inverse_flip, PeriodicCell};
 use crate::engine::integrator::{Integrator, Newton};
 use crate::engine::interactions::Interaction;
+use crate::engine::kernel::Kernel;
 use crate::engine::neighbors::NeighborList;
 use crate::engine::particles::Particles;
 use crate::engine::self_coupling::{PairCoupling, SelfBlock};
 use crate::error::Error;
-use crate::law::kernel::Kernel;
 use crate::law::{
     FluidParams, LawEvents, LubricationLaw, LubricationState, Material, PairObservables,
 };
@@ -49,9 +48,34 @@ pub struct EngineCounters {
     pub ended: u64,
     /// Cell flips.
     pub flips: u64,
-    /// Pair steps done on the common path of the kernel's batch step ([`crate::law::batch`]);
+    /// Pair steps done on the common path of the kernel's batch step ([`crate::engine::batch`]);
     /// the others went through the scalar kernel.
     pub batched: u64,
+}
+
+/// What a simulation starts from (a scene file makes one: `config::scene::Scene::simulation`).
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The periodic cell and its velocity gradient.
+    pub cell: PeriodicCell,
+    /// The spheres.
+    pub particles: Particles,
+    /// The law's settings.
+    pub law: LubricationLaw,
+    /// Fluid parameters (Ip2).
+    pub fluid: FluidParams,
+    /// Material of every sphere.
+    pub material: Material,
+    /// Detection factor (`interactionDetectionFactor`).
+    pub detection_factor: f64,
+    /// Whether the cell flips automatically.
+    pub flip: bool,
+    /// The Newton integrator's settings.
+    pub newton: Newton,
+    /// Explicit or implicit.
+    pub integrator: Integrator,
+    /// Time step \[s\].
+    pub dt: f64,
 }
 
 /// Everything a run needs to continue bit for bit: the state without the neighbour list and
@@ -137,27 +161,35 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Set up a scene at step 0 with time step `dt`.
-    pub fn from_scene(scene: &Scene, dt: f64) -> Self {
-        let mut particles = Particles::default();
-        for s in &scene.spheres {
-            particles.push(s.pos, s.radius, scene.material.density, s.vel, s.ang_vel);
-        }
+    /// Set up a simulation at step 0 (time 0, no interaction yet).
+    pub fn new(setup: Setup) -> Self {
+        let Setup {
+            cell,
+            particles,
+            law,
+            fluid,
+            material,
+            detection_factor,
+            flip,
+            newton,
+            integrator,
+            dt,
+        } = setup;
         // Skin: a tenth of the smallest radius (YADE's collider uses half of it as verletDist).
         let skin = 0.1 * particles.min_radius();
         Self::from_snapshot(Snapshot {
-            cell: PeriodicCell::new(scene.cell.h, scene.cell.vel_grad),
+            cell,
             particles,
             interactions: Vec::new(),
             observed: Vec::new(),
-            law: scene.law,
-            fluid: scene.fluid,
-            material: scene.material,
-            detection_factor: scene.detection_factor,
-            flip: scene.cell.flip,
+            law,
+            fluid,
+            material,
+            detection_factor,
+            flip,
             skin,
-            newton: Newton::new(scene.cell.homo_deform),
-            integrator: scene.run.integrator,
+            newton,
+            integrator,
             dt,
             iter: 0,
             time: 0.0,
@@ -203,7 +235,7 @@ impl Simulation {
         }
     }
 
-    /// Continue from a snapshot (also the start of a scene: [`Simulation::from_scene`]).
+    /// Continue from a snapshot (also the start of a simulation: [`Simulation::new`]).
     pub fn from_snapshot(s: Snapshot) -> Self {
         let mut sim = Self {
             cell: s.cell,

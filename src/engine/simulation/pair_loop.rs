@@ -3,23 +3,24 @@
 //! and its own [`PairForces`]. On one thread (leapfrog) the loop also makes the bodies' force
 //! sums, in the gather's order.
 
+use crate::engine::batch::{BatchContext, BatchRecords, BatchStep};
 use crate::engine::cell::PeriodicCell;
+use crate::engine::geometry::BodyMotion;
 use crate::engine::integrator::Integrator;
 use crate::engine::interactions::{Interaction, PairForces};
+use crate::engine::kernel::{Kernel, PairInput};
 use crate::engine::particles::Particles;
 use crate::error::{Error, LawError};
-use crate::law::batch::{BatchContext, BatchStep, Lanes, BATCH};
-use crate::law::kernel::{Kernel, PairInput};
+use crate::law::batch::{Lanes, BATCH};
 use crate::law::{
-    BodyMotion, LawEvents, LawOutcome, LubricationLaw, LubricationState, PairObservables,
-    PairParams, SharedParams,
+    LawEvents, LawOutcome, LubricationLaw, LubricationState, PairObservables, PairParams,
+    SharedParams,
 };
 use crate::vec3::Vec3;
 
 use super::gather::add_pair_force;
 use super::{Simulation, BODY_BLOCK};
 
-/// Interactions per task of the parallel pair loop (fixed, so that nothing depends on the
 /// Interactions per task of the parallel pair loop (fixed, so that nothing depends on the
 /// number of threads).
 const PAIR_CHUNK: usize = 256;
@@ -311,7 +312,7 @@ fn scalar_pair(
     }
 }
 
-/// One chunk of the pair loop through the kernel's batch step ([`crate::law::batch`]): batches
+/// One chunk of the pair loop through the kernel's batch step ([`crate::engine::batch`]): batches
 /// of [`BATCH`] interactions, then the scalar kernel for the pairs a batch left off its common
 /// path, in storage order. `first` is the chunk's first index (for the error's position).
 fn pair_forces_batched(
@@ -342,7 +343,13 @@ fn pair_forces_batched(
         for (b, ((inter, out), obs)) in chunks.enumerate() {
             let mut scalar = [false; BATCH];
             let scalar = &mut scalar[..inter.len()];
-            batch(&bcx, inter, out, obs, lanes, scalar);
+            let records = BatchRecords {
+                interactions: &mut *inter,
+                forces: &mut *out,
+                observed: &mut *obs,
+                scalar: &mut *scalar,
+            };
+            batch(&bcx, records, lanes);
             let records = inter.iter_mut().zip(out.iter_mut()).zip(obs.iter_mut());
             for (k, ((it, f), o)) in records.enumerate() {
                 if !scalar[k] {
@@ -381,7 +388,7 @@ fn pair_step(
     let input = PairInput {
         motion: BodyMotion {
             pos1: p.pos[i],
-            pos2: p.pos[j],
+            pos2: p.pos[j] + cx.cell.shift_pos(&it.cell_dist),
             vel1: p.vel[i],
             vel2: p.vel[j],
             ang_vel1: p.ang_vel[i],

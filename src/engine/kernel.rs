@@ -3,7 +3,7 @@
 //! (YADE `pkg/dem/Lubrication.cpp`) — compiled once for each combination of the terms a scene
 //! can leave out, so that a term a scene does not use costs nothing.
 //!
-//! The terms ([`Terms`]) and what each one costs when it is on:
+//! The terms ([`Terms`], [`crate::law::terms`]) and what each one costs when it is on:
 //!
 //! * **tangential** (`activateTangencialLubrication`): the Maxwell element of the contact spring
 //!   ks and the tangential dashpot ν_t(u) = (π η / 2) [−2a + (2a + u) ln((2a + u)/u)]. It needs the
@@ -30,10 +30,11 @@
 //! parallel pair loop then calls that one function for every interaction. Anything outside the
 //! cases the kernels cover (η not a number) selects the full kernel.
 //!
-//! **The full kernel** ([`Kernel::full`]) is [`ScGeom::compute`] followed by
+//! **The full kernel** ([`Kernel::full`]) is [`geometry::sc_geom`] followed by
 //! [`LubricationLaw::apply`], every term switched at run time: the port of YADE that the YADE
 //! references check. A specialised kernel performs the same floating-point operations in the
-//! same order with the branches that the scene makes dead removed at compile time, so its forces,
+//! same order with the branches that the scene makes dead removed at compile time (the law's
+//! step is one generic function, [`LubricationLaw::apply_with`]), so its forces,
 //! torques, states and warning counts have the same bits (`tests/kernels.rs`). Two exceptions,
 //! both outside a physical run: the frictionless cap is +0 where YADE's 0 · |F_n,contact| would be
 //! NaN (a non-finite contact force), and without any torque term the kernel's torques are +0
@@ -45,129 +46,20 @@
 //! with a fluid also has a batch step for resolution 0 ([`super::batch`]: the same operations
 //! over 32 pairs at once, same bits), which the pair loop uses where [`Kernel::batch`] gives one.
 
-use super::batch::BatchStep;
-use super::{BodyMotion, FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState};
-use super::{Material, PairParams};
-use crate::engine::cell::PeriodicCell;
-use crate::engine::geometry::ScGeom;
+use super::batch::{self, BatchStep};
+use super::cell::PeriodicCell;
+use super::geometry::{self, BodyMotion, ImageVelocity};
 use crate::error::LawError;
+use crate::law::terms::{Compiled, Terms};
+use crate::law::{FluidParams, LawEvents, LawOutcome, LubricationLaw, LubricationState};
+use crate::law::{Material, PairParams};
 use crate::vec3::Vec3;
-
-/// The optional terms of the law, as one kernel has them compiled in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Terms {
-    /// The tangential force (Maxwell element of ks and ν_t), `activateTangencialLubrication`.
-    pub tangential: bool,
-    /// The roll lubrication torque, `activateRollLubrication` with η > 0.
-    pub roll: bool,
-    /// The twist lubrication torque, `activateTwistLubrication` with η > 0.
-    pub twist: bool,
-    /// The Coulomb cap of the tangential contact force with μ ≠ +0 (only with `tangential`).
-    pub friction: bool,
-    /// A fluid, η > 0; `false`: a dry contact, η ≤ 0.
-    pub fluid: bool,
-}
-
-impl Terms {
-    /// Every term on: a frictional contact in a fluid with all three lubrication switches.
-    pub const ALL: Terms = Terms {
-        tangential: true,
-        roll: true,
-        twist: true,
-        friction: true,
-        fluid: true,
-    };
-
-    /// The terms a scene uses, from the law's switches, the fluid's viscosity and the material's
-    /// friction angle (one material for every sphere, as a [`crate::engine::simulation::Simulation`] has it);
-    /// `None` where no specialised kernel applies (η is NaN: the full kernel then runs).
-    ///
-    /// The pair's friction coefficient is μ = tan(min(φ₁, φ₂)) (`Ip2_FrictMat_FrictMat_
-    /// LubricationPhys`); the kernel is frictionless only when μ is exactly +0, because the full
-    /// kernel's cap is |F_n,c| · max(μ, 0), whose sign of zero (μ = −0) could differ.
-    pub fn of_scene(
-        law: &LubricationLaw,
-        fluid: &FluidParams,
-        material: &Material,
-    ) -> Option<Self> {
-        let with_fluid = if fluid.eta > 0. {
-            true
-        } else if fluid.eta <= 0. {
-            false
-        } else {
-            return None;
-        };
-        let mu = material.friction_angle.min(material.friction_angle).tan();
-        Some(
-            Terms {
-                tangential: law.tangential,
-                roll: law.roll,
-                twist: law.twist,
-                friction: mu.to_bits() != 0f64.to_bits(),
-                fluid: with_fluid,
-            }
-            .normalised(),
-        )
-    }
-
-    /// The same terms with the ones that cannot act switched off: roll and twist without a
-    /// fluid, friction without the tangential force.
-    pub fn normalised(self) -> Self {
-        Terms {
-            tangential: self.tangential,
-            roll: self.roll && self.fluid,
-            twist: self.twist && self.fluid,
-            friction: self.friction && self.tangential,
-            fluid: self.fluid,
-        }
-    }
-
-    /// Whether any term makes a torque (tangential force at the contact point, roll, twist).
-    pub fn any_torque(&self) -> bool {
-        self.tangential || self.roll || self.twist
-    }
-
-    /// Every distinct kernel: the normalised combinations, in a fixed order (15 of them).
-    pub fn all_kernels() -> Vec<Terms> {
-        let mut out: Vec<Terms> = Vec::new();
-        for bits in 0..32u32 {
-            let t = Terms {
-                tangential: bits & 1 != 0,
-                roll: bits & 2 != 0,
-                twist: bits & 4 != 0,
-                friction: bits & 8 != 0,
-                fluid: bits & 16 != 0,
-            }
-            .normalised();
-            if !out.contains(&t) {
-                out.push(t);
-            }
-        }
-        out
-    }
-
-    /// A short name: the terms that are on, joined by `+` (`"none"` for none).
-    pub fn name(&self) -> String {
-        let names = [
-            (self.tangential, "tangential"),
-            (self.roll, "roll"),
-            (self.twist, "twist"),
-            (self.friction, "friction"),
-            (self.fluid, "fluid"),
-        ];
-        let on: Vec<&str> = names.iter().filter(|(b, _)| *b).map(|(_, n)| *n).collect();
-        if on.is_empty() {
-            "none".into()
-        } else {
-            on.join("+")
-        }
-    }
-}
 
 /// What the pair loop hands to a kernel for one interaction besides its history.
 #[derive(Debug, Clone, Copy)]
 pub struct PairInput<'a> {
-    /// Positions, velocities and angular velocities of both bodies.
+    /// Positions, velocities and angular velocities of both bodies (the position of body 2
+    /// is its interacting image's, x₂ + hSize·cellDist).
     pub motion: BodyMotion,
     /// Radius of body 1 \[m\].
     pub radius1: f64,
@@ -217,7 +109,7 @@ impl PartialEq for Kernel {
 }
 
 impl Kernel {
-    /// The full kernel: [`ScGeom::compute`] then [`LubricationLaw::apply`], every term
+    /// The full kernel: [`geometry::sc_geom`] then [`LubricationLaw::apply`], every term
     /// switched at run time.
     pub fn full() -> Self {
         Kernel {
@@ -260,7 +152,7 @@ impl Kernel {
         };
         let batch = t
             .fluid
-            .then(|| super::batch::select(t.tangential, t.roll, t.twist, t.friction));
+            .then(|| batch::select(t.tangential, t.roll, t.twist, t.friction));
         Kernel {
             terms: Some(t),
             step,
@@ -274,10 +166,10 @@ impl Kernel {
     }
 
     /// The same kernel with its batch step compiled for the baseline instruction set whatever
-    /// the processor has ([`super::batch::select_portable`]; for checking it).
+    /// the processor has ([`batch::select_portable`]; for checking it).
     pub fn with_portable_batch(mut self) -> Self {
         if let (Some(t), Some(_)) = (self.terms, self.batch) {
-            self.batch = Some(super::batch::select_portable(
+            self.batch = Some(batch::select_portable(
                 t.tangential,
                 t.roll,
                 t.twist,
@@ -323,7 +215,8 @@ impl Kernel {
     }
 }
 
-/// The full kernel: what the pair loop did before kernels existed, every term at run time.
+/// The full kernel: [`geometry::sc_geom`] then [`LubricationLaw::apply`], every term at run
+/// time.
 fn full_step(
     law: &LubricationLaw,
     input: &PairInput<'_>,
@@ -333,32 +226,20 @@ fn full_step(
     events: &mut LawEvents,
 ) -> Result<LawOutcome, LawError> {
     let (cell, cd) = (input.cell, &input.cell_dist);
-    let shift2 = cell.shift_pos(cd);
-    let geom = ScGeom::compute(
-        normal.as_ref(),
-        &input.motion,
-        input.radius1,
-        input.radius2,
-        &shift2,
-        &cell.shift_vel(cd),
-        input.dt,
-    );
+    let image = ImageVelocity {
+        for_shear: cell.shift_vel(cd),
+        current: cell.shift_vel_current(cd),
+    };
+    let radii = (input.radius1, input.radius2);
+    let geom = geometry::sc_geom(normal.as_ref(), &input.motion, radii, &image, input.dt);
     *normal = Some(geom.normal);
-    let shift_vel = cell.shift_vel_current(cd);
-    law.apply(
-        params,
-        state,
-        &geom,
-        &input.motion,
-        &shift2,
-        &shift_vel,
-        input.dt,
-        events,
-    )
+    law.apply(params, state, &geom, input.dt, events)
 }
 
 /// A specialised kernel: `T` tangential, `R` roll, `W` twist, `F` friction, `FL` fluid. The
-/// same operations as [`full_step`] where the term is on, none where it is off.
+/// same operations as [`full_step`] where the term is on, none where it is off: the geometry
+/// without the tangent plane where there is no tangential force, then the law with the
+/// switches compiled in ([`Compiled`]).
 fn step<const T: bool, const R: bool, const W: bool, const F: bool, const FL: bool>(
     law: &LubricationLaw,
     input: &PairInput<'_>,
@@ -368,144 +249,15 @@ fn step<const T: bool, const R: bool, const W: bool, const F: bool, const FL: bo
     events: &mut LawEvents,
 ) -> Result<LawOutcome, LawError> {
     let (cell, cd, m) = (input.cell, &input.cell_dist, &input.motion);
-    let shift2 = cell.shift_pos(cd);
+    let mut geom = geometry::normal_part(m, input.radius1, input.radius2);
     // The shear increment and the tangent-plane rotations serve the tangential force only.
-    let geom = if T {
-        ScGeom::compute(
-            normal.as_ref(),
-            m,
-            input.radius1,
-            input.radius2,
-            &shift2,
-            &cell.shift_vel(cd),
-            input.dt,
-        )
-    } else {
-        ScGeom::compute_normal(m, input.radius1, input.radius2, &shift2)
-    };
+    if T {
+        geometry::tangent_plane(&mut geom, normal.as_ref(), m, &cell.shift_vel(cd), input.dt);
+    }
+    geom.normal_velocity = geometry::normal_velocity(&geom, m, &cell.shift_vel_current(cd));
     *normal = Some(geom.normal);
-    let shift_vel = cell.shift_vel_current(cd);
-    if !law.normal_step(
-        params, state, &geom, m, &shift2, &shift_vel, input.dt, events,
-    )? {
-        return Ok(LawOutcome::Ended);
-    }
-    let (torque1, torque2) = if law.resolution.uses_log_gap() {
-        shear_and_torques_log::<T, R, W, F, FL>(law, params, state, &geom, m, input.dt)
-    } else {
-        shear_and_torques::<T, R, W, F, FL>(law, params, state, &geom, m, input.dt, events)
-    };
-    Ok(LawOutcome::Applied {
-        force1: state.normal_force + state.shear_force,
-        torque1,
-        torque2,
-    })
-}
-
-/// Resolutions 0 and 3, the terms fixed at compile time: `computeShearForceAndTorques`
-/// as [`LubricationLaw::shear_force_and_torques`] ports it.
-// `!(u > 0)`, not `u <= 0`: a NaN gap takes the early return, as in YADE.
-#[allow(clippy::neg_cmp_op_on_partial_ord)]
-fn shear_and_torques<const T: bool, const R: bool, const W: bool, const F: bool, const FL: bool>(
-    law: &LubricationLaw,
-    p: &PairParams,
-    s: &mut LubricationState,
-    geom: &ScGeom,
-    m: &BodyMotion,
-    dt: f64,
-    events: &mut LawEvents,
-) -> (Vec3, Vec3) {
-    let (roll, twist) = (R && FL, W && FL);
-    let a = (geom.radius1 + geom.radius2) / 2.;
-    // With a fluid and u ≤ 0 YADE skips everything (the previous tangential force stays).
-    if FL && !(s.u > 0.) {
-        events.negative_gap += 1;
-        return (Vec3::zeros(), Vec3::zeros());
-    }
-    // ln u: for ν_t and for the roll and twist coefficients.
-    let ln_u = if FL && (T || roll || twist) {
-        s.u.ln()
-    } else {
-        0.
-    };
-    if T {
-        let nut = if FL {
-            super::tangential::tangential_dashpot(p, s.u, ln_u, a)
-        } else {
-            0.
-        };
-        law.maxwell_shear_force::<F>(p, s, geom, nut, dt, false);
-    } else {
-        LubricationLaw::no_shear_force(s);
-    }
-    if p.nun > 0. {
-        s.cn = super::formulas::normal_damping(p.nun, s.u);
-    }
-    if !(T || roll || twist) {
-        return (Vec3::zeros(), Vec3::zeros());
-    }
-    let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
-    if roll || twist {
-        let (roll_vel, twist_vel) = LubricationLaw::roll_and_twist_velocity(geom, m);
-        if let Some((c_roll, c_twist)) = law.roll_twist_coefficients(p, s.u, ln_u, a) {
-            if roll {
-                cr = roll_vel * c_roll;
-            }
-            if twist {
-                ct = twist_vel * c_twist;
-            }
-        }
-    }
-    LubricationLaw::total_torques(geom, &s.shear_force, cr, ct)
-}
-
-/// Resolutions 1 and 2, the terms fixed at compile time: `computeShearForceAndTorques_log`
-/// as [`LubricationLaw::shear_force_and_torques_log`] ports it (with δ = ln(u/a)).
-fn shear_and_torques_log<
-    const T: bool,
-    const R: bool,
-    const W: bool,
-    const F: bool,
-    const FL: bool,
->(
-    law: &LubricationLaw,
-    p: &PairParams,
-    s: &mut LubricationState,
-    geom: &ScGeom,
-    m: &BodyMotion,
-    dt: f64,
-) -> (Vec3, Vec3) {
-    let (roll, twist) = (R && FL, W && FL);
-    let a = (geom.radius1 + geom.radius2) / 2.;
-    if T {
-        let nut = if FL {
-            super::tangential::tangential_dashpot_log(p, s.delta, a)
-        } else {
-            0.
-        };
-        law.maxwell_shear_force::<F>(p, s, geom, nut, dt, true);
-    } else {
-        LubricationLaw::no_shear_force(s);
-    }
-    if p.nun > 0. {
-        s.cn = super::formulas::normal_damping(p.nun, s.u);
-    }
-    if !(T || roll || twist) {
-        return (Vec3::zeros(), Vec3::zeros());
-    }
-    let (mut cr, mut ct) = (Vec3::zeros(), Vec3::zeros());
-    if roll || twist {
-        let (roll_vel, twist_vel) = LubricationLaw::roll_and_twist_velocity(geom, m);
-        if let Some((c_roll, c_twist)) = law.roll_twist_coefficients_log(p, s.delta, a) {
-            if roll {
-                cr = roll_vel * c_roll;
-            }
-            if twist {
-                ct = twist_vel * c_twist;
-            }
-        }
-    }
-    LubricationLaw::total_torques(geom, &s.shear_force, cr, ct)
+    let switches = Compiled::<T, R, W, F, FL>;
+    law.apply_with(switches, params, state, (&geom, input.dt), events)
 }
 
 #[cfg(test)]
