@@ -119,3 +119,10 @@ impl Error {
         }
     }
 }
+
+impl From<crate::figure::FigureError> for Error {
+    /// A figure that failed is an analysis failure (exit code 1).
+    fn from(e: crate::figure::FigureError) -> Self {
+        Error::Analysis(e.into())
+    }
+}

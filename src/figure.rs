@@ -6,7 +6,15 @@ use std::sync::Once;
 
 use plotters::style::FontStyle;
 
-use crate::analysis::AnalysisError;
+/// A figure that could not be drawn or written.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("figure {path}: {message}")]
+pub struct FigureError {
+    /// The output file.
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
 
 /// The font family the figures use (DejaVu Sans, embedded in the binary).
 pub const FONT: &str = "sans-serif";
@@ -30,8 +38,8 @@ pub fn suffixed(prefix: &Path, ext: &str) -> PathBuf {
 }
 
 /// A figure that could not be drawn or written.
-pub fn plot_err(path: &Path, message: String) -> AnalysisError {
-    AnalysisError::Plot {
+pub fn plot_err(path: &Path, message: String) -> FigureError {
+    FigureError {
         path: path.display().to_string(),
         message,
     }
@@ -56,7 +64,7 @@ pub fn sci(v: f64) -> String {
 
 /// Write `prefix.png` and `prefix.svg` with the same drawing function
 /// `draw(&root, args…) -> Result<(), Box<dyn Error>>`; evaluates to
-/// `Result<Vec<PathBuf>, AnalysisError>` with the two paths (`?` inside returns the error from
+/// `Result<Vec<PathBuf>, E>` with the two paths, E the calling function's error type (one that a [`FigureError`] converts into) (`?` inside returns the error from
 /// the calling function, converted to its error type).
 macro_rules! render {
     ($prefix:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
@@ -81,7 +89,7 @@ macro_rules! render {
             $draw(&root, $($arg),*).map_err(|e| plot_err(&svg, e.to_string()))?;
             root.present().map_err(|e| plot_err(&svg, e.to_string()))?;
         }
-        Ok::<Vec<std::path::PathBuf>, $crate::analysis::AnalysisError>(vec![png, svg])
+        Ok::<Vec<std::path::PathBuf>, $crate::figure::FigureError>(vec![png, svg])
     }};
 }
 pub(crate) use render;

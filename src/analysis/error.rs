@@ -27,13 +27,8 @@ pub enum AnalysisError {
     #[error("least squares did not converge: {0}")]
     NotConverged(String),
     /// Drawing or writing a figure failed.
-    #[error("figure {path}: {message}")]
-    Plot {
-        /// The output file.
-        path: String,
-        /// What went wrong.
-        message: String,
-    },
+    #[error("{0}")]
+    Plot(#[from] crate::figure::FigureError),
 }
 
 impl AnalysisError {
@@ -43,7 +38,7 @@ impl AnalysisError {
             AnalysisError::Input(_) | AnalysisError::Degenerate(_) | AnalysisError::Option(_) => 2,
             AnalysisError::NoRoot { .. }
             | AnalysisError::NotConverged(_)
-            | AnalysisError::Plot { .. } => 1,
+            | AnalysisError::Plot(_) => 1,
         }
     }
 }

@@ -288,12 +288,12 @@ where
 /// Fig. 1: η_τ and η_p against φ per γ̇*, with the Boyer 2011 (dashed blue) and Chèvremont
 /// 2019 (solid black) models and the φc line.
 pub fn viscosity(c: &FlowCurves, phi_c: f64, out: &Path) -> Result<Vec<PathBuf>> {
-    render!(out, (1700, 750), draw_viscosity(c, phi_c))
+    Ok(render!(out, (1700, 750), draw_viscosity(c, phi_c))?)
 }
 
 /// Fig. 2: μ against φ per γ̇*, with the models.
 pub fn friction(c: &FlowCurves, phi_c: f64, out: &Path) -> Result<Vec<PathBuf>> {
-    render!(out, (1000, 780), draw_friction(c, phi_c))
+    Ok(render!(out, (1000, 780), draw_friction(c, phi_c))?)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -494,11 +494,11 @@ pub fn collapse(
     title: &str,
     out: &Path,
 ) -> Result<Vec<PathBuf>> {
-    render!(
+    Ok(render!(
         out,
         (1700, 780),
         draw_collapse(c, p, f_range, corrected, title)
-    )
+    )?)
 }
 
 fn map_panel<DB: DrawingBackend>(
@@ -676,7 +676,7 @@ pub fn exponent_maps(
         return Err(AnalysisError::Degenerate("exponent maps: no data".into()));
     }
     let h = 620 * sets.len() as u32;
-    render!(out, (1600, h), draw_maps(sets, phi_c))
+    Ok(render!(out, (1600, h), draw_maps(sets, phi_c))?)
 }
 
 fn draw_sgr_collapse<DB: DrawingBackend>(
@@ -798,7 +798,7 @@ where
 /// Fig. 6: the SGR collapse, φ/φc(p*) and μ/μc(p*) against J, with Eq. (6) (dashed) and
 /// Eq. (7) (solid).
 pub fn sgr_collapse(c: &FlowCurves, p: &SgrParams, out: &Path) -> Result<Vec<PathBuf>> {
-    render!(out, (1700, 750), draw_sgr_collapse(c, p))
+    Ok(render!(out, (1700, 750), draw_sgr_collapse(c, p))?)
 }
 
 fn draw_sgr_predictions<DB: DrawingBackend>(
@@ -883,7 +883,7 @@ where
 
 /// Fig. 7: SGR predictions (solid lines, Eq. (10) and η_τ = μ η_p) over the data (squares).
 pub fn sgr_predictions(c: &FlowCurves, p: &SgrParams, out: &Path) -> Result<Vec<PathBuf>> {
-    render!(out, (2100, 750), draw_sgr_predictions(c, p))
+    Ok(render!(out, (2100, 750), draw_sgr_predictions(c, p))?)
 }
 
 fn draw_scan<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[ScanRow]) -> DrawResult<()>
@@ -959,7 +959,7 @@ pub fn scan(rows: &[ScanRow], out: &Path) -> Result<Vec<PathBuf>> {
     if rows.is_empty() {
         return Err(AnalysisError::Degenerate("scan plot: no rows".into()));
     }
-    render!(out, (1600, 700), draw_scan(rows))
+    Ok(render!(out, (1600, 700), draw_scan(rows))?)
 }
 
 #[cfg(test)]
