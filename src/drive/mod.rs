@@ -2,10 +2,12 @@
 //! recorder, protocol, checkpoints and progress), one pair in prescribed motion, grids of
 //! flow-curve points, and the comparison of outputs with references.
 
+pub mod checkpoint;
 pub mod compare;
 pub mod output;
 pub mod pair;
 pub mod point;
 pub mod protocol;
 pub mod run;
+pub mod stepping;
 pub mod sweep;

@@ -1,27 +1,30 @@
 //! Running a scene: set up, step, record, checkpoint, and say what happened.
 //!
-//! A run writes `timeseries.csv` (and `trajectory.csv`) row by row, `run.json` at the end and,
-//! for a protocol scene (`docs/protocol.md`), `summary.json` with the steady-state rheology.
-//! Checkpoints (`checkpoint.bin`, written atomically: temporary file then rename) are taken
-//! every `checkpoint_seconds` of wall time, on Ctrl-C, and before a diagnosed blow-up; `--resume`
-//! continues from the last one bit for bit, truncating the CSV files to the rows it had written.
+//! A run writes `timeseries.csv` (and `trajectory.csv`, `interactions.csv`) row by row,
+//! `run.json` at the end and, for a protocol scene (`docs/protocol.md`), `steady.json` with the
+//! steady-state rheology. The stepping is [`drive`]'s loop; what a run adds are its observers:
+//! the recorder (timeseries rows, the protocol's samples and its blow-up check), the trajectory
+//! and interaction logs, and the progress bar. Checkpoints ([`Checkpoint`], written atomically)
+//! are taken every `checkpoint_seconds` of wall time, on Ctrl-C, and when the step budget runs
+//! out before the protocol finished; `--resume` continues from the last one bit for bit,
+//! truncating the CSV files to the rows it had written.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 use crate::config::scene::{Scene, TimeStep};
+use crate::drive::checkpoint::{io_err, truncate_csv, Checkpoint};
 use crate::drive::output::{
     interaction_changes, interactions_header, timeseries_header, timeseries_row, trajectory_frame,
     trajectory_header, CsvSink, InteractionKey,
 };
 use crate::drive::protocol::{steady_rheology, Controller, Next, Phase, Sample};
+use crate::drive::stepping::{self, drive, Checkpointing, End, Observer, StepInfo, Updaters};
 use crate::engine::integrator::Integrator;
-use crate::engine::simulation::{Simulation, Snapshot};
+use crate::engine::simulation::Simulation;
 use crate::engine::stress::{phi, stresses};
 use crate::engine::timestep::StiffnessTimeStepper;
 use crate::error::{ConfigError, Error};
@@ -65,166 +68,190 @@ pub struct RunReport {
     pub interrupted: bool,
 }
 
-/// The layout of `checkpoint.bin`: raised whenever the state it holds changes shape (2: the
-/// engine counters gained `batched`; 3: the interaction record laid out with its observer-only
-/// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters; 5: the normal force
-/// among the observer-only outputs; 6: those outputs in an array of their own beside the
-/// records), so that a checkpoint of another layout is refused with a message instead of being
-/// misread.
-const CHECKPOINT_FORMAT: u32 = 6;
-
-/// The first line of every checkpoint.
-fn checkpoint_header() -> String {
-    format!("rheodem checkpoint format {CHECKPOINT_FORMAT}\n")
-}
-
-/// Everything needed to continue a run.
-#[derive(Serialize, Deserialize)]
-struct Checkpoint {
-    sim: Snapshot,
-    controller: Option<Controller>,
-    stepper: Option<StiffnessTimeStepper>,
+/// The recorder: every `record_every` steps a `timeseries.csv` row with this step's stresses
+/// and, under a protocol, the phase and strain, a [`Sample`] for the steady-state averages and
+/// the blow-up check.
+struct Recorder {
+    sink: CsvSink,
+    record_every: u64,
+    rows: u64,
     samples: Vec<Sample>,
-    timeseries_rows: u64,
-    trajectory_rows: u64,
-    interaction_rows: u64,
-    interaction_set: Vec<InteractionKey>,
-    steps_cap: u64,
 }
 
-/// The state of a run in progress.
-struct RunState {
-    sim: Simulation,
-    controller: Option<Controller>,
-    stepper: Option<StiffnessTimeStepper>,
-    samples: Vec<Sample>,
-    timeseries_rows: u64,
-    trajectory_rows: u64,
-    interaction_rows: u64,
-    /// The interaction set last written to `interactions.csv`.
-    interaction_set: Vec<InteractionKey>,
-    steps_cap: u64,
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |source| Error::Io {
-        path: path.display().to_string(),
-        source,
+impl Recorder {
+    fn recording(&self, step: u64) -> bool {
+        step.is_multiple_of(self.record_every)
     }
 }
 
-impl RunState {
-    fn new(scene: &Scene) -> Self {
-        // With a time stepper, step 0 runs at YADE's default Scene.dt (the stepper runs after the
-        // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
-        let dt = match scene.run.time_step {
-            TimeStep::Fixed(dt) => dt,
-            TimeStep::Stiffness { .. } => crate::engine::timestep::YADE_DEFAULT_DT,
-        };
-        let stepper = match scene.run.time_step {
-            TimeStep::Stiffness {
-                safety,
-                visc_el,
-                every,
-            } => Some(StiffnessTimeStepper::new(
-                safety,
-                visc_el,
-                every,
-                scene.stepper_fallback_dt(),
-            )),
-            TimeStep::Fixed(_) => None,
-        };
-        Self {
-            sim: scene.simulation(dt),
-            controller: scene
-                .protocol
-                .clone()
-                .map(|p| Controller::new(p, scene.fluid.eps)),
+impl Observer for Recorder {
+    fn needs_parts(&self, step: u64) -> bool {
+        self.recording(step)
+    }
+    fn needs_order(&self, step: u64) -> bool {
+        // Observers sum over interactions in (i, j) order.
+        self.recording(step)
+    }
+    fn observe(
+        &mut self,
+        sim: &mut Simulation,
+        at: &StepInfo,
+        updaters: &Updaters,
+    ) -> Result<Next, Error> {
+        if !self.recording(at.step) {
+            return Ok(Next::Continue);
+        }
+        // The stresses of this step, once: for the row and for the protocol's sample.
+        let s = stresses(&sim.cell, &sim.particles, sim.live_pairs());
+        let mut row = timeseries_row(sim, at.step, at.time, at.dt, &s);
+        if let Some(c) = &updaters.controller {
+            let shear = c.phase == Phase::Shear;
+            row.push((shear as u8).to_string());
+            row.push(crate::drive::pair::fmt_f64(c.strain));
+            let flat = |m: &crate::vec3::Mat3| std::array::from_fn(|k| m[(k / 3, k % 3)]);
+            self.samples.push(Sample {
+                strain: c.strain,
+                shear,
+                phi: phi(&sim.cell, &sim.particles, sim.fluid.eps),
+                sigma: flat(&s.total_interparticle()),
+                sigma_contact: flat(&(s.normal_contact + s.shear_contact)),
+                contacts: sim.contacts(),
+            });
+            if let Some(why) = blow_up(sim) {
+                return Err(Error::Unstable {
+                    step: at.step,
+                    what: why,
+                    dt: at.dt,
+                    hint: stability_hint(sim),
+                });
+            }
+        }
+        self.sink.row(&row)?;
+        self.rows += 1;
+        Ok(Next::Continue)
+    }
+    fn save(&self, into: &mut Checkpoint) {
+        into.timeseries_rows = self.rows;
+        into.samples = self.samples.clone();
+    }
+}
+
+/// `trajectory.csv`: every body's position, velocity and spin every `every` steps.
+struct TrajectoryLog {
+    sink: CsvSink,
+    every: u64,
+    rows: u64,
+}
+
+impl Observer for TrajectoryLog {
+    fn observe(
+        &mut self,
+        sim: &mut Simulation,
+        at: &StepInfo,
+        _: &Updaters,
+    ) -> Result<Next, Error> {
+        if at.step.is_multiple_of(self.every) {
+            trajectory_frame(&mut self.sink, sim, at.step)?;
+            self.rows += sim.particles.len() as u64;
+        }
+        Ok(Next::Continue)
+    }
+    fn save(&self, into: &mut Checkpoint) {
+        into.trajectory_rows = self.rows;
+    }
+}
+
+/// `interactions.csv`: the changes of the interaction set, for the steps before `until`.
+struct InteractionLog {
+    sink: CsvSink,
+    until: u64,
+    rows: u64,
+    /// The interaction set last written.
+    set: Vec<InteractionKey>,
+}
+
+impl Observer for InteractionLog {
+    fn observe(
+        &mut self,
+        sim: &mut Simulation,
+        at: &StepInfo,
+        _: &Updaters,
+    ) -> Result<Next, Error> {
+        if at.step < self.until {
+            self.rows += interaction_changes(&mut self.sink, &mut self.set, sim, at.step)?;
+        }
+        Ok(Next::Continue)
+    }
+    fn save(&self, into: &mut Checkpoint) {
+        into.interaction_rows = self.rows;
+        into.interaction_set = self.set.clone();
+    }
+}
+
+/// The progress bar (drawn only on a terminal): steps done, and under a protocol the phase,
+/// φ and strain on recorded steps, the bar's length set when the shear starts.
+struct Progress {
+    bar: indicatif::ProgressBar,
+    record_every: u64,
+}
+
+impl Observer for Progress {
+    fn observe(
+        &mut self,
+        sim: &mut Simulation,
+        at: &StepInfo,
+        u: &Updaters,
+    ) -> Result<Next, Error> {
+        if let (Some(c), true) = (&u.controller, at.step.is_multiple_of(self.record_every)) {
+            let shear = c.phase == Phase::Shear;
+            self.bar.set_message(format!(
+                "{} phi={:.5} strain={:.4}",
+                if shear { "shear" } else { "compression" },
+                c.phi,
+                c.strain
+            ));
+            if shear && c.switch_step == Some(at.step) {
+                let shear_steps = (c.spec.strain / (c.spec.gdot * sim.dt)).ceil() as u64;
+                self.bar.set_length(at.step + shear_steps + 1);
+            }
+        }
+        self.bar.set_position(sim.iter);
+        Ok(Next::Continue)
+    }
+}
+
+/// A run's simulation and updaters at step 0 of `scene`.
+fn start(scene: &Scene) -> (Simulation, Updaters) {
+    // With a time stepper, step 0 runs at YADE's default Scene.dt (the stepper runs after the
+    // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
+    let dt = match scene.run.time_step {
+        TimeStep::Fixed(dt) => dt,
+        TimeStep::Stiffness { .. } => crate::engine::timestep::YADE_DEFAULT_DT,
+    };
+    let stepper = match scene.run.time_step {
+        TimeStep::Stiffness {
+            safety,
+            visc_el,
+            every,
+        } => Some(StiffnessTimeStepper::new(
+            safety,
+            visc_el,
+            every,
+            scene.stepper_fallback_dt(),
+        )),
+        TimeStep::Fixed(_) => None,
+    };
+    let controller = scene
+        .protocol
+        .clone()
+        .map(|p| Controller::new(p, scene.fluid.eps));
+    (
+        scene.simulation(dt),
+        Updaters {
             stepper,
-            samples: Vec::new(),
-            timeseries_rows: 0,
-            trajectory_rows: 0,
-            interaction_rows: 0,
-            interaction_set: Vec::new(),
-            steps_cap: scene.run.steps,
-        }
-    }
-
-    fn checkpoint(&mut self, out: &Path) -> Result<(), Error> {
-        let c = Checkpoint {
-            sim: self.sim.snapshot(),
-            controller: self.controller.clone(),
-            stepper: self.stepper.clone(),
-            samples: self.samples.clone(),
-            timeseries_rows: self.timeseries_rows,
-            trajectory_rows: self.trajectory_rows,
-            interaction_rows: self.interaction_rows,
-            interaction_set: self.interaction_set.clone(),
-            steps_cap: self.steps_cap,
-        };
-        let path = out.join("checkpoint.bin");
-        let tmp = out.join("checkpoint.bin.tmp");
-        let f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        let mut w = std::io::BufWriter::new(f);
-        use std::io::Write;
-        w.write_all(checkpoint_header().as_bytes())
-            .map_err(io_err(&tmp))?;
-        bincode::serialize_into(&mut w, &c).map_err(|e| Error::Io {
-            path: tmp.display().to_string(),
-            source: std::io::Error::other(e.to_string()),
-        })?;
-        w.flush().map_err(io_err(&tmp))?;
-        w.get_ref().sync_all().map_err(io_err(&tmp))?;
-        std::fs::rename(&tmp, &path).map_err(io_err(&path))
-    }
-
-    fn restore(out: &Path) -> Result<Self, Error> {
-        let path = out.join("checkpoint.bin");
-        let f = std::fs::File::open(&path).map_err(io_err(&path))?;
-        let mut r = std::io::BufReader::new(f);
-        let bad = |what: String| Error::Io {
-            path: path.display().to_string(),
-            source: std::io::Error::other(what),
-        };
-        let header = checkpoint_header();
-        let mut found = Vec::with_capacity(header.len());
-        use std::io::BufRead;
-        r.read_until(b'\n', &mut found).map_err(io_err(&path))?;
-        if found != header.as_bytes() {
-            let found = String::from_utf8_lossy(&found);
-            let found = found.trim_end();
-            return Err(bad(if found.starts_with("rheodem checkpoint ") {
-                format!(
-                    "{found}, but this rheodem {} reads format {CHECKPOINT_FORMAT}: run from the \
-                     start, or resume with the version that wrote it",
-                    crate::VERSION
-                )
-            } else {
-                "not a rheodem checkpoint, or one from before checkpoints carried their version"
-                    .into()
-            }));
-        }
-        let c: Checkpoint = bincode::deserialize_from(r)
-            .map_err(|e| bad(format!("damaged rheodem checkpoint: {e}")))?;
-        Ok(Self {
-            sim: Simulation::from_snapshot(c.sim),
-            controller: c.controller,
-            stepper: c.stepper,
-            samples: c.samples,
-            timeseries_rows: c.timeseries_rows,
-            trajectory_rows: c.trajectory_rows,
-            interaction_rows: c.interaction_rows,
-            interaction_set: c.interaction_set,
-            steps_cap: c.steps_cap,
-        })
-    }
-}
-
-/// Keep the header and the first `rows` data rows of a CSV file.
-fn truncate_csv(path: &Path, rows: u64) -> Result<(), Error> {
-    let text = std::fs::read_to_string(path).map_err(io_err(path))?;
-    let kept: Vec<&str> = text.lines().take(rows as usize + 1).collect();
-    std::fs::write(path, kept.join("\n") + "\n").map_err(io_err(path))
+            controller,
+        },
+    )
 }
 
 /// Look for the states that mean the run has gone wrong: non-finite positions, or an overlap
@@ -296,197 +323,135 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         header.push("phase".into());
         header.push("strain".into());
     }
-    let (mut st, mut ts, mut traj, mut inter) = if opts.resume {
-        let st = RunState::restore(out)?;
-        truncate_csv(&ts_path, st.timeseries_rows)?;
-        let traj = if scene.run.trajectory_every > 0 {
-            truncate_csv(&traj_path, st.trajectory_rows)?;
-            Some(CsvSink::append(&traj_path)?)
-        } else {
-            None
-        };
-        let inter = if scene.run.interactions_until > 0 {
-            truncate_csv(&inter_path, st.interaction_rows)?;
-            Some(CsvSink::append(&inter_path)?)
-        } else {
-            None
-        };
-        (st, CsvSink::append(&ts_path)?, traj, inter)
-    } else {
-        let traj = if scene.run.trajectory_every > 0 {
-            Some(CsvSink::create(&traj_path, &trajectory_header())?)
-        } else {
-            None
-        };
-        let inter = if scene.run.interactions_until > 0 {
-            Some(CsvSink::create(&inter_path, &interactions_header())?)
-        } else {
-            None
-        };
-        (
-            RunState::new(scene),
-            CsvSink::create(&ts_path, &header)?,
-            traj,
-            inter,
-        )
-    };
-    let n = st.sim.particles.len();
-    let bar = if opts.progress && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(st.steps_cap);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:30}] {pos}/{len} steps, {per_sec}, ETA {eta}",
-            )
-            .expect("template")
-            .progress_chars("=> "),
-        );
-        b.set_position(st.sim.iter);
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let start = Instant::now();
-    let builds_before = st.sim.neighbors.builds;
-    let mut last_checkpoint = Instant::now();
-    let mut interrupted = false;
-    let mut done = false;
-    // Wall time up to the end of this invocation's first step (neighbour list built and every
-    // interaction created there), reported apart from the steady stepping.
-    let mut first_step_seconds = None;
-    while !done {
-        let (step, time, dt) = (st.sim.iter, st.sim.time, st.sim.dt);
-        if step >= st.steps_cap {
-            if let Some(c) = st.controller.clone() {
-                st.checkpoint(out)?;
-                return Err(Error::Config {
-                    path: out.display().to_string(),
-                    source: ConfigError::new(
-                        "run.steps",
-                        st.steps_cap.to_string(),
-                        format!(
-                            "reached before the protocol finished (phase {:?}, phi = {:.6}, strain = {:.4}); checkpoint kept",
-                            c.phase, c.phi, c.strain
-                        ),
-                    ),
-                });
-            }
-            break;
+    let (traj_on, inter_on) = (
+        scene.run.trajectory_every > 0,
+        scene.run.interactions_until > 0,
+    );
+    // A new run, or the state and the rows of the last checkpoint, the CSV files cut to them.
+    let (mut sim, mut updaters, budget, written) = if opts.resume {
+        let c = Checkpoint::read(out)?;
+        truncate_csv(&ts_path, c.timeseries_rows)?;
+        if traj_on {
+            truncate_csv(&traj_path, c.trajectory_rows)?;
         }
-        // Force parts are read only on recorded steps, and every step by a time stepper.
-        st.sim.observe_parts = step % scene.run.record_every == 0 || st.stepper.is_some();
-        let stepped = st.sim.step();
-        first_step_seconds.get_or_insert_with(|| start.elapsed().as_secs_f64());
-        if let Err(e) = stepped {
-            return Err(match e {
-                Error::Law { step, source } => Error::Unstable {
-                    step,
-                    what: source.to_string(),
-                    dt,
-                    hint: stability_hint(&st.sim),
-                },
-                other => other,
+        if inter_on {
+            truncate_csv(&inter_path, c.interaction_rows)?;
+        }
+        let updaters = c.updaters();
+        let Checkpoint {
+            sim,
+            samples,
+            timeseries_rows,
+            trajectory_rows,
+            interaction_rows,
+            interaction_set,
+            steps_cap,
+            ..
+        } = c;
+        let written = (
+            samples,
+            timeseries_rows,
+            trajectory_rows,
+            interaction_rows,
+            interaction_set,
+        );
+        (Simulation::from_snapshot(sim), updaters, steps_cap, written)
+    } else {
+        let (sim, updaters) = start(scene);
+        (sim, updaters, scene.run.steps, Default::default())
+    };
+    let (samples, ts_rows, traj_rows, inter_rows, set) = written;
+    let sink = |path: &Path, header: Vec<String>| match opts.resume {
+        true => CsvSink::append(path),
+        false => CsvSink::create(path, &header),
+    };
+    let mut recorder = Recorder {
+        sink: sink(&ts_path, header)?,
+        record_every: scene.run.record_every,
+        rows: ts_rows,
+        samples,
+    };
+    let mut traj = match traj_on {
+        true => Some(TrajectoryLog {
+            sink: sink(&traj_path, trajectory_header())?,
+            every: scene.run.trajectory_every,
+            rows: traj_rows,
+        }),
+        false => None,
+    };
+    let mut inter = match inter_on {
+        true => Some(InteractionLog {
+            sink: sink(&inter_path, interactions_header())?,
+            until: scene.run.interactions_until,
+            rows: inter_rows,
+            set,
+        }),
+        false => None,
+    };
+    let mut progress = Progress {
+        bar: progress_bar(opts.progress, budget, sim.iter),
+        record_every: scene.run.record_every,
+    };
+    let n = sim.particles.len();
+    let start = Instant::now();
+    let builds_before = sim.neighbors.builds;
+    let ended = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut recorder];
+        if let Some(t) = traj.as_mut() {
+            observers.push(t);
+        }
+        if let Some(i) = inter.as_mut() {
+            observers.push(i);
+        }
+        observers.push(&mut progress);
+        let checkpoints = Checkpointing {
+            dir: out,
+            every_seconds: opts.checkpoint_seconds,
+            interrupt: opts.interrupt.as_deref(),
+        };
+        let ended = drive(
+            &mut sim,
+            &mut updaters,
+            &mut observers,
+            budget,
+            Some(checkpoints),
+        )
+        .map_err(|e| match e {
+            Error::Law { step, source } => Error::Unstable {
+                step,
+                what: source.to_string(),
+                dt: sim.dt,
+                hint: stability_hint(&sim),
+            },
+            other => other,
+        })?;
+        if ended.how == End::BudgetSpent {
+            stepping::checkpoint(&mut sim, &updaters, &observers, budget).write(out)?;
+            let c = updaters
+                .controller
+                .as_ref()
+                .expect("a budget spent has a protocol");
+            return Err(Error::Config {
+                path: out.display().to_string(),
+                source: ConfigError::new(
+                    "run.steps",
+                    budget.to_string(),
+                    format!(
+                        "reached before the protocol finished (phase {:?}, phi = {:.6}, strain = {:.4}); checkpoint kept",
+                        c.phase, c.phi, c.strain
+                    ),
+                ),
             });
         }
-        let recording = step % scene.run.record_every == 0;
-        if recording || st.stepper.is_some() {
-            // Observers sum over interactions in (i, j) order.
-            st.sim.compact();
-        }
-        if let Some(s) = st.stepper.as_mut() {
-            s.after_step(&mut st.sim, step);
-            // YADE advances O.time after all engines, i.e. by the dt the stepper just set.
-            st.sim.time = time + st.sim.dt;
-        }
-        if let Some(c) = st.controller.as_mut() {
-            done = c.after_step(&mut st.sim, step, time) == Next::Done;
-        }
-        if recording {
-            // The stresses of this step, once: for the row and for the protocol's sample.
-            let s = stresses(&st.sim.cell, &st.sim.particles, st.sim.live_pairs());
-            let mut row = timeseries_row(&st.sim, step, time, dt, &s);
-            if let Some(c) = &st.controller {
-                let shear = c.phase == Phase::Shear;
-                row.push((shear as u8).to_string());
-                row.push(crate::drive::pair::fmt_f64(c.strain));
-                let flat = |m: &crate::vec3::Mat3| {
-                    let mut a = [0.0; 9];
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            a[3 * i + j] = m[(i, j)];
-                        }
-                    }
-                    a
-                };
-                st.samples.push(Sample {
-                    strain: c.strain,
-                    shear,
-                    phi: phi(&st.sim.cell, &st.sim.particles, st.sim.fluid.eps),
-                    sigma: flat(&s.total_interparticle()),
-                    sigma_contact: flat(&(s.normal_contact + s.shear_contact)),
-                    contacts: st.sim.contacts(),
-                });
-                if let Some(why) = blow_up(&st.sim) {
-                    return Err(Error::Unstable {
-                        step,
-                        what: why,
-                        dt,
-                        hint: stability_hint(&st.sim),
-                    });
-                }
-                bar.set_message(format!(
-                    "{} phi={:.5} strain={:.4}",
-                    if shear { "shear" } else { "compression" },
-                    c.phi,
-                    c.strain
-                ));
-                if shear && c.switch_step == Some(step) {
-                    let shear_steps = (c.spec.strain / (c.spec.gdot * st.sim.dt)).ceil() as u64;
-                    bar.set_length(step + shear_steps + 1);
-                }
-            }
-            ts.row(&row)?;
-            st.timeseries_rows += 1;
-        }
-        if let Some(t) = traj.as_mut() {
-            if step % scene.run.trajectory_every == 0 {
-                trajectory_frame(t, &st.sim, step)?;
-                st.trajectory_rows += n as u64;
-            }
-        }
-        if let Some(t) = inter.as_mut() {
-            if step < scene.run.interactions_until {
-                st.interaction_rows +=
-                    interaction_changes(t, &mut st.interaction_set, &mut st.sim, step)?;
-            }
-        }
-        bar.set_position(st.sim.iter);
-        if st.controller.is_none() && st.sim.iter >= scene.run.steps {
-            done = true;
-        }
-        let stop = opts
-            .interrupt
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst));
-        if !done
-            && (stop
-                || (opts.checkpoint_seconds > 0.0
-                    && last_checkpoint.elapsed().as_secs_f64() >= opts.checkpoint_seconds))
-        {
-            st.checkpoint(out)?;
-            last_checkpoint = Instant::now();
-            if stop {
-                interrupted = true;
-                break;
-            }
-        }
-    }
-    bar.finish_and_clear();
-    let wall = start.elapsed().as_secs_f64();
+        ended
+    };
+    progress.bar.finish_and_clear();
+    let interrupted = ended.how == End::Interrupted;
     let report = RunReport {
-        steps: st.sim.iter,
-        wall_seconds: wall,
-        neighbor_builds: st.sim.neighbors.builds - builds_before,
-        interactions: st.sim.interaction_count(),
+        steps: sim.iter,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        neighbor_builds: sim.neighbors.builds - builds_before,
+        interactions: sim.interaction_count(),
         interrupted,
     };
     if interrupted {
@@ -495,33 +460,34 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
     let json = serde_json::json!({
         "engine": format!("rheodem {}", crate::VERSION),
         "steps": report.steps,
-        "dt": st.sim.dt,
+        "dt": sim.dt,
         "wall_seconds": report.wall_seconds,
-        "first_step_seconds": first_step_seconds,
+        "first_step_seconds": ended.first_step_seconds,
         "particles": n,
         "interactions_at_end": report.interactions,
-        "interactions_created": st.sim.counters.created,
-        "interactions_ended": st.sim.counters.ended,
-        "cell_flips": st.sim.counters.flips,
-        "pair_steps_batched": st.sim.counters.batched,
+        "interactions_created": sim.counters.created,
+        "interactions_ended": sim.counters.ended,
+        "cell_flips": sim.counters.flips,
+        "pair_steps_batched": sim.counters.batched,
         "neighbor_builds": report.neighbor_builds,
-        "warnings": st.sim.events.report(),
-        "time_step_binding": st.stepper.as_ref().map(|s| s.binding.to_string()),
-        "switch_step": st.controller.as_ref().and_then(|c| c.switch_step),
+        "warnings": sim.events.report(),
+        "time_step_binding": updaters.stepper.as_ref().map(|s| s.binding.to_string()),
+        "switch_step": updaters.controller.as_ref().and_then(|c| c.switch_step),
         "particle_file": scene.particle_file.display().to_string(),
     });
     write_json(&out.join("run.json"), &json)?;
-    if let Some(c) = &st.controller {
-        let steady = steady_rheology(&st.samples, &c.spec, n, st.sim.fluid.eta).map_err(|e| {
-            Error::Config {
-                path: out.display().to_string(),
-                source: ConfigError::new(
-                    "protocol.average_strain",
-                    c.spec.average_strain.to_string(),
-                    format!("too few samples in the averaging window: {e}"),
-                ),
-            }
-        })?;
+    if let Some(c) = &updaters.controller {
+        let steady =
+            steady_rheology(&recorder.samples, &c.spec, n, sim.fluid.eta).map_err(|e| {
+                Error::Config {
+                    path: out.display().to_string(),
+                    source: ConfigError::new(
+                        "protocol.average_strain",
+                        c.spec.average_strain.to_string(),
+                        format!("too few samples in the averaging window: {e}"),
+                    ),
+                }
+            })?;
         write_json(
             &out.join("steady.json"),
             &serde_json::to_value(&steady).expect("json"),
@@ -529,6 +495,23 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
     }
     let _ = std::fs::remove_file(out.join("checkpoint.bin"));
     Ok(report)
+}
+
+/// A progress bar of `len` steps at `pos`, drawn only when asked and on a terminal.
+fn progress_bar(shown: bool, len: u64, pos: u64) -> indicatif::ProgressBar {
+    if !(shown && std::io::stderr().is_terminal()) {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(len);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} steps, {per_sec}, ETA {eta}",
+        )
+        .expect("template")
+        .progress_chars("=> "),
+    );
+    b.set_position(pos);
+    b
 }
 
 /// Write pretty JSON atomically.
