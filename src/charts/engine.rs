@@ -38,7 +38,8 @@ use crate::config::packing::{dense_packing, CloudSpec};
 use crate::config::particle_file::SphereRow;
 use crate::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
 use crate::config::suspension::{Suspension, TimeScales};
-use crate::drive::protocol::{Controller, Phase, Sample};
+use crate::drive::protocol::{Controller, Next, Phase, Sample};
+use crate::drive::stepping::{drive, End, Observer, StepInfo, Updaters};
 pub use crate::engine::integrator::Integrator;
 use crate::engine::kernel::Kernel;
 use crate::engine::simulation::{Simulation, Snapshot};
@@ -281,33 +282,38 @@ pub fn prepare_suspension(susp: &Suspension, shear_strain: f64) -> Result<Prepar
         unreachable!("derived scenes have a fixed dt")
     };
     let mut sim = scene.simulation(dt);
-    let mut c = Controller::new(derived.protocol.clone(), scene.fluid.eps);
+    let mut updaters = Updaters {
+        stepper: None,
+        controller: Some(Controller::new(derived.protocol.clone(), scene.fluid.eps)),
+    };
     let cap = scene.run.steps;
-    let ke0 = f64::NAN;
-    loop {
-        let (step, time) = (sim.iter, sim.time);
-        if step >= cap {
-            return Err(blown_up_during_preparation(
-                step,
-                dt,
-                format!(
-                    "step cap {cap} reached at phase {:?}, strain {:.3}",
-                    c.phase, c.strain
-                ),
-            ));
-        }
-        if let Err(e) = sim.step() {
-            return Err(blown_up_during_preparation(step, dt, e.to_string()));
-        }
-        c.after_step(&mut sim, step, time);
-        if step.is_multiple_of(CHECK_EVERY) {
-            if let Some(why) = unphysical(&sim, derived.protocol.gdot, ke0) {
-                return Err(blown_up_during_preparation(step, dt, why));
-            }
-        }
-        if c.phase == Phase::Shear && c.strain >= shear_strain {
-            break;
-        }
+    let mut check = Check::preparation(derived.protocol.gdot);
+    let mut stop = StopAtStrain {
+        strain: shear_strain,
+        reached: false,
+    };
+    let ended = drive(
+        &mut sim,
+        &mut updaters,
+        &mut [&mut check, &mut stop],
+        cap,
+        None,
+    )
+    .map_err(|e| match e {
+        e @ Error::Law { .. } => blown_up_during_preparation(sim.iter, dt, e.to_string()),
+        other => other,
+    })?;
+    let c = updaters.controller.expect("the protocol's controller");
+    if !stop.reached {
+        let why = match ended.how {
+            End::BudgetSpent => format!("step cap {cap} reached"),
+            _ => "the protocol finished".into(),
+        };
+        return Err(blown_up_during_preparation(
+            sim.iter,
+            dt,
+            format!("{why} at phase {:?}, strain {:.3}", c.phase, c.strain),
+        ));
     }
     Ok(Prepared {
         snapshot: sim.snapshot(),
@@ -398,16 +404,18 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
         protocol: None,
     };
     let mut sim = scene.simulation(dt);
-    for step in 0..steps {
-        if let Err(e) = sim.step() {
-            return Err(blown_up_during_preparation(step, dt, e.to_string()));
-        }
-        if step.is_multiple_of(CHECK_EVERY) {
-            if let Some(why) = unphysical(&sim, gdot, f64::NAN) {
-                return Err(blown_up_during_preparation(step, dt, why));
-            }
-        }
-    }
+    let mut check = Check::preparation(gdot);
+    drive(
+        &mut sim,
+        &mut Updaters::default(),
+        &mut [&mut check],
+        steps,
+        None,
+    )
+    .map_err(|e| match e {
+        e @ Error::Law { .. } => blown_up_during_preparation(sim.iter, dt, e.to_string()),
+        other => other,
+    })?;
     let phi_now = phi(&sim.cell, &sim.particles, s.spec.eps);
     Ok(Prepared {
         snapshot: sim.snapshot(),
@@ -602,7 +610,7 @@ pub fn run_shear(
     let ke0 = fluctuating_kinetic_energy(&sim);
     let sub0 = sim.events.min_sub_step;
     let t0 = sim.time;
-    let mut out = RunOutcome {
+    let out = RunOutcome {
         samples: Vec::new(),
         steps: 0,
         strain: 0.0,
@@ -612,9 +620,7 @@ pub fn run_shear(
         kinetic_energy: (ke0, ke0),
         min_sub_steps: 0,
     };
-    let mut inter_sum = 0.0;
-    let start = Instant::now();
-    let (mut next_sample, sample_step, end_strain, max_steps) = match length {
+    let (next_sample, sample_step, end_strain, max_steps) = match length {
         Length::Strain {
             settle,
             window,
@@ -625,37 +631,32 @@ pub fn run_shear(
             sample_every,
         } => (0.0, sample_every as f64, f64::INFINITY, steps),
     };
-    loop {
-        let step = out.steps;
-        if step >= max_steps {
-            break;
-        }
-        if let Err(e) = sim.step() {
-            out.blew_up = Some((step, e.to_string()));
-            break;
-        }
-        out.steps += 1;
-        let strain = gdot * (sim.time - t0);
-        out.strain = strain;
-        let sampling = match length {
-            Length::Strain { .. } => strain >= next_sample - 1e-12 * next_sample.max(1.0),
-            Length::Steps { .. } => out.steps as f64 >= next_sample,
-        };
-        if sampling || step.is_multiple_of(CHECK_EVERY) {
-            if let Some(why) = unphysical(&sim, gdot, ke0) {
-                out.blew_up = Some((step, why));
-                break;
-            }
-        }
-        if sampling {
-            let s = sample(&mut sim, strain, true);
-            inter_sum += sim.interaction_count() as f64 / n;
-            out.samples.push(s);
-            next_sample += sample_step;
-        }
-        if strain >= end_strain {
-            break;
-        }
+    let mut sampler = ShearSampler {
+        out,
+        length,
+        gdot,
+        t0,
+        ke0,
+        n,
+        next_sample,
+        sample_step,
+        end_strain,
+        inter_sum: 0.0,
+    };
+    let start = Instant::now();
+    let budget = sim.iter.saturating_add(max_steps);
+    let ended = drive(
+        &mut sim,
+        &mut Updaters::default(),
+        &mut [&mut sampler],
+        budget,
+        None,
+    );
+    let ShearSampler {
+        mut out, inter_sum, ..
+    } = sampler;
+    if let Err(e) = ended {
+        out.blew_up = Some((out.steps, e.to_string()));
     }
     out.wall_s = start.elapsed().as_secs_f64();
     out.kinetic_energy.1 = fluctuating_kinetic_energy(&sim);
@@ -664,6 +665,119 @@ pub fn run_shear(
         out.interactions_per_particle = inter_sum / out.samples.len() as f64;
     }
     out
+}
+
+/// The blow-up check of a chart's runs ([`unphysical`]), every [`CHECK_EVERY`] steps; during a
+/// preparation a blow-up is an error.
+struct Check {
+    gdot: f64,
+    /// The fluctuating kinetic energy at the start (NaN: no growth check).
+    ke0: f64,
+}
+
+impl Check {
+    /// The check of a preparation (no kinetic-energy growth check).
+    fn preparation(gdot: f64) -> Self {
+        Self {
+            gdot,
+            ke0: f64::NAN,
+        }
+    }
+}
+
+impl Observer for Check {
+    fn needs_parts(&self, _step: u64) -> bool {
+        true
+    }
+    fn observe(
+        &mut self,
+        sim: &mut Simulation,
+        at: &StepInfo,
+        _: &Updaters,
+    ) -> Result<Next, Error> {
+        if at.step.is_multiple_of(CHECK_EVERY) {
+            if let Some(why) = unphysical(sim, self.gdot, self.ke0) {
+                return Err(blown_up_during_preparation(at.step, at.dt, why));
+            }
+        }
+        Ok(Next::Continue)
+    }
+}
+
+/// Ends a preparation once the protocol's shear has reached `strain`.
+struct StopAtStrain {
+    strain: f64,
+    reached: bool,
+}
+
+impl Observer for StopAtStrain {
+    fn observe(&mut self, _: &mut Simulation, _: &StepInfo, u: &Updaters) -> Result<Next, Error> {
+        let c = u
+            .controller
+            .as_ref()
+            .expect("a preparation runs the protocol");
+        self.reached = c.phase == Phase::Shear && c.strain >= self.strain;
+        Ok(if self.reached {
+            Next::Done
+        } else {
+            Next::Continue
+        })
+    }
+}
+
+/// A continued run's sampling and blow-up watch ([`run_shear`]): the stresses at each sampling
+/// strain (or every `sample_every` steps), the checks every [`CHECK_EVERY`] steps and at each
+/// sample; a blow-up ends the run, recorded in the outcome.
+struct ShearSampler {
+    out: RunOutcome,
+    length: Length,
+    gdot: f64,
+    /// Time at the start of the run.
+    t0: f64,
+    /// The fluctuating kinetic energy at the start.
+    ke0: f64,
+    /// Spheres.
+    n: f64,
+    next_sample: f64,
+    sample_step: f64,
+    end_strain: f64,
+    /// Σ interactions per particle over the samples.
+    inter_sum: f64,
+}
+
+impl Observer for ShearSampler {
+    fn needs_parts(&self, _step: u64) -> bool {
+        true
+    }
+    fn observe(&mut self, sim: &mut Simulation, _: &StepInfo, _: &Updaters) -> Result<Next, Error> {
+        let out = &mut self.out;
+        let step = out.steps;
+        out.steps += 1;
+        let strain = self.gdot * (sim.time - self.t0);
+        out.strain = strain;
+        let next = self.next_sample;
+        let sampling = match self.length {
+            Length::Strain { .. } => strain >= next - 1e-12 * next.max(1.0),
+            Length::Steps { .. } => out.steps as f64 >= next,
+        };
+        if sampling || step.is_multiple_of(CHECK_EVERY) {
+            if let Some(why) = unphysical(sim, self.gdot, self.ke0) {
+                out.blew_up = Some((step, why));
+                return Ok(Next::Done);
+            }
+        }
+        if sampling {
+            let s = sample(sim, strain, true);
+            self.inter_sum += sim.interaction_count() as f64 / self.n;
+            out.samples.push(s);
+            self.next_sample += self.sample_step;
+        }
+        Ok(if strain >= self.end_strain {
+            Next::Done
+        } else {
+            Next::Continue
+        })
+    }
 }
 
 /// The steady-state rheology of a run's samples (all of them), as `summary.json` defines it.
