@@ -632,10 +632,16 @@ impl LubricationLaw {
             dt,
             is_new,
         };
+        // The dimensionless resolutions need a fluid; without one (ν_n ≤ 0) YADE runs
+        // resolution 0 (`!(ν_n ≤ 0)`: a NaN ν_n keeps the method asked for).
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let with_fluid = !(params.nun <= 0.);
         match self.resolution {
-            Resolution::Exact => step.exact(state, events)?,
-            Resolution::NewtonRaphson | Resolution::Dichotomy => step.log_gap(state, events)?,
-            Resolution::ExactAdim => step.exact_adim(state, events)?,
+            Resolution::NewtonRaphson | Resolution::Dichotomy if with_fluid => {
+                step.log_gap(state, events)?
+            }
+            Resolution::ExactAdim if with_fluid => step.exact_adim(state),
+            _ => step.exact(state, events)?,
         }
         if state.u == 0. {
             events.zero_gap += 1;

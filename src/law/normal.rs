@@ -213,16 +213,10 @@ impl ExactCoefficients {
 }
 
 impl NormalStep<'_> {
-    /// Resolution 3: mirrors `normalForce_trpz_adim`.
-    pub(super) fn exact_adim(
-        &self,
-        s: &mut LubricationState,
-        events: &mut LawEvents,
-    ) -> Result<(), LawError> {
+    /// Resolution 3: mirrors `normalForce_trpz_adim` (with ν_n > 0: [`LubricationLaw`]'s
+    /// normal step runs resolution 0 without a fluid, as YADE does).
+    pub(super) fn exact_adim(&self, s: &mut LubricationState) {
         let (p, geom, dt) = (self.p, self.geom, self.dt);
-        if p.nun <= 0. {
-            return self.exact(s, events);
-        }
         let a = geom.mean_radius();
         let pd = geom.penetration_depth;
         if self.is_new {
@@ -245,19 +239,16 @@ impl NormalStep<'_> {
         };
         s.normal_lubrication_force = geom.normal * (p.kn * a * s.prev_dot_u);
         s.ue = -pd - s.u;
-        Ok(())
     }
 
-    /// Resolutions 1 and 2: mirrors `normalForce_AdimExp`, solving for δ = ln(u/a).
+    /// Resolutions 1 and 2: mirrors `normalForce_AdimExp`, solving for δ = ln(u/a) (with
+    /// ν_n > 0, as resolution 3).
     pub(super) fn log_gap(
         &self,
         s: &mut LubricationState,
         events: &mut LawEvents,
     ) -> Result<(), LawError> {
         let (law, p, geom, dt) = (self.law, self.p, self.geom, self.dt);
-        if p.nun <= 0. {
-            return self.exact(s, events);
-        }
         let a = geom.mean_radius();
         let pd = geom.penetration_depth;
         if self.is_new {
