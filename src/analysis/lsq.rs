@@ -295,7 +295,8 @@ pub fn minimize(
                     // Slow progress along a curved valley: try Newton on the full Hessian.
                     if actual < 1e-7 * chi2 && iterations >= next_newton {
                         next_newton = iterations + 10;
-                        if newton_steps(problem, &mut theta, &mut r, &mut chi2, lo, hi, &free, 4) {
+                        if newton_steps(problem, &mut theta, &mut r, &mut chi2, (lo, hi), &free, 4)
+                        {
                             lambda *= 0.1;
                         }
                     }
@@ -318,7 +319,7 @@ pub fn minimize(
     // Newton polish: for a problem with sizeable residuals Gauss–Newton converges only linearly
     // (or not at all) along flat directions; finish on the full Hessian.
     if nf > 0 && termination.converged() {
-        newton_steps(problem, &mut theta, &mut r, &mut chi2, lo, hi, &free, 6);
+        newton_steps(problem, &mut theta, &mut r, &mut chi2, (lo, hi), &free, 6);
     }
     // Curvature errors from the Jacobian at the optimum.
     let mut curvature_errors = vec![0.0; n];
@@ -359,14 +360,12 @@ pub fn minimize(
 /// Σ rᵢ∇²rᵢ that Gauss–Newton neglects, so it converges quadratically along curved, flat valleys
 /// where LM crawls). Variables at a bound are held. Each step is backtracked (1, ½, … 1/64) and
 /// kept when χ² falls, or stays within rounding while |g| falls. Returns whether θ moved.
-#[allow(clippy::too_many_arguments)]
 fn newton_steps(
     problem: &dyn Problem,
     theta: &mut Vec<f64>,
     r: &mut [f64],
     chi2: &mut f64,
-    lo: &[f64],
-    hi: &[f64],
+    (lo, hi): (&[f64], &[f64]),
     free: &[usize],
     max_steps: usize,
 ) -> bool {

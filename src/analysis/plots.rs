@@ -149,13 +149,11 @@ fn model_curve(
 }
 
 /// One panel of a per-rate quantity against φ, log y, with the two models and the φc line.
-#[allow(clippy::too_many_arguments)]
 fn phi_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
     phi_c: f64,
-    caption: &str,
-    y_desc: &str,
+    (caption, y_desc): (&str, &str),
     get: impl Fn(&FlowPoint) -> f64,
     model: impl Fn(&dyn RigidModel, f64) -> Option<f64> + Copy,
     legend: Option<SeriesLabelPosition>,
@@ -246,8 +244,7 @@ where
         &panels[0],
         c,
         phi_c,
-        "(a) shear viscosity",
-        "η_τ",
+        ("(a) shear viscosity", "η_τ"),
         |p| p.eta_tau,
         |m, x| m.eta_tau(x),
         Some(SeriesLabelPosition::UpperLeft),
@@ -256,8 +253,7 @@ where
         &panels[1],
         c,
         phi_c,
-        "(b) normal viscosity",
-        "η_p",
+        ("(b) normal viscosity", "η_p"),
         |p| p.eta_p,
         |m, x| m.eta_p(x),
         None,
@@ -277,8 +273,7 @@ where
         root,
         c,
         phi_c,
-        "friction coefficient",
-        "μ = η_τ/η_p",
+        ("friction coefficient", "μ = η_τ/η_p"),
         |p| p.mu,
         |m, x| m.mu(x),
         Some(SeriesLabelPosition::LowerLeft),
@@ -296,7 +291,6 @@ pub fn friction(c: &FlowCurves, phi_c: f64, out: &Path) -> Result<Vec<PathBuf>> 
     Ok(render!(out, (1000, 780), draw_friction(c, phi_c))?)
 }
 
-#[allow(clippy::too_many_arguments)]
 fn collapse_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
@@ -304,8 +298,7 @@ fn collapse_panel<DB: DrawingBackend>(
     f_range: Option<(f64, f64)>,
     q: Quantity,
     corrected: bool,
-    caption: &str,
-    legend: bool,
+    (caption, legend): (&str, bool),
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
@@ -467,8 +460,7 @@ where
         f_range,
         Quantity::P,
         corrected,
-        &format!("(a) pressure   [{note}]"),
-        true,
+        (&format!("(a) pressure   [{note}]"), true),
     )?;
     collapse_panel(
         &panels[1],
@@ -477,8 +469,7 @@ where
         f_range,
         Quantity::Tau,
         corrected,
-        "(b) shear stress",
-        false,
+        ("(b) shear stress", false),
     )?;
     Ok(())
 }

@@ -253,18 +253,39 @@ impl<'a> ScalingProblem<'a> {
     }
 }
 
-/// One quantity's model value and, optionally, its gradient into `row` (length N_PARAMS).
-#[allow(clippy::too_many_arguments)]
-fn model(
-    t: &[f64],
+/// Where one quantity's coefficients sit in the parameter vector: the `nf` of its polynomial
+/// f from `off_f`, the `ng` of g from `off_g`.
+struct Layout {
     off_f: usize,
     nf: usize,
     off_g: usize,
     ng: usize,
-    phi: f64,
-    ln_g: f64,
-    row: Option<&mut [f64]>,
-) -> f64 {
+}
+
+/// The shear stress's coefficients.
+const TAU: Layout = Layout {
+    off_f: OFF_F_TAU,
+    nf: NF,
+    off_g: OFF_G_TAU,
+    ng: NG_TAU,
+};
+
+/// The pressure's coefficients.
+const PRESSURE: Layout = Layout {
+    off_f: OFF_F_P,
+    nf: NF,
+    off_g: OFF_G_P,
+    ng: NG_P,
+};
+
+/// One quantity's model value and, optionally, its gradient into `row` (length N_PARAMS).
+fn model(t: &[f64], q: &Layout, phi: f64, ln_g: f64, row: Option<&mut [f64]>) -> f64 {
+    let Layout {
+        off_f,
+        nf,
+        off_g,
+        ng,
+    } = *q;
     let (phi_c, a, b, w) = (t[0], t[1], t[2], t[3]);
     let ga = (a * ln_g).exp();
     let gw = (w * ln_g).exp();
@@ -304,17 +325,8 @@ impl Problem for ScalingProblem<'_> {
         let d = self.data;
         let n = d.len();
         for i in 0..n {
-            let tau = model(
-                t,
-                OFF_F_TAU,
-                NF,
-                OFF_G_TAU,
-                NG_TAU,
-                d.phi[i],
-                self.ln_g[i],
-                None,
-            );
-            let p = model(t, OFF_F_P, NF, OFF_G_P, NG_P, d.phi[i], self.ln_g[i], None);
+            let tau = model(t, &TAU, d.phi[i], self.ln_g[i], None);
+            let p = model(t, &PRESSURE, d.phi[i], self.ln_g[i], None);
             r[i] = (tau - d.tau[i]) / d.tau_sem[i];
             r[n + i] = (p - d.p[i]) / d.p_sem[i];
         }
@@ -327,30 +339,12 @@ impl Problem for ScalingProblem<'_> {
         jac.fill(0.0);
         for i in 0..n {
             row.fill(0.0);
-            model(
-                t,
-                OFF_F_TAU,
-                NF,
-                OFF_G_TAU,
-                NG_TAU,
-                d.phi[i],
-                self.ln_g[i],
-                Some(&mut row),
-            );
+            model(t, &TAU, d.phi[i], self.ln_g[i], Some(&mut row));
             for (k, v) in row.iter().enumerate() {
                 jac[(i, k)] = v / d.tau_sem[i];
             }
             row.fill(0.0);
-            model(
-                t,
-                OFF_F_P,
-                NF,
-                OFF_G_P,
-                NG_P,
-                d.phi[i],
-                self.ln_g[i],
-                Some(&mut row),
-            );
+            model(t, &PRESSURE, d.phi[i], self.ln_g[i], Some(&mut row));
             for (k, v) in row.iter().enumerate() {
                 jac[(n + i, k)] = v / d.p_sem[i];
             }

@@ -512,8 +512,7 @@ where
             &methods,
             key,
             &format!("({}) {name}", (b'a' + k as u8) as char),
-            &|p| res.cost_per_strain(p),
-            "wall time per unit strain [s]",
+            (&|p| res.cost_per_strain(p), "wall time per unit strain [s]"),
         )?;
         panel(
             &panels[3 + k],
@@ -521,8 +520,7 @@ where
             &methods,
             key,
             &format!("({}) {name}", (b'd' + k as u8) as char),
-            &|p| p.x,
-            "dt / t_rot",
+            (&|p| p.x, "dt / t_rot"),
         )?;
     }
     // Legend.
@@ -578,15 +576,14 @@ fn window_of(p: &MbPoint) -> f64 {
     p.steady.as_ref().map_or(0.0, |s| s.window[1] - s.window[0])
 }
 
-#[allow(clippy::too_many_arguments)]
+/// One panel; `(x_of, x_desc)`: the x axis, its value of a point and its label.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     res: &ManyBodyResult,
     methods: &[EngineMethod],
     key: &str,
     caption: &str,
-    x_of: &dyn Fn(&MbPoint) -> f64,
-    x_desc: &str,
+    (x_of, x_desc): (&dyn Fn(&MbPoint) -> f64, &str),
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,

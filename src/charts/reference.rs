@@ -395,7 +395,7 @@ pub fn solve(
             let g1 = two[0] - wc;
             let crossed = (contact && g1 < 0.0) || (!contact && g1 > 0.0);
             if crossed && g0 != 0.0 {
-                let (hc, yc) = locate_crossing(&st, t, y, hh, contact, wc, g0, g1);
+                let (hc, yc) = locate_crossing(&st, t, y, hh, contact, wc, (g0, g1));
                 out.accepted += 1;
                 out.switches += 1;
                 t += hc;
@@ -432,8 +432,8 @@ pub fn solve(
 }
 
 /// The step length hc ∈ (0, h) after which w = a/c, by the Illinois method on the doubled
-/// Radau step; returns it with the solution there.
-#[allow(clippy::too_many_arguments)]
+/// Radau step (`(g0, g1)`: the crossing function w − a/c at the two ends of the step); returns
+/// it with the solution there.
 fn locate_crossing(
     st: &Stepper,
     t: f64,
@@ -441,8 +441,7 @@ fn locate_crossing(
     h: f64,
     contact: bool,
     wc: f64,
-    g0: f64,
-    g1: f64,
+    (g0, g1): (f64, f64),
 ) -> (f64, [f64; 2]) {
     let (mut lo, mut hi) = (0.0, h);
     let (mut glo, mut ghi) = (g0, g1);

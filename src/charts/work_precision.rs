@@ -520,12 +520,10 @@ fn line_style(theta: f64) -> (u32, u32) {
 const FLOOR: f64 = 1e-16;
 
 /// One panel: error against `x` (cost or dt) per method, with order-1 and order-2 guides.
-#[allow(clippy::too_many_arguments)]
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     pts: &[&WpPoint],
-    x_of: &dyn Fn(&WpPoint) -> f64,
-    x_desc: &str,
+    (x_of, x_desc): (&dyn Fn(&WpPoint) -> f64, &str),
     caption: &str,
     increasing: bool,
     methods: &[Method],
@@ -737,8 +735,7 @@ where
         panel(
             &panels[0],
             pts,
-            &|p| p.wall_s,
-            "cost: wall time of one run [s]",
+            (&|p| p.wall_s, "cost: wall time of one run [s]"),
             "(a) work-precision",
             false,
             &methods,
@@ -747,8 +744,7 @@ where
         panel(
             &panels[0],
             pts,
-            &|p| p.steps as f64,
-            "cost: number of steps",
+            (&|p| p.steps as f64, "cost: number of steps"),
             "(a) work-precision (untimed)",
             false,
             &methods,
@@ -757,8 +753,7 @@ where
     panel(
         &panels[1],
         pts,
-        &|p| p.dt_over_tvisc,
-        "dt / t_visc",
+        (&|p| p.dt_over_tvisc, "dt / t_visc"),
         "(b) convergence",
         true,
         &methods,
@@ -789,8 +784,7 @@ where
         panel(
             &panels[k],
             &mine,
-            &|p| p.dt_over_tvisc,
-            "dt / t_visc",
+            (&|p| p.dt_over_tvisc, "dt / t_visc"),
             &m.name,
             true,
             &methods,

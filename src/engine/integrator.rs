@@ -109,12 +109,10 @@ impl BodyUpdate {
     /// `block` (the implicit integrator) the velocity increments are those of
     /// [`SelfBlock::solve`] instead of the explicit ones.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub fn advance(
         &self,
         (mass, inertia): (f64, f64),
-        force: Vec3,
-        torque: Vec3,
+        (force, torque): (Vec3, Vec3),
         block: Option<&SelfBlock>,
         x: &mut Vec3,
         v: &mut Vec3,

@@ -149,7 +149,7 @@ impl Simulation {
                 };
                 (*f, *t) = (fs, ts);
                 let body = (mass[b], inertia[b]);
-                update.advance(body, fs, ts, self_block, x, v, w);
+                update.advance(body, (fs, ts), self_block, x, v, w);
             }
         });
         self.newton.finish(&self.cell);
