@@ -25,7 +25,8 @@
 //! | [`law`] | **the pair law**: parameters, normal resolutions, tangential force, torques; each formula once ([`law::formulas`]); the step generic over its optional terms ([`law::terms`]); it reads the geometry as data ([`law::ScGeom`]) and imports nothing of the engine | `Ip2_FrictMat_FrictMat_LubricationPhys`, `Law2_ScGeom_ImplicitLubricationPhys` |
 //! | [`config`] | **inputs**, strictly validated: scene, suspension, pair case and sweep files; seeded random clouds ([`config::packing`]) | `yade.pack.randomPeriPack` |
 //! | [`drive`] | **what runs the engine** | |
-//! | [`drive::run`], [`drive::output`] | running a scene file, its CSV outputs, checkpoints | `yade_scripts/run.py` |
+//! | [`drive::stepping`], [`drive::checkpoint`] | the one stepping loop: updaters (time stepper, protocol), observers, checkpoints | `O.run()` with its engines |
+//! | [`drive::run`], [`drive::output`] | running a scene file: its recorder, logs and progress as observers, its CSV outputs | `yade_scripts/run.py` |
 //! | [`drive::pair`] | one pair in prescribed motion, recorded step by step | `yade_scripts/pair.py` |
 //! | [`drive::protocol`] | the compress-then-shear protocol, steady-state rheology | the paper's scripts |
 //! | [`drive::point`] | a flow-curve point from a suspension file: prepare, run, summary.json | — |
@@ -38,7 +39,8 @@
 //! | [`vec3`], [`error`] | 3-vectors and 3×3 matrices with Eigen's rounding; the error types | Eigen |
 //!
 //! ## Order of one step (YADE's)
-//! cell update → (neighbours) → geometry → pair law → integration → observables.
+//! cell update → (neighbours) → geometry → pair law → integration → updaters and observables
+//! ([`drive::stepping`]).
 //!
 //! ## Glossary
 //! `u` gap between the deformed surfaces, `un` undeformed gap (= −penetration depth),

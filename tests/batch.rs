@@ -1,5 +1,5 @@
-//! The batch step of resolution 0 (`src/law/batch.rs`) against the scalar kernel of the same
-//! terms, bit for bit — both the variant the processor selects (AVX2 where it has it) and the
+//! The batch step of resolution 0 (`src/engine/batch.rs`, the law's stages in
+//! `src/law/batch.rs`) against the scalar kernel of the same terms, bit for bit — both the variant the processor selects (AVX2 where it has it) and the
 //! baseline-instruction-set one.
 //!
 //! A simulation uses its kernel's batch step for every pair on the common path and the scalar

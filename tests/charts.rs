@@ -6,9 +6,9 @@
 use std::path::Path;
 
 use assert_cmd::Command;
-use rheodem::charts::stability::{self, Class};
-use rheodem::charts::work_precision::{self, WorkPrecisionOptions};
-use rheodem::charts::{all_methods, stiff_methods, Method, THETAS};
+use rheodem::charts::pair::stability::{self, Class};
+use rheodem::charts::pair::work_precision::{self, WorkPrecisionOptions};
+use rheodem::charts::pair::{all_methods, stiff_methods, Method, THETAS};
 use rheodem::law::Resolution;
 
 fn method(r: i64, theta: f64) -> Method {
@@ -19,7 +19,7 @@ fn method(r: i64, theta: f64) -> Method {
     }
 }
 
-fn motion(name: &str) -> rheodem::charts::Motion {
+fn motion(name: &str) -> rheodem::charts::pair::Motion {
     work_precision::canonical_motions()
         .into_iter()
         .find(|m| m.name == name)
@@ -205,9 +205,9 @@ fn the_yade_fallback_reference_case_is_capped() {
 #[test]
 fn growing_energy_during_the_hold_fails_a_point() {
     let m = method(0, 0.5);
-    let model = rheodem::charts::reference::ContinuousModel::for_method(&m);
+    let model = rheodem::charts::pair::reference::ContinuousModel::for_method(&m);
     let case = stability::test_case(&model, 1e-2, 0.1, 1e-3).unwrap();
-    let mut tr = rheodem::charts::run_law(&m, &case.motion, case.steps);
+    let mut tr = rheodem::charts::pair::run_law(&m, &case.motion, case.steps);
     assert_eq!(stability::classify(&tr, 0.0, &case).0, Class::Accurate);
     // The same trace drifting away from rest during the hold.
     let last = tr.u.len() - 1;

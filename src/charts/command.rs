@@ -5,12 +5,12 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
+use super::engine::max_dist::{self, MaxDistOptions};
+use super::engine::stability::{self as engine_stability, EngineStabilityOptions};
+use super::engine::work_precision::{self as many_body, ManyBodyOptions};
 use super::engine::EngineMethod;
-use super::engine_stability::{self, EngineStabilityOptions};
-use super::many_body::{self, ManyBodyOptions};
-use super::max_dist::{self, MaxDistOptions};
-use super::stability::{self, StabilityOptions};
-use super::work_precision::{self, WorkPrecisionOptions};
+use super::pair::stability::{self, StabilityOptions};
+use super::pair::work_precision::{self, WorkPrecisionOptions};
 use crate::analysis::AnalysisError;
 use crate::error::Error;
 

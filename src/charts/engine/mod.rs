@@ -1,5 +1,5 @@
-//! The many-body harness of the engine charts ([`super::many_body`], [`super::engine_stability`],
-//! [`super::max_dist`]): a sheared state prepared once, then continued under simple shear with
+//! The many-body harness of the engine charts ([`work_precision`], [`stability`],
+//! [`max_dist`]): a sheared state prepared once, then continued under simple shear with
 //! another method, time step or law setting, sampled at fixed strains and watched for blow-ups.
 //!
 //! ## Methods
@@ -48,8 +48,11 @@ use crate::error::Error;
 use crate::law::{FluidParams, Resolution};
 use crate::vec3::{mat_vec, Mat3, Vec3};
 
+pub mod max_dist;
 mod prepare;
 mod shear;
+pub mod stability;
+pub mod work_precision;
 
 pub use prepare::{prepare_packed, prepare_suspension, PackedSpec};
 pub use shear::{continued, run_shear, steady, LawChange, Length, RunOutcome};

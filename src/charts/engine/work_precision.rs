@@ -4,10 +4,10 @@
 //!
 //! ## What is run
 //! A suspension file's protocol is run once, to `prepare_strain` of post-compression shear
-//! ([`super::engine::prepare_suspension`]). From that one state, every method of the list and
+//! ([`crate::charts::engine::prepare_suspension`]). From that one state, every method of the list and
 //! every dt of the sweep (dt/t_rot, t_rot the roll-lubrication time of the smallest sphere)
 //! continue the shear over the same strains: `settle`, then `window` sampled
-//! `samples_per_strain` times per unit strain ([`super::engine::run_shear`]). The steady mean of
+//! `samples_per_strain` times per unit strain ([`crate::charts::engine::run_shear`]). The steady mean of
 //! η_τ = τ/(η₀γ̇), η_p = p/(η₀γ̇) and μ = τ/p over the window and its SEM come from
 //! [`crate::stats::autocorrelation_estimate`] (as `summary.json`).
 //!
@@ -28,10 +28,8 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::engine::{
-    prepare_suspension, run_shear, steady, EngineMethod, LawChange, Length, Prepared,
-};
-use super::{num, sci, write_csv, FONT};
+use super::{prepare_suspension, run_shear, steady, EngineMethod, LawChange, Length, Prepared};
+use crate::charts::{num, sci, write_csv, FONT};
 use crate::config::suspension::Suspension;
 use crate::drive::protocol::{Estimate, SteadyRheology};
 use crate::error::Error;
@@ -39,7 +37,7 @@ use crate::law::Resolution;
 
 /// The suspension the chart uses unless told otherwise (250 spheres, φ = 0.58, γ̇* = 10⁻³,
 /// St = 0.07), as committed in `examples/charts/dense_small.toml`.
-pub const DEFAULT_SUSPENSION: &str = include_str!("../../examples/charts/dense_small.toml");
+pub const DEFAULT_SUSPENSION: &str = include_str!("../../../examples/charts/dense_small.toml");
 
 /// The quantities compared, with their names in CSV files and figures.
 pub const QUANTITIES: [(&str, &str); 3] = [

@@ -12,16 +12,16 @@
 //! means and SEMs are those of `summary.json`. The wall time per step is the fastest of
 //! `timing_repeats` short runs from the prepared state (the main run's own is in the CSV too).
 //! The cell must stay wider than twice the reach of the largest pair at the largest max_dist
-//! ([`super::engine::Prepared::check_images`]): 500 spheres up to max_dist = 3.
+//! ([`crate::charts::engine::Prepared::check_images`]): 500 spheres up to max_dist = 3.
 
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::engine::{prepare_suspension, run_shear, steady, EngineMethod, LawChange, Length};
-use super::many_body::{method_color, QUANTITIES};
-use super::{num, sci, write_csv, FONT};
+use super::work_precision::{method_color, QUANTITIES};
+use super::{prepare_suspension, run_shear, steady, EngineMethod, LawChange, Length};
+use crate::charts::{num, sci, write_csv, FONT};
 use crate::config::suspension::Suspension;
 use crate::drive::protocol::{Estimate, SteadyRheology};
 use crate::error::Error;
@@ -29,13 +29,13 @@ use crate::law::Resolution;
 
 /// The suspension of the full chart (500 spheres, φ = 0.58, γ̇* = 10⁻³, St = 0.07), as committed
 /// in `examples/charts/dense_500.toml`; `--quick` uses the 250 spheres of
-/// [`super::many_body::DEFAULT_SUSPENSION`], up to max_dist = 2.
-pub const DEFAULT_SUSPENSION: &str = include_str!("../../examples/charts/dense_500.toml");
+/// [`crate::charts::engine::work_precision::DEFAULT_SUSPENSION`], up to max_dist = 2.
+pub const DEFAULT_SUSPENSION: &str = include_str!("../../../examples/charts/dense_500.toml");
 
 /// Read a suspension file, or the default one of the full (500 spheres) or quick (250) chart.
 pub fn suspension(path: Option<&Path>, quick: bool) -> Result<Suspension, Error> {
     match (path, quick) {
-        (Some(_), _) | (None, true) => super::many_body::suspension(path),
+        (Some(_), _) | (None, true) => super::work_precision::suspension(path),
         (None, false) => {
             Suspension::from_toml(DEFAULT_SUSPENSION).map_err(|source| Error::Config {
                 path: "examples/charts/dense_500.toml".into(),

@@ -3,17 +3,17 @@
 //! and which constraint binds there.
 //!
 //! ## A point (φ, γ̇*, St)
-//! The packing ([`super::engine::prepare_packed`]: FIRE at φ, smallest gap 2εa, seeded) is
+//! The packing ([`crate::charts::engine::prepare_packed`]: FIRE at φ, smallest gap 2εa, seeded) is
 //! sheared from rest at γ̇* for `prepare_strain` with dt = `prepare_dt_factor` × the smallest
 //! time scale, at the largest St of the grid (the cheapest: the fewest steps per unit strain);
 //! for the other St the same state is continued with masses and inertias scaled
-//! ([`super::engine::Prepared::with_density`]), the microstructure of an overdamped suspension
+//! ([`crate::charts::engine::Prepared::with_density`]), the microstructure of an overdamped suspension
 //! being that of its φ and γ̇*. Time scales of the smallest sphere (`src/config/suspension.rs`):
 //! t_rot (roll lubrication), t_contact = √(m/kn), t_tangential = m/ν_t(2εr).
 //!
 //! ## The search
 //! A trial continues the state with the method at dt for `steps` steps and is *stable* if it does
-//! not blow up (the checks of [`super::engine`]: law failure, non-finite state, overlap beyond a
+//! not blow up (the checks of [`crate::charts::engine`]: law failure, non-finite state, overlap beyond a
 //! radius, non-positive gap, runaway velocity or rotation, kinetic energy growing a million-fold).
 //! From dt = `start` t_rot (YADE's leapfrog) or `start_implicit` t_contact (the implicit
 //! integrator) the step is doubled (or halved) until the outcome changes, within `range` (in
@@ -35,7 +35,7 @@
 //! ## Periodic images
 //! Interactions are keyed by the pair, so a pair must not reach a second periodic image: the
 //! preparation checks that the largest pair's reach is below half the cell's smallest width
-//! over the flip range ([`super::engine::Prepared::check_images`]), which at φ = 0.62 with
+//! over the flip range ([`crate::charts::engine::Prepared::check_images`]), which at φ = 0.62 with
 //! detection factor 2 takes about 250 spheres.
 
 use std::path::{Path, PathBuf};
@@ -44,11 +44,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use super::engine::{
+use super::work_precision::{log_label, method_color};
+use super::{
     prepare_packed, run_shear, EngineMethod, Integrator, LawChange, Length, PackedSpec, Prepared,
 };
-use super::many_body::{log_label, method_color};
-use super::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, FONT};
 use crate::config::suspension::Suspension;
 use crate::error::Error;
 use crate::law::Resolution;

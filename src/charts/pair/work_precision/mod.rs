@@ -30,9 +30,10 @@ use plotters::prelude::*;
 
 use super::reference::{self, ContinuousModel, Reference};
 use super::{
-    all_methods, compare, num, paper_pair, run_law, sci, stiff_methods, t_visc, write_csv, Errors,
-    GapProgram, Method, Motion, Observed, FONT, THETAS,
+    all_methods, compare, paper_pair, run_law, stiff_methods, t_visc, Errors, GapProgram, Method,
+    Motion, Observed, THETAS,
 };
+use crate::charts::{num, sci, write_csv, FONT};
 use crate::error::Error;
 use crate::law::{LawEvents, Resolution};
 

@@ -37,9 +37,10 @@ use rayon::prelude::*;
 
 use super::reference::{self, ContinuousModel};
 use super::{
-    all_methods, compare, num, run_law, sci, stiff_methods, write_csv, GapProgram, LawTrace,
-    Method, Motion, Observed, FONT, THETAS,
+    all_methods, compare, run_law, stiff_methods, GapProgram, LawTrace, Method, Motion, Observed,
+    THETAS,
 };
+use crate::charts::{num, sci, write_csv, FONT};
 use crate::error::Error;
 use crate::law::{LawEvents, Resolution};
 

@@ -488,7 +488,7 @@ pub fn for_method(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::charts::{paper_pair, GapProgram, Motion, Observed};
+    use crate::charts::pair::{paper_pair, GapProgram, Motion, Observed};
 
     const OBS: Observed = Observed {
         normal: true,
