@@ -1,6 +1,6 @@
 //! The batch step of resolution 0 (`src/engine/batch.rs`, the law's stages in
-//! `src/law/batch.rs`) against the scalar kernel of the same terms, bit for bit — both the variant the processor selects (AVX2 where it has it) and the
-//! baseline-instruction-set one.
+//! `src/law/batch.rs`) against the scalar kernel of the same terms, bit for bit — both the
+//! variant the processor selects (AVX2 where it has it) and the baseline-instruction-set one.
 //!
 //! A simulation uses its kernel's batch step for every pair on the common path and the scalar
 //! kernel for the rest (new pairs, ends, sub-steps, second roots, contact switches). Run with
