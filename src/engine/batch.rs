@@ -198,14 +198,15 @@ fn gather(l: &mut Lanes, inter: &[Interaction], cx: &BatchContext<'_>) {
         }
         let (i, j) = (it.i as usize, it.j as usize);
         let cd = &it.cell_dist;
+        let (shift, shift_vel, shift_vel_current) = cell.image(cd);
         put(&mut l.pos1, k, p.pos[i]);
-        put(&mut l.pos2, k, p.pos[j] + cell.shift_pos(cd));
+        put(&mut l.pos2, k, p.pos[j] + shift);
         put(&mut l.vel1, k, p.vel[i]);
         put(&mut l.vel2, k, p.vel[j]);
         put(&mut l.ang_vel1, k, p.ang_vel[i]);
         put(&mut l.ang_vel2, k, p.ang_vel[j]);
-        put(&mut l.shift_vel, k, cell.shift_vel(cd));
-        put(&mut l.shift_vel_current, k, cell.shift_vel_current(cd));
+        put(&mut l.shift_vel, k, shift_vel);
+        put(&mut l.shift_vel_current, k, shift_vel_current);
         put(
             &mut l.prev_normal,
             k,

@@ -78,6 +78,22 @@ impl PeriodicCell {
         mat_vec(&self.h, &int_to_real(cell_dist))
     }
 
+    /// The image `cell_dist` at once: its shift ([`PeriodicCell::shift_pos`]) and its two
+    /// velocities ([`PeriodicCell::shift_vel`], [`PeriodicCell::shift_vel_current`]), the
+    /// same numbers, with one test for the common case of no image.
+    #[inline(always)]
+    pub fn image(&self, cell_dist: &[i32; 3]) -> (Vec3, Vec3, Vec3) {
+        if *cell_dist == [0; 3] {
+            return (Vec3::zeros(), Vec3::zeros(), Vec3::zeros());
+        }
+        let c = int_to_real(cell_dist);
+        (
+            mat_vec(&self.h, &c),
+            mat_vec(&self.vel_grad_times_prev_h, &c),
+            mat_vec(&self.vel_grad_times_h, &c),
+        )
+    }
+
     /// Velocity of that image as the contact geometry uses it: `L · prev_h · cellDist`
     /// (`Cell::intrShiftVel`).
     pub fn shift_vel(&self, cell_dist: &[i32; 3]) -> Vec3 {
