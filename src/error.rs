@@ -74,9 +74,10 @@ pub enum Error {
         /// What failed.
         source: LawError,
     },
-    /// The run blew up: the state became unphysical (a law failure, non-finite values, an
-    /// overlap beyond a radius). The last checkpoint, if any, is kept.
-    #[error("step {step}: the run blew up ({what}). With dt = {dt:e} this is most likely the explicit integration above its stability limit: {hint}")]
+    /// The run blew up: the state became unphysical (a law failure, non-finite values, spheres
+    /// passed through each other). The hint says whether dt is the likely cause. The last
+    /// checkpoint, if any, is kept.
+    #[error("step {step}: the run blew up ({what}) with dt = {dt:e}; {hint}")]
     Unstable {
         /// The step.
         step: u64,

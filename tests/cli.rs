@@ -302,6 +302,11 @@ fn bad_scenes_fail_with_one_line() {
             "must exceed twice the interaction range",
         ),
         (
+            scene(h, "dt = 0.01\nsteps = 10"),
+            "id,x,y,z,radius\n0,1.0,1.0,1.0,1.0\n1,2.5,1.0,1.0,1.0\n",
+            "spheres 0 and 1 (lines 2 and 3) overlap by 5e-1 at the start",
+        ),
+        (
             scene(h, "dt = 0.01\nsteps = 10").replace("p.csv", "missing.csv"),
             good_particles,
             "particles.file = \"missing.csv\": no such file (looked for ",

@@ -7,11 +7,12 @@ use super::particle_file::{read_particles, SphereRow};
 use super::reader::{parse_toml, TableReader};
 use crate::engine::cell::PeriodicCell;
 use crate::engine::integrator::{Integrator, Newton};
+use crate::engine::neighbors::cell_list_candidates;
 use crate::engine::particles::Particles;
 use crate::engine::simulation::{Setup, Simulation};
 use crate::engine::timestep::pwave_time_step;
 use crate::error::{ConfigError, Error};
-use crate::law::{FluidParams, LubricationLaw, Material};
+use crate::law::{FluidParams, LubricationLaw, Material, Resolution};
 use crate::vec3::{det, Mat3};
 
 /// The `[cell]` table.
@@ -404,8 +405,8 @@ impl Scene {
         ))
     }
 
-    /// Checks that need the spheres: at least one, no overlap beyond a radius, the cell larger
-    /// than the interaction range.
+    /// Checks that need the spheres: at least one, the cell larger than the interaction range,
+    /// and (resolution 0) no overlapping surfaces at the start.
     pub fn validate_spheres(&self) -> Result<(), ConfigError> {
         if self.spheres.is_empty() {
             return Err(ConfigError::new(
@@ -424,6 +425,42 @@ impl Scene {
                 format!("smallest width {wmin}"),
                 format!("must exceed twice the interaction range 2*{reach} (one image per pair)"),
             ));
+        }
+        if self.law.resolution == Resolution::Exact {
+            self.check_initial_overlaps()?;
+        }
+        Ok(())
+    }
+
+    /// No two spheres may start with overlapping surfaces under resolution 0: a new interaction
+    /// with a negative gap has no positive root of the gap equation even by backward Euler
+    /// (YADE recurses on it without end; rheodem would stop at step 0). Named by their lines in
+    /// the particle file, with the overlap.
+    fn check_initial_overlaps(&self) -> Result<(), ConfigError> {
+        let pos: Vec<_> = self.spheres.iter().map(|s| s.pos).collect();
+        let radius: Vec<f64> = self.spheres.iter().map(|s| s.radius).collect();
+        let cell = PeriodicCell::new(self.cell.h, self.cell.vel_grad);
+        let candidates = cell_list_candidates(&self.cell.h, &pos, &radius, 1.0, 0.0);
+        for c in candidates {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let dist = (pos[j] + cell.shift_pos(&c.cell_dist) - pos[i]).norm();
+            let overlap = radius[i] + radius[j] - dist;
+            if overlap > 0.0 {
+                return Err(ConfigError::new(
+                    "particles.file",
+                    self.particle_file.display().to_string(),
+                    format!(
+                        "spheres {i} and {j} (lines {} and {}) overlap by {overlap:e} at the \
+                         start (centres {dist:e} apart, radii {} and {}); resolution 0 cannot start \
+                         an interaction with a negative gap: move them apart (rheodem pack makes \
+                         clouds without overlaps)",
+                        i + 2,
+                        j + 2,
+                        radius[i],
+                        radius[j]
+                    ),
+                ));
+            }
         }
         Ok(())
     }

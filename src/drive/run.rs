@@ -254,27 +254,51 @@ fn start(scene: &Scene) -> (Simulation, Updaters) {
     )
 }
 
-/// Look for the states that mean the run has gone wrong: non-finite positions, or an overlap
-/// deeper than the smaller radius.
+/// Look for the states that mean the run has gone wrong, as opposed to states the law handles
+/// however extreme: a body with a non-finite position, velocity or spin; a pair whose gap u,
+/// deflection ue or normal force is not finite; or two centres closer than [`CENTRES_APART`]
+/// of the smaller radius (the spheres have passed through each other and their normal is
+/// ill-defined).
+///
+/// A deep overlap of the undeformed surfaces alone is not a blow-up. Under a fast compression the
+/// soft spheres of the paper's units (E = 1, so kn ~ a) deflect, in series with the
+/// lubrication film, by as much as a radius while the lubricated gap u stays open (the pair
+/// 51–95 of the 250-sphere scene of `reference/protocol/n250_fast_compression` at step 88:
+/// u = 0.04, ue = −1.05, with radii 1.14 and 1.01), and YADE's run goes on through it
+/// (`tests/protocol_reference.rs`).
 pub(crate) fn blow_up(sim: &Simulation) -> Option<String> {
     let p = &sim.particles;
-    if let Some(b) = (0..p.len()).find(|&b| {
-        !(p.pos[b].iter().all(|x| x.is_finite()) && p.vel[b].iter().all(|x| x.is_finite()))
-    }) {
-        return Some(format!("body {b} has a non-finite position or velocity"));
+    let finite = |v: &crate::vec3::Vec3| v.iter().all(|x| x.is_finite());
+    if let Some(b) =
+        (0..p.len()).find(|&b| !(finite(&p.pos[b]) && finite(&p.vel[b]) && finite(&p.ang_vel[b])))
+    {
+        return Some(format!(
+            "body {b} has a non-finite position, velocity or spin"
+        ));
     }
     for (it, obs) in sim.live_pairs() {
-        let un = it.state.u + obs.ue;
-        let rmin = p.radius[it.i as usize].min(p.radius[it.j as usize]);
-        if un < -rmin {
+        let (i, j) = (it.i as usize, it.j as usize);
+        let (u, ue) = (it.state.u, obs.ue);
+        if !(u.is_finite() && ue.is_finite() && finite(&obs.normal_force)) {
             return Some(format!(
-                "bodies {} and {} overlap by {:.3e}, more than a radius ({rmin:.3e})",
-                it.i, it.j, -un
+                "bodies {i} and {j}: non-finite gap u = {u:e}, deflection ue = {ue:e} or normal force"
+            ));
+        }
+        let rmin = p.radius[i].min(p.radius[j]);
+        let dist = (p.pos[j] + sim.cell.shift_pos(&it.cell_dist) - p.pos[i]).norm();
+        if dist < CENTRES_APART * rmin {
+            return Some(format!(
+                "bodies {i} and {j} have passed through each other: centres {dist:.3e} apart, \
+                 less than {CENTRES_APART} of the smaller radius {rmin:.3e} (gap u = {u:.3e}, \
+                 deflection ue = {ue:.3e})"
             ));
         }
     }
     None
 }
+
+/// Two centres closer than this fraction of the smaller radius are a blow-up ([`blow_up`]).
+pub const CENTRES_APART: f64 = 0.1;
 
 /// What to say about the time step after a blow-up. For YADE's leapfrog: the rotational
 /// lubrication time t_rot of the smallest sphere, which limits explicit integration at small
@@ -292,10 +316,18 @@ fn stability_hint(sim: &Simulation) -> String {
     // kn of two equal spheres of radius r: E r.
     let t_contact = (p.mass.get(b).copied().unwrap_or(0.0) / (sim.material.young * r)).sqrt();
     match sim.integrator {
+        Integrator::Leapfrog if sim.dt / t_rot > STABLE_DT_OVER_T_ROT => format!(
+            "this is most likely the explicit integration above its stability limit: dt / t_rot = {:.3} \
+             with t_rot = {t_rot:.4e} (rotational lubrication time of the smallest sphere); \
+             dt <= {STABLE_DT_OVER_T_ROT} t_rot is stable for roll lubrication at small gaps (or use [run] \
+             integrator = \"implicit\", limited by the contact stiffness only). The last checkpoint, if any, is kept",
+            sim.dt / t_rot
+        ),
         Integrator::Leapfrog => format!(
-            "dt / t_rot = {:.3} with t_rot = {t_rot:.4e} (rotational lubrication time of the smallest sphere); \
-             dt <= 0.15 t_rot is stable for roll lubrication at small gaps (or use [run] integrator = \"implicit\", \
-             limited by the contact stiffness only). The last checkpoint, if any, is kept",
+            "dt / t_rot = {:.3} (t_rot = {t_rot:.4e}, the rotational lubrication time of the smallest \
+             sphere) is within the range found stable (<= {STABLE_DT_OVER_T_ROT}), so the time step is \
+             probably not the cause: look at the pair or body named, the initial cloud and the \
+             compression rate (protocol.compression_gain). The last checkpoint, if any, is kept",
             sim.dt / t_rot
         ),
         Integrator::Implicit => format!(
@@ -306,6 +338,10 @@ fn stability_hint(sim: &Simulation) -> String {
         ),
     }
 }
+
+/// The largest dt / t_rot found stable for YADE's leapfrog with roll lubrication at small gaps
+/// (0.3 blew up at φ = 0.64 in YADE's measurements).
+pub const STABLE_DT_OVER_T_ROT: f64 = 0.15;
 
 /// Run `scene` into `out` with default options (no progress bar, checkpoints every 5 minutes).
 pub fn run_scene(scene: &Scene, out: &Path) -> Result<RunReport, Error> {

@@ -296,8 +296,10 @@ fn runaway_kind(reason: &str) -> String {
         "rotation".into()
     } else if reason.contains("runaway velocity") {
         "velocity".into()
-    } else if reason.contains("overlap by") {
-        "overlap".into()
+    } else if reason.contains("passed through each other") {
+        "passed through".into()
+    } else if reason.contains("non-finite") {
+        "non-finite".into()
     } else if reason.contains("no positive gap root") || reason.contains("gap") {
         "gap (law failure)".into()
     } else if reason.contains("kinetic energy") {
