@@ -165,6 +165,10 @@ fn a_checkpoint_of_another_format_is_refused() {
     let point = write_point(dir.path());
     for (content, expect) in [
         (&b"rheodem checkpoint format 1\n\0\0\0\0"[..], "format 1"),
+        (
+            &b"rheodem checkpoint format 5 written by rheodem 0.0.1\n\0\0"[..],
+            "written by rheodem 0.0.1 in checkpoint format 5",
+        ),
         (&b"\x07\0\0\0garbage"[..], "not a rheodem checkpoint"),
     ] {
         std::fs::write(out.join("checkpoint.bin"), content).unwrap();

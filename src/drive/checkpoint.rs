@@ -1,7 +1,7 @@
 //! Checkpoints: everything a run needs to continue bit for bit, in `OUT/checkpoint.bin`,
 //! written atomically (temporary file, flushed to disk, then renamed) and read back with its
-//! layout checked, so that a checkpoint of another layout is refused with a message instead of
-//! being misread.
+//! layout checked: its first line names the layout (format) and the rheodem that wrote it, so that
+//! a checkpoint of another layout is refused with one line saying both, instead of being misread.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -21,9 +21,23 @@ use crate::error::Error;
 /// records).
 const CHECKPOINT_FORMAT: u32 = 6;
 
-/// The first line of every checkpoint.
+/// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {
-    format!("rheodem checkpoint format {CHECKPOINT_FORMAT}\n")
+    format!(
+        "rheodem checkpoint format {CHECKPOINT_FORMAT} written by rheodem {}\n",
+        crate::VERSION
+    )
+}
+
+/// The layout and writer a checkpoint's first line names: `(format, version)`, the version
+/// `None` for the checkpoints of before it was written there; `None` for anything else.
+fn parse_header(line: &str) -> Option<(u32, Option<&str>)> {
+    let rest = line.strip_prefix("rheodem checkpoint format ")?;
+    let (format, by) = match rest.split_once(" written by rheodem ") {
+        Some((f, v)) => (f, Some(v)),
+        None => (rest, None),
+    };
+    Some((format.parse().ok()?, by))
 }
 
 /// Everything needed to continue a run: the simulation, the updaters, and what the observers
@@ -109,22 +123,29 @@ impl Checkpoint {
             path: path.display().to_string(),
             source: std::io::Error::other(what),
         };
-        let header = checkpoint_header();
-        let mut found = Vec::with_capacity(header.len());
+        let mut found = Vec::new();
         r.read_until(b'\n', &mut found).map_err(io_err(&path))?;
-        if found != header.as_bytes() {
-            let found = String::from_utf8_lossy(&found);
-            let found = found.trim_end();
-            return Err(bad(if found.starts_with("rheodem checkpoint ") {
-                format!(
-                    "{found}, but this rheodem {} reads format {CHECKPOINT_FORMAT}: run from the \
-                     start, or resume with the version that wrote it",
+        let found = String::from_utf8_lossy(&found);
+        match parse_header(found.trim_end()) {
+            Some((CHECKPOINT_FORMAT, _)) => {}
+            Some((format, by)) => {
+                let writer = by.map_or(
+                    "a rheodem before checkpoints named their version".into(),
+                    |v| format!("rheodem {v}"),
+                );
+                return Err(bad(format!(
+                    "written by {writer} in checkpoint format {format}; this rheodem {} reads \
+                     format {CHECKPOINT_FORMAT}: run from the start, or resume with the version that \
+                     wrote it",
                     crate::VERSION
-                )
-            } else {
-                "not a rheodem checkpoint, or one from before checkpoints carried their version"
-                    .into()
-            }));
+                )));
+            }
+            None => {
+                return Err(bad(
+                    "not a rheodem checkpoint, or one from before checkpoints carried their format"
+                        .into(),
+                ))
+            }
         }
         bincode::deserialize_from(r).map_err(|e| bad(format!("damaged rheodem checkpoint: {e}")))
     }
@@ -136,4 +157,22 @@ pub fn truncate_csv(path: &Path, rows: u64) -> Result<(), Error> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
     let kept: Vec<&str> = text.lines().take(rows as usize + 1).collect();
     std::fs::write(path, kept.join("\n") + "\n").map_err(io_err(path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headers_name_format_and_writer() {
+        let h = checkpoint_header();
+        assert_eq!(
+            parse_header(h.trim_end()),
+            Some((CHECKPOINT_FORMAT, Some(crate::VERSION)))
+        );
+        // A checkpoint of before the version was written is still read by its format.
+        assert_eq!(parse_header("rheodem checkpoint format 6"), Some((6, None)));
+        assert_eq!(parse_header("rheodem checkpoint format x"), None);
+        assert_eq!(parse_header("\u{7}garbage"), None);
+    }
 }
