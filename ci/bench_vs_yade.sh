@@ -49,7 +49,7 @@ for rep in $(seq "$repeats"); do
     best y$j "$(wall "$work/yade_j$j/run.json")"
   done
   for t in 1 2; do
-    RAYON_NUM_THREADS=$t $bin run "$scene_dir/scene.toml" --out "$work/rheodem_t$t" >/dev/null
+    RAYON_NUM_THREADS=$t $bin run "$scene_dir/scene.toml" --out "$work/rheodem_t$t" --force >/dev/null
     best r$t "$(wall "$work/rheodem_t$t/run.json")"
   done
   # The ideal loop in the same rounds as the engines, so that it meets the same noise.

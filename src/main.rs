@@ -37,8 +37,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Continue from OUT/checkpoint.bin.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "force")]
         resume: bool,
+        /// Overwrite the results or the checkpoint of an earlier run in OUT (without it, such
+        /// an OUT is refused).
+        #[arg(long)]
+        force: bool,
         /// Minutes of wall time between checkpoints (0: only on Ctrl-C).
         #[arg(long, default_value_t = 5.0)]
         checkpoint_minutes: f64,
@@ -193,9 +197,13 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             scene,
             out,
             resume,
+            force,
             checkpoint_minutes,
             quiet,
         } => {
+            if !(resume || force) {
+                refuse_to_overwrite(&out)?;
+            }
             let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
             let flag = interrupt.clone();
             // Ctrl-C: finish the step, write a checkpoint, stop (a second Ctrl-C kills).
@@ -303,6 +311,13 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
         }
         Command::Collect { dir } => {
             let n = rheodem::drive::sweep::collect(&dir)?;
+            if n == 0 {
+                eprintln!(
+                    "error: {}: no point directory with a summary.json under it (nothing collected)",
+                    dir.display()
+                );
+                return Ok(ExitCode::from(2));
+            }
             println!(
                 "rheodem collect: {n} point(s) in {}",
                 dir.join("flowcurves.csv").display()
@@ -475,4 +490,33 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code() as u8)
         }
     }
+}
+
+/// `rheodem run` never destroys work: an output directory that holds the results or the
+/// checkpoint of an earlier run is refused, naming what it holds and the two ways on.
+fn refuse_to_overwrite(out: &std::path::Path) -> Result<(), Error> {
+    let held = [
+        "checkpoint.bin",
+        "run.json",
+        "summary.json",
+        "timeseries.csv",
+    ]
+    .into_iter()
+    .find(|f| out.join(f).exists());
+    let Some(held) = held else { return Ok(()) };
+    let what = if held == "checkpoint.bin" {
+        "the checkpoint of an unfinished run"
+    } else {
+        "the results of an earlier run"
+    };
+    Err(Error::Config {
+        path: out.display().to_string(),
+        source: rheodem::error::ConfigError::new(
+            "--out",
+            out.display().to_string(),
+            format!(
+                "holds {what} ({held}): continue it with --resume, or overwrite it with --force"
+            ),
+        ),
+    })
 }

@@ -336,3 +336,68 @@ fn bad_scenes_fail_with_one_line() {
         assert!(!err.contains("panicked"));
     }
 }
+
+/// `rheodem run` never destroys work: into an output directory that holds an earlier run's
+/// results it refuses (exit 2, one line naming `--resume` and `--force`) and leaves them as they
+/// were; with `--force` it runs again; `--resume` and `--force` together are refused by the
+/// command line.
+#[test]
+fn run_refuses_to_overwrite_results_unless_forced() {
+    let scene = manifest("reference/small/chain3_shear/scene.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run = |extra: &[&str]| {
+        rheodem()
+            .arg("run")
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    assert!(run(&[]).status.success());
+    let first = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    std::fs::write(out.join("timeseries.csv"), "kept\n").unwrap();
+    let again = run(&[]);
+    assert_eq!(again.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("holds the results of an earlier run (run.json)")
+            && err.contains("--resume")
+            && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap(),
+        "kept\n"
+    );
+    // A checkpoint left by an interrupted run is named as such.
+    std::fs::remove_file(out.join("run.json")).unwrap();
+    std::fs::write(out.join("checkpoint.bin"), "x").unwrap();
+    let err = String::from_utf8_lossy(&run(&[]).stderr).to_string();
+    assert!(err.contains("the checkpoint of an unfinished run"), "{err}");
+    std::fs::remove_file(out.join("checkpoint.bin")).unwrap();
+    assert!(run(&["--force"]).status.success());
+    assert_eq!(
+        std::fs::read_to_string(out.join("timeseries.csv")).unwrap(),
+        first
+    );
+    assert_eq!(run(&["--force", "--resume"]).status.code(), Some(2));
+}
+
+/// `collect` on a directory without any point exits 2 and writes nothing.
+#[test]
+fn collect_on_no_points_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = rheodem().arg("collect").arg(dir.path()).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no point directory with a summary.json"),
+        "{err}"
+    );
+    assert!(!dir.path().join("flowcurves.csv").exists());
+}

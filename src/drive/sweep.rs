@@ -241,8 +241,12 @@ pub fn run_sweep(
                     .arg("--out")
                     .arg(d)
                     .arg("--quiet");
+                // An unfinished point: continued from its checkpoint, else run again over
+                // whatever a killed run left (the sweep's own directory, no result in it).
                 if d.join("checkpoint.bin").exists() {
                     cmd.arg("--resume");
+                } else {
+                    cmd.arg("--force");
                 }
                 cmd.env("RAYON_NUM_THREADS", "1");
                 let log = std::fs::File::create(d.join("log.txt"));
@@ -288,7 +292,7 @@ pub const FLOWCURVE_COLUMNS: [&str; 14] = [
 ];
 
 /// Gather every `*/summary.json` under `dir` into `dir/flowcurves.csv` (sorted by φ then γ̇*);
-/// returns the number of points.
+/// returns the number of points (none: nothing is written).
 pub fn collect(dir: &Path) -> Result<usize, Error> {
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
@@ -318,6 +322,9 @@ pub fn collect(dir: &Path) -> Result<usize, Error> {
             .partial_cmp(&(b[0], b[1]))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
+    if rows.is_empty() {
+        return Ok(0);
+    }
     let mut text = FLOWCURVE_COLUMNS.join(",") + "\n";
     for r in &rows {
         text += &r
@@ -353,7 +360,7 @@ pub fn slurm_script(dirs: &[PathBuf], rheodem: &Path) -> String {
          points=(\n{list}\n)\n\
          d=${{points[$SLURM_ARRAY_TASK_ID]}}\n\
          if [ -f \"$d/summary.json\" ]; then echo \"$d: done already\"; exit 0; fi\n\
-         resume=()\n\
+         resume=(--force)\n\
          if [ -f \"$d/checkpoint.bin\" ]; then resume=(--resume); fi\n\
          export RAYON_NUM_THREADS=${{SLURM_CPUS_PER_TASK:-1}}\n\
          exec {bin:?} run \"$d/suspension.toml\" --out \"$d\" --quiet \"${{resume[@]}}\"\n",
