@@ -14,6 +14,10 @@ use rheodem::error::Error;
     about = "Rheology of dense suspensions of soft spheres, YADE-compatible"
 )]
 struct Cli {
+    /// Threads of the parallel loops (default: RAYON_NUM_THREADS if set, else every core).
+    /// Results do not depend on it.
+    #[arg(short = 'j', long, global = true, value_parser = clap::value_parser!(u32).range(1..))]
+    threads: Option<u32>,
     #[command(subcommand)]
     command: Command,
 }
@@ -219,6 +223,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 interrupt: Some(interrupt),
             };
             let report = if rheodem::drive::point::is_suspension_file(&scene)? {
+                warn_about(&scene)?;
                 rheodem::drive::point::run_point(&scene, &out, &opts)?
             } else {
                 let sc = rheodem::config::scene::Scene::from_file(&scene)?;
@@ -325,6 +330,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Prepare { suspension, out } => {
+            warn_about(&suspension)?;
             let (_, scene) = rheodem::drive::point::prepare(&suspension, &out)?;
             println!(
                 "rheodem prepare: {} spheres, dt = {:?}; wrote {} and {}",
@@ -461,10 +467,16 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
 /// wake-ups per loop, several loops per step (about 15% of a one-thread step on
 /// bench/paper_n1000, a few per cent of a two-thread one).
 fn run_in_pool(cli: Cli) -> Result<ExitCode, Error> {
-    let threads = std::env::var("RAYON_NUM_THREADS")
-        .ok()
-        .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0)
+    let from_env = || {
+        std::env::var("RAYON_NUM_THREADS")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0)
+    };
+    let threads = cli
+        .threads
+        .map(|n| n as usize)
+        .or_else(from_env)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let builder = rayon::ThreadPoolBuilder::new().num_threads(threads);
     if threads == 1 {
@@ -519,4 +531,12 @@ fn refuse_to_overwrite(out: &std::path::Path) -> Result<(), Error> {
             ),
         ),
     })
+}
+
+/// Print what a suspension file allows but its user should hear about (to stderr).
+fn warn_about(suspension: &std::path::Path) -> Result<(), Error> {
+    for w in rheodem::config::suspension::Suspension::from_file(suspension)?.warnings() {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
 }

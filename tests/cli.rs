@@ -401,3 +401,54 @@ fn collect_on_no_points_is_an_error() {
     );
     assert!(!dir.path().join("flowcurves.csv").exists());
 }
+
+/// `-j`/`--threads` sets the threads of the parallel loops; the results are the same bits for
+/// any number of them. 0 is refused by the command line.
+#[test]
+fn threads_option_leaves_results_unchanged() {
+    let scene = manifest("reference/small/r64_phi055_shear/scene.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let mut outputs = Vec::new();
+    for j in ["1", "2"] {
+        let out = dir.path().join(format!("j{j}"));
+        rheodem()
+            .args(["-j", j, "run"])
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .assert()
+            .success();
+        outputs.push(std::fs::read(out.join("timeseries.csv")).unwrap());
+    }
+    assert_eq!(outputs[0], outputs[1]);
+    rheodem()
+        .args(["--threads", "0", "run"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.path().join("j0"))
+        .assert()
+        .code(2);
+}
+
+/// A suspension that is not overdamped is run, with a warning that says so.
+#[test]
+fn a_large_stokes_number_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    std::fs::write(
+        &file,
+        "[suspension]\nn = 60\nphi = 0.4\ngdot_star = 1e-3\nstokes = 50\n",
+    )
+    .unwrap();
+    rheodem()
+        .arg("prepare")
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.path().join("p"))
+        .assert()
+        .success()
+        .stderr(predicates::str::contains(
+            "warning: suspension.stokes = 50: not << 1",
+        ));
+}

@@ -101,6 +101,9 @@ fn in_range(
     }
 }
 
+/// The Stokes number up to which a suspension counts as overdamped ([`Suspension::warnings`]).
+pub const OVERDAMPED_STOKES: f64 = 0.1;
+
 impl Suspension {
     /// Parse and validate.
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
@@ -290,6 +293,22 @@ impl Suspension {
             path: path.display().to_string(),
             source,
         })
+    }
+
+    /// What the file allows but a physicist should hear about: a Stokes number that is not
+    /// small (above [`OVERDAMPED_STOKES`], inertia is no longer negligible and the flow curves
+    /// are not the overdamped ones of the paper, St = 7e-4).
+    pub fn warnings(&self) -> Vec<String> {
+        let st = self.spec.stokes;
+        if st > OVERDAMPED_STOKES {
+            vec![format!(
+                "suspension.stokes = {st}: not << 1, so the suspension is not overdamped (inertia \
+                 matters); its rheology is not comparable with the paper's (St = 7e-4). Below \
+                 {OVERDAMPED_STOKES} it is"
+            )]
+        } else {
+            Vec::new()
+        }
     }
 
     /// Density in the paper's units: ρ = St/γ̇* (a = 1, η₀ = 1).
