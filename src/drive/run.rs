@@ -297,7 +297,7 @@ pub(crate) fn blow_up(sim: &Simulation) -> Option<String> {
     None
 }
 
-/// Two centres closer than this fraction of the smaller radius are a blow-up ([`blow_up`]).
+/// Two centres closer than this fraction of the smaller radius are a blow-up (the run's blow-up check).
 pub const CENTRES_APART: f64 = 0.1;
 
 /// What to say about the time step after a blow-up. For YADE's leapfrog: the rotational
