@@ -14,9 +14,9 @@ use rheodem::error::Error;
     about = "Rheology of dense suspensions of soft spheres, YADE-compatible"
 )]
 struct Cli {
-    /// Threads of the parallel loops (default: RAYON_NUM_THREADS if set, else every core).
-    /// Results do not depend on it.
-    #[arg(short = 'j', long, global = true, value_parser = clap::value_parser!(u32).range(1..))]
+    /// Threads of the parallel loops, given before the command (default: RAYON_NUM_THREADS if
+    /// set, else every core). Results do not depend on it.
+    #[arg(short = 'j', long, value_parser = clap::value_parser!(u32).range(1..))]
     threads: Option<u32>,
     #[command(subcommand)]
     command: Command,
