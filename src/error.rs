@@ -88,6 +88,15 @@ pub enum Error {
         /// What to do.
         hint: String,
     },
+    /// The coupled integrator could not make a step within its settings (the message names
+    /// the values and what to change). The last checkpoint, if any, is kept.
+    #[error("step {step}: {message}")]
+    Coupled {
+        /// The step.
+        step: u64,
+        /// What failed, with the values, and what to change.
+        message: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -115,7 +124,7 @@ impl Error {
         match self {
             Error::Config { .. } | Error::Csv { .. } => 2,
             Error::Io { .. } => 2,
-            Error::Law { .. } | Error::Unstable { .. } => 1,
+            Error::Law { .. } | Error::Unstable { .. } | Error::Coupled { .. } => 1,
             Error::Analysis(e) => e.exit_code(),
         }
     }

@@ -115,6 +115,48 @@ fn interrupted_then_resumed_equals_uninterrupted() {
     same_outputs(&whole, &out);
 }
 
+/// The coupled integrator resumes bit for bit too: its next dt, its settings (the compression's
+/// cap on dt) and its counters are in the checkpoint.
+#[test]
+fn coupled_integrator_interrupted_then_resumed_equals_uninterrupted() {
+    let text = format!("{LONG_POINT}integrator = \"coupled\"\n");
+    let dir = tempfile::tempdir().unwrap();
+    let whole = uninterrupted_point(dir.path(), &text);
+    let point = write_point_text(dir.path(), &text);
+    let out = dir.path().join("parts");
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = flag.clone();
+    let t = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(150));
+        setter.store(true, Ordering::SeqCst);
+    });
+    let opts = rheodem::drive::run::RunOptions {
+        progress: false,
+        checkpoint_seconds: 0.0,
+        resume: false,
+        interrupt: Some(flag),
+    };
+    let first = rheodem::drive::point::run_point(&point, &out, &opts).unwrap();
+    t.join().unwrap();
+    assert!(first.interrupted, "stopped by the flag");
+    let resumed = rheodem::drive::point::run_point(
+        &point,
+        &out,
+        &rheodem::drive::run::RunOptions {
+            resume: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(!resumed.interrupted);
+    same_outputs(&whole, &out);
+    let run = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&read(&d.join("run.json"))).unwrap()
+    };
+    assert_eq!(run(&whole)["coupled"], run(&out)["coupled"]);
+    assert!(run(&out)["coupled"]["dt_max_used"].as_f64().unwrap() > 0.0);
+}
+
 #[test]
 fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
     let dir = tempfile::tempdir().unwrap();

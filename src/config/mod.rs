@@ -3,6 +3,7 @@
 //! ([`suspension`]) and pair case ([`pair_case`]) formats, and seeded random clouds of spheres
 //! for them ([`packing`]); CSV tables of numbers ([`table`]).
 
+pub mod coupled;
 pub mod packing;
 pub mod pair_case;
 pub mod particle_file;

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use super::pair_case::{read_law, read_material, LAW_KEYS};
 use super::particle_file::{read_particles, SphereRow};
 use super::reader::{parse_toml, TableReader};
+use crate::config::coupled::CoupledKeys;
 use crate::engine::cell::PeriodicCell;
+use crate::engine::coupled::CoupledSettings;
 use crate::engine::integrator::{Integrator, Newton};
 use crate::engine::neighbors::cell_list_candidates;
 use crate::engine::particles::Particles;
@@ -58,9 +60,12 @@ pub struct RunSpec {
     /// `interactions.csv` lists the interaction set at the end of every step below this
     /// (0: no file).
     pub interactions_until: u64,
-    /// How velocities are updated (`integrator = "leapfrog"`, YADE's and the default, or
-    /// `"implicit"`).
+    /// How velocities are updated (`integrator = "leapfrog"`, YADE's and the default,
+    /// `"implicit"` or `"coupled"`).
     pub integrator: Integrator,
+    /// The coupled integrator's settings (`[coupled]`, resolved with the first dt; the
+    /// defaults for other integrators, which do not read them).
+    pub coupled: CoupledSettings,
 }
 
 /// The resolved protocol (`[protocol]` of a derived scene).
@@ -148,6 +153,7 @@ impl Scene {
             flip: self.cell.flip,
             newton: Newton::new(self.cell.homo_deform),
             integrator: self.run.integrator,
+            coupled: self.run.coupled,
             dt,
         })
     }
@@ -200,6 +206,7 @@ impl Scene {
             "particles",
             "run",
             "protocol",
+            "coupled",
         ])?;
 
         let mut c = r
@@ -342,11 +349,36 @@ impl Scene {
                 ConfigError::new(
                     t.field("integrator"),
                     format!("{name:?}"),
-                    "must be \"leapfrog\" or \"implicit\"",
+                    "must be \"leapfrog\", \"implicit\" or \"coupled\"",
                 )
             })?,
         };
         t.finish()?;
+        let coupled_keys = match r.table_opt("coupled")? {
+            Some(c) => CoupledKeys::read(c)?,
+            None => CoupledKeys::default(),
+        };
+        let coupled = match (integrator, &time_step) {
+            (Integrator::Coupled, TimeStep::Fixed(dt)) => coupled_keys.resolve(*dt)?,
+            (Integrator::Coupled, TimeStep::Stiffness { .. }) => {
+                return Err(ConfigError::new(
+                    "run.timestepper",
+                    "given with integrator = \"coupled\"",
+                    "the coupled integrator adapts its own dt: give run.dt, its first",
+                ))
+            }
+            (_, TimeStep::Fixed(dt)) if !coupled_keys.given() => CoupledSettings::defaults(*dt),
+            (_, TimeStep::Stiffness { .. }) if !coupled_keys.given() => {
+                CoupledSettings::defaults(1.0)
+            }
+            (other, _) => {
+                return Err(ConfigError::new(
+                    "coupled",
+                    format!("given with integrator = {:?}", other.name()),
+                    "is read only by integrator = \"coupled\"",
+                ))
+            }
+        };
         let protocol = match r.table_opt("protocol")? {
             Some(t) => {
                 let mut t = t.allow_only(&[
@@ -398,6 +430,7 @@ impl Scene {
                     trajectory_every,
                     integrator,
                     interactions_until,
+                    coupled,
                 },
                 protocol,
             },

@@ -7,6 +7,7 @@ use std::path::Path;
 use super::pair_case::LAW_KEYS;
 use super::reader::{parse_toml, TableReader};
 use super::scene::{CellSpec, ProtocolSpec, RunSpec, Scene, TimeStep};
+use crate::config::coupled::CoupledKeys;
 use crate::config::packing::{random_cloud, CloudSpec};
 use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
@@ -74,6 +75,8 @@ pub struct Suspension {
     /// The velocity update: YADE's leapfrog, or the implicit self-coupling one, which is
     /// limited by the contact stiffness only.
     pub integrator: Integrator,
+    /// The coupled integrator's `[coupled]` table (resolved with the first dt).
+    pub coupled: CoupledKeys,
     /// Timeseries rows per unit strain.
     pub samples_per_strain: f64,
     /// Law settings (overrides on YADE's defaults).
@@ -109,7 +112,12 @@ impl Suspension {
     pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
         let root = parse_toml(text)?;
         let empty = toml::Table::new();
-        let mut r = TableReader::new("", &root).allow_only(&["suspension", "protocol", "law"])?;
+        let mut r = TableReader::new("", &root).allow_only(&[
+            "suspension",
+            "protocol",
+            "law",
+            "coupled",
+        ])?;
         let mut s = r.table_req("suspension")?.allow_only(&[
             "n",
             "phi",
@@ -221,9 +229,20 @@ impl Suspension {
                 ConfigError::new(
                     p.field("integrator"),
                     format!("{name:?}"),
-                    "must be \"leapfrog\" or \"implicit\"",
+                    "must be \"leapfrog\", \"implicit\" or \"coupled\"",
                 )
             })?,
+        };
+        let coupled = match r.table_opt("coupled")? {
+            Some(_) if integrator != Integrator::Coupled => {
+                return Err(ConfigError::new(
+                    "coupled",
+                    format!("given with protocol.integrator = {:?}", integrator.name()),
+                    "is read only by integrator = \"coupled\"",
+                ));
+            }
+            Some(c) => CoupledKeys::read(c)?,
+            None => CoupledKeys::default(),
         };
         let sps = p.f64_or("samples_per_strain", 200.0)?;
         let samples_per_strain = in_range(&p, "samples_per_strain", sps, 0.0, 1e9, "must be > 0")?;
@@ -277,6 +296,7 @@ impl Suspension {
             },
             dt_factor,
             integrator,
+            coupled,
             samples_per_strain,
             law,
             detection_factor,
@@ -350,13 +370,32 @@ impl Suspension {
             Integrator::Leapfrog => scales.binding(),
             // The viscous couplings are implicit: only the contact stiffness limits dt.
             Integrator::Implicit => (scales.t_contact, "contact stiffness sqrt(m/kn)"),
+            // The first dt, and the cap of the compression (Controller::start); the shear's
+            // adapts.
+            Integrator::Coupled => (
+                scales.t_contact,
+                "contact stiffness sqrt(m/kn) (the first dt and the compression's; the shear's adapts)",
+            ),
         };
         let dt = self.dt_factor * t_min;
+        let coupled = self.coupled.resolve(dt)?;
         let gdot = self.protocol.gdot;
-        let shear_steps = (self.protocol.strain / (gdot * dt)).ceil() as u64;
         let compression_cap = (25.0 / self.protocol.compression_gain).ceil() as u64 + 1000;
-        let record_every =
-            ((1.0 / (self.samples_per_strain * gdot * dt)).round() as u64).clamp(1, 100);
+        let (shear_steps, record_every) = match self.integrator {
+            Integrator::Coupled => {
+                // At least strain / strain_per_step steps; the cap allows 4 times that and
+                // the rows follow the flow bound of dt.
+                let per_step = coupled.strain_per_step;
+                let steps = 4 * (self.protocol.strain / per_step).ceil() as u64;
+                let every =
+                    ((1.0 / (self.samples_per_strain * per_step)).round() as u64).clamp(1, 100);
+                (steps, every)
+            }
+            _ => (
+                (self.protocol.strain / (gdot * dt)).ceil() as u64,
+                ((1.0 / (self.samples_per_strain * gdot * dt)).round() as u64).clamp(1, 100),
+            ),
+        };
         let scene = Scene {
             cell: CellSpec {
                 h,
@@ -386,6 +425,7 @@ impl Suspension {
                 trajectory_every: 0,
                 integrator: self.integrator,
                 interactions_until: 0,
+                coupled,
             },
             protocol: Some(self.protocol.clone()),
         };
@@ -444,7 +484,7 @@ impl Derived {
              theta = {theta:?}\nmax_sub_steps = {mss}\nsolution_tol = {stol:?}\nmax_iter = {mi}\nmax_dist = {md:?}\n\
              tangential = {tan}\ntwist = {tw}\nroll = {roll}\n\
              [particles]\nfile = \"initial.csv\"\n\
-             [run]\ndt = {dt:?}\nsteps = {steps}\nrecord_every = {re}\n{integ}\
+             [run]\ndt = {dt:?}\nsteps = {steps}\nrecord_every = {re}\n{integ}{coupled}\
              [protocol]\nphi = {phi:?}\nphi_init = {pi:?}\ngdot = {gdot:?}\ncompression_gain = {cg:?}\n\
              switch_tolerance = {st:?}\nstrain = {strain:?}\naverage_strain = {avg:?}\n",
             ver = crate::VERSION,
@@ -477,6 +517,23 @@ impl Derived {
             integ = match s.run.integrator {
                 Integrator::Leapfrog => String::new(),
                 other => format!("integrator = \"{}\"\n", other.name()),
+            },
+            coupled = match s.run.integrator {
+                Integrator::Coupled => {
+                    let c = &s.run.coupled;
+                    let dt_max = if c.dt_max.is_finite() {
+                        format!("dt_max = {:?}\n", c.dt_max)
+                    } else {
+                        String::new()
+                    };
+                    format!(
+                        "[coupled]\nstrain_per_step = {:?}\ngap_change = {:?}\nnewton_tol = {:?}\n\
+                         max_newton = {}\ncg_tol = {:?}\nmax_cg = {}\ndt_min = {:?}\n{dt_max}",
+                        c.strain_per_step, c.gap_change, c.newton_tol, c.max_newton, c.cg_tol,
+                        c.max_cg, c.dt_min
+                    )
+                }
+                _ => String::new(),
             },
             phi = self.protocol.phi,
             pi = self.protocol.phi_init,

@@ -19,7 +19,7 @@ use crate::error::Error;
 /// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters; 5: the normal force
 /// among the observer-only outputs; 6: those outputs in an array of their own beside the
 /// records).
-const CHECKPOINT_FORMAT: u32 = 6;
+const CHECKPOINT_FORMAT: u32 = 7;
 
 /// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {

@@ -104,6 +104,8 @@ pub fn run_point(path: &Path, out: &Path, opts: &RunOptions) -> Result<RunReport
             "record_every": scene.run.record_every,
             "switch_step": run["switch_step"],
             "steps": run["steps"],
+            "integrator": run["integrator"],
+            "coupled": run["coupled"],
         },
         "engine": format!("rheodem {}", crate::VERSION),
         "wall_seconds_this_run": started.elapsed().as_secs_f64(),

@@ -41,6 +41,9 @@ pub struct Controller {
     pub strain: f64,
     /// φ at the end of the last step.
     pub phi: f64,
+    /// With the coupled integrator, its `dt_max` for the shear phase, kept here while the
+    /// compression runs capped at the first dt ([`Controller::start`]).
+    pub shear_dt_max: Option<f64>,
 }
 
 /// What the controller says after a step.
@@ -63,6 +66,21 @@ impl Controller {
             switch_time: 0.0,
             strain: 0.0,
             phi: 0.0,
+            shear_dt_max: None,
+        }
+    }
+
+    /// Before the first step: with the coupled integrator, the compression runs with dt at
+    /// most the first dt (its rate per step is set by `compression_gain`, so its physical rate
+    /// is that of the implicit integrator's runs), and the shear phase with the integrator's
+    /// own `dt_max`, restored at the switch.
+    pub fn start(&mut self, sim: &mut Simulation) {
+        if sim.integrator == crate::engine::integrator::Integrator::Coupled
+            && self.phase == Phase::Compression
+            && self.shear_dt_max.is_none()
+        {
+            self.shear_dt_max = Some(sim.coupled.dt_max);
+            sim.coupled.dt_max = sim.dt;
         }
     }
 
@@ -82,10 +100,12 @@ impl Controller {
         l
     }
 
-    /// Run at the end of step `step` (`time` = its start time): set the next velocity gradient,
+    /// Run at the end of step `step` (`sim.time` = its end): set the next velocity gradient,
     /// switch phase when the density is reached, and say whether the run is complete.
-    pub fn after_step(&mut self, sim: &mut Simulation, step: u64, time: f64) -> Next {
-        let end = time + sim.dt;
+    pub fn after_step(&mut self, sim: &mut Simulation, step: u64) -> Next {
+        // The end of the step: its start plus the dt it ran with (the coupled integrator has
+        // already chosen the next step's dt, so not `time + sim.dt`).
+        let end = sim.time;
         self.phi = phi(&sim.cell, &sim.particles, self.eps);
         match self.phase {
             Phase::Compression => {
@@ -95,6 +115,9 @@ impl Controller {
                     self.switch_time = end;
                     self.strain = 0.0;
                     sim.cell.next_vel_grad = Some(self.shear_gradient());
+                    if let Some(dt_max) = self.shear_dt_max.take() {
+                        sim.coupled.dt_max = dt_max;
+                    }
                 } else {
                     sim.cell.next_vel_grad = Some(self.compression_gradient(self.phi, sim.dt));
                 }

@@ -211,7 +211,12 @@ impl Observer for Progress {
                 c.strain
             ));
             if shear && c.switch_step == Some(at.step) {
-                let shear_steps = (c.spec.strain / (c.spec.gdot * sim.dt)).ceil() as u64;
+                // The coupled integrator's dt grows to its flow bound |L| dt = strain_per_step.
+                let dt = match sim.integrator {
+                    Integrator::Coupled => sim.coupled.strain_per_step / c.spec.gdot,
+                    _ => sim.dt,
+                };
+                let shear_steps = (c.spec.strain / (c.spec.gdot * dt)).ceil() as u64;
                 self.bar.set_length(at.step + shear_steps + 1);
             }
         }
@@ -241,12 +246,14 @@ fn start(scene: &Scene) -> (Simulation, Updaters) {
         )),
         TimeStep::Fixed(_) => None,
     };
-    let controller = scene
-        .protocol
-        .clone()
-        .map(|p| Controller::new(p, scene.fluid.eps));
+    let mut sim = scene.simulation(dt);
+    let controller = scene.protocol.clone().map(|p| {
+        let mut c = Controller::new(p, scene.fluid.eps);
+        c.start(&mut sim);
+        c
+    });
     (
-        scene.simulation(dt),
+        sim,
         Updaters {
             stepper,
             controller,
@@ -333,6 +340,14 @@ fn stability_hint(sim: &Simulation) -> String {
         Integrator::Implicit => format!(
             "dt / t_contact = {:.3} with t_contact = sqrt(m/kn) = {t_contact:.4e} (smallest sphere; dt / t_rot = {:.1}); \
              the implicit integrator is limited by the contact stiffness. The last checkpoint, if any, is kept",
+            sim.dt / t_contact,
+            sim.dt / t_rot
+        ),
+        Integrator::Coupled => format!(
+            "the coupled integrator's step is implicit in every pair force, so dt (here {:.3} \
+             t_contact, {:.1} t_rot) is not a stability limit: look at the pair or body named and at \
+             [coupled] gap_change and strain_per_step (smaller values give smaller steps). The last \
+             checkpoint, if any, is kept",
             sim.dt / t_contact,
             sim.dt / t_rot
         ),
@@ -510,6 +525,19 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         "time_step_binding": updaters.stepper.as_ref().map(|s| s.binding.to_string()),
         "switch_step": updaters.controller.as_ref().and_then(|c| c.switch_step),
         "particle_file": scene.particle_file.display().to_string(),
+        "integrator": sim.integrator.name(),
+        "coupled": (sim.integrator == Integrator::Coupled).then(|| {
+            let c = &sim.coupled_stats;
+            serde_json::json!({
+                "steps": c.steps,
+                "rejected_steps": c.rejected,
+                "newton_iterations": c.newton_iterations,
+                "cg_iterations": c.cg_iterations,
+                "dt_min_used": c.dt_min_used,
+                "dt_max_used": c.dt_max_used,
+                "settings": sim.coupled,
+            })
+        }),
     });
     write_json(&out.join("run.json"), &json)?;
     if let Some(c) = &updaters.controller {

@@ -142,7 +142,7 @@ pub fn drive(
         }
         let mut done = false;
         if let Some(c) = updaters.controller.as_mut() {
-            done = c.after_step(sim, at.step, at.time) == Next::Done;
+            done = c.after_step(sim, at.step) == Next::Done;
         }
         for o in observers.iter_mut() {
             done |= o.observe(sim, &at, updaters)? == Next::Done;

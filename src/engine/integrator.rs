@@ -23,6 +23,10 @@ pub enum Integrator {
     /// lubrication on its own velocities) taken implicitly ([`crate::engine::self_coupling`]): stable
     /// for time steps up to the contact-stiffness limit. Not in YADE; opt-in.
     Implicit,
+    /// Backward Euler for all spheres together, implicit in every pair force, with an adaptive
+    /// dt ([`crate::engine::coupled`]): steps set by accuracy, not by stiffness. Not in YADE;
+    /// opt-in.
+    Coupled,
 }
 
 impl Integrator {
@@ -31,6 +35,7 @@ impl Integrator {
         match self {
             Self::Leapfrog => "leapfrog",
             Self::Implicit => "implicit",
+            Self::Coupled => "coupled",
         }
     }
     /// From the scene-file spelling.
@@ -38,6 +43,7 @@ impl Integrator {
         match s {
             "leapfrog" => Some(Self::Leapfrog),
             "implicit" => Some(Self::Implicit),
+            "coupled" => Some(Self::Coupled),
             _ => None,
         }
     }
@@ -105,6 +111,24 @@ pub struct BodyUpdate {
 }
 
 impl BodyUpdate {
+    /// The velocity and spin a sphere at `x` moving with `v`, `w` has at the end of the step
+    /// without any force or torque: the convective term (homoDeform = 2) and the homothetic
+    /// velocity and spin of a change of L, as [`BodyUpdate::advance`] adds them (the coupled
+    /// integrator's v*, ω*: [`crate::engine::coupled`]).
+    #[inline]
+    pub fn free_motion(&self, x: &Vec3, v: &Vec3, w: &Vec3) -> (Vec3, Vec3) {
+        let mut v_free = *v;
+        if self.convective {
+            v_free += mat_vec(&self.prev_vel_grad, v) * self.dt;
+        }
+        let mut w_free = *w;
+        if self.homothetic_change {
+            v_free += mat_vec(&self.d_vel_grad, x);
+            w_free += self.d_spin;
+        }
+        (v_free, w_free)
+    }
+
     /// Move one sphere of mass `mass` and inertia `inertia` under `force` and `torque`; with a
     /// `block` (the implicit integrator) the velocity increments are those of
     /// [`SelfBlock::solve`] instead of the explicit ones.

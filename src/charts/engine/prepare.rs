@@ -151,6 +151,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
             trajectory_every: 0,
             interactions_until: 0,
             integrator: s.integrator,
+            coupled: crate::engine::coupled::CoupledSettings::defaults(dt),
         },
         protocol: None,
     };

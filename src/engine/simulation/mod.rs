@@ -11,12 +11,14 @@
 //!
 //! Observables are sampled by the caller after the step, as YADE's recorder does.
 
+mod coupled_step;
 mod detection;
 mod gather;
 mod pair_loop;
 mod storage;
 
 use crate::engine::cell::{int_mat_vec, inverse_flip, PeriodicCell};
+use crate::engine::coupled::{CoupledSettings, CoupledStats};
 use crate::engine::integrator::{Integrator, Newton};
 use crate::engine::interactions::Interaction;
 use crate::engine::kernel::Kernel;
@@ -74,7 +76,9 @@ pub struct Setup {
     pub newton: Newton,
     /// Explicit or implicit.
     pub integrator: Integrator,
-    /// Time step \[s\].
+    /// The coupled integrator's settings (read only by [`Integrator::Coupled`]).
+    pub coupled: CoupledSettings,
+    /// Time step \[s\] (the coupled integrator's first).
     pub dt: f64,
 }
 
@@ -94,6 +98,8 @@ pub struct Snapshot {
     skin: f64,
     newton: Newton,
     integrator: Integrator,
+    coupled: CoupledSettings,
+    coupled_stats: CoupledStats,
     dt: f64,
     iter: u64,
     time: f64,
@@ -133,8 +139,13 @@ pub struct Simulation {
     pub flip: bool,
     /// The integrator.
     pub newton: Newton,
-    /// Explicit (YADE's) or with each sphere's own viscous coupling implicit.
+    /// Explicit (YADE's), with each sphere's own viscous coupling implicit, or coupled.
     pub integrator: Integrator,
+    /// The coupled integrator's settings ([`crate::engine::coupled`]); a protocol may change
+    /// `dt_max` between steps.
+    pub coupled: CoupledSettings,
+    /// What the coupled integrator did so far.
+    pub coupled_stats: CoupledStats,
     /// Per body, the 6×6 self-coupling block of this step (implicit integrator only).
     self_blocks: Vec<SelfBlock>,
     /// Per interaction (sorted storage, then fresh), this step's viscous coefficients and
@@ -173,6 +184,7 @@ impl Simulation {
             flip,
             newton,
             integrator,
+            coupled,
             dt,
         } = setup;
         // Skin: a tenth of the smallest radius (YADE's collider uses half of it as verletDist).
@@ -190,6 +202,8 @@ impl Simulation {
             skin,
             newton,
             integrator,
+            coupled,
+            coupled_stats: CoupledStats::default(),
             dt,
             iter: 0,
             time: 0.0,
@@ -198,8 +212,11 @@ impl Simulation {
         })
     }
 
-    /// Advance one step.
+    /// Advance one step (the coupled integrator: one accepted step, which sets the next dt).
     pub fn step(&mut self) -> Result<(), Error> {
+        if self.integrator == Integrator::Coupled {
+            return self.coupled_step();
+        }
         let dt = self.dt;
         self.update_cell(dt);
         self.detect_new_interactions();
@@ -227,6 +244,8 @@ impl Simulation {
             skin: self.neighbors.skin,
             newton: self.newton.clone(),
             integrator: self.integrator,
+            coupled: self.coupled,
+            coupled_stats: self.coupled_stats,
             dt: self.dt,
             iter: self.iter,
             time: self.time,
@@ -253,6 +272,8 @@ impl Simulation {
             flip: s.flip,
             newton: s.newton,
             integrator: s.integrator,
+            coupled: s.coupled,
+            coupled_stats: s.coupled_stats,
             self_blocks: Vec::new(),
             couplings: Default::default(),
             dt: s.dt,

@@ -139,7 +139,7 @@ impl Simulation {
             shared: &shared,
             kernel: &self.kernel,
             dt: self.dt,
-            observe: self.observe_parts || self.integrator == Integrator::Implicit,
+            observe: self.observe_parts || self.integrator != Integrator::Leapfrog,
         };
         let main = PairRecords {
             interactions: &mut self.store.interactions[..],

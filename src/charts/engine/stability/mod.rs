@@ -317,7 +317,7 @@ fn runaway_kind(reason: &str) -> String {
 pub fn limiting_scale(m: &EngineMethod, scales: &crate::config::suspension::TimeScales) -> f64 {
     match m.integrator {
         Integrator::Leapfrog => 1.0,
-        Integrator::Implicit => scales.t_contact / scales.t_rot,
+        Integrator::Implicit | Integrator::Coupled => scales.t_contact / scales.t_rot,
     }
 }
 
@@ -339,7 +339,9 @@ pub fn search(
     let unit = limiting_scale(m, &prep.scales);
     let (start, bottom, top) = match m.integrator {
         Integrator::Leapfrog => (opts.start, opts.range.0, opts.range.1),
-        Integrator::Implicit => (opts.start_implicit, opts.range.0, opts.range.1),
+        Integrator::Implicit | Integrator::Coupled => {
+            (opts.start_implicit, opts.range.0, opts.range.1)
+        }
     };
     let (bottom, top) = (bottom * unit, top * unit);
     let mut x = start * unit;

@@ -1,0 +1,284 @@
+//! The coupled implicit integrator (`integrator = "coupled"`; not in YADE, opt-in): backward
+//! Euler for the velocities and spins of all spheres together, implicit in every pair force.
+//!
+//! # Why
+//! YADE's leapfrog takes the pair forces explicitly, so its step is bounded by the stiffest
+//! coupling between spheres: the roll lubrication time t_rot, and the contact stiffness
+//! √(m/kn) once that is taken implicitly per sphere ([`crate::engine::self_coupling`]). At the
+//! paper's St = 7·10⁻⁴ the suspension is overdamped and, at low γ̇*, quasi-static: nothing
+//! physical happens on these time scales, yet a strain-10 flow-curve point takes 10⁴–10⁷ times
+//! more steps than its strain needs. Taking the pairs implicitly *between* spheres lets the step
+//! follow the accuracy of the flow instead (Ball & Melrose, Physica A 247, 1997, did this for
+//! pairwise lubrication; LF-DEM's overdamped contact dynamics takes about 10³ steps per strain).
+//!
+//! # What one step solves
+//! With x, v, ω the bodies' positions, velocities and spins at the start of the step, v*, ω* the
+//! velocities without any pair force (the leapfrog's convective and homothetic terms:
+//! [`crate::engine::integrator::BodyUpdate::free_motion`]), the step finds v′, ω′ with
+//!
+//! ```text
+//!   R(v′, ω′) = M [(v′, ω′) − (v*, ω*)] − dt (F, T)(x + dt v′, v′, ω′) = 0,      (1)
+//! ```
+//!
+//! (F, T) being what the pair law gives *at the end of the step*: each pair's geometry from the
+//! positions x + dt v′ and its relative motion over the step from v′, ω′, the law (its own
+//! θ-method or exact solution of the gap ODE for u and ue, its Maxwell element for the
+//! tangential force, its roll and twist dashpots) run from the pair's state at the start of the
+//! step. Positions then move by dt v′ (as the leapfrog's x ← x + dt v), and the pairs keep that
+//! final state: the stresses of the step are those of the forces that moved the spheres.
+//!
+//! Newton's method solves (1): each iteration evaluates the law at the current guess (from the
+//! saved pair states, not committing them), then solves (M + dt K) δ = −R with K the pairs'
+//! resistance — the derivatives of their forces with respect to the relative velocities over
+//! the step, linearised pair by pair ([`system`], [`pair_jacobian`]) — by a conjugate
+//! gradient with a block-Jacobi preconditioner (faer's matrix-free `conjugate_gradient`). The
+//! Jacobian leaves out how a pair's normal turns and how its damping changes with the gap; the
+//! residual is the law's own, so the converged step solves (1) exactly, and only the rate of
+//! convergence depends on what the Jacobian omits. It stops when the last correction moves no
+//! sphere by more than `newton_tol` times the asperity height 2εa (the scale of the gaps that
+//! carry the stress).
+//!
+//! # Time step
+//! dt adapts to two accuracy criteria, each a bound on what one step may change:
+//! * the flow: |L′| dt ≤ `strain_per_step`, |L′| the largest entry of the traceless part of
+//!   the velocity gradient (the shear), so a flow-curve point of strain γ takes at least
+//!   γ / `strain_per_step` steps. An isotropic rate changes every gap alike and is left to the
+//!   gap criterion (the protocol's compression sets its rate per step, ε̇ dt fixed, and would
+//!   otherwise shrink dt step after step);
+//! * the gaps: the largest relative change of any pair's gap, |Δu| / (u + 2εa), at most
+//!   `gap_change`. It bounds how far a pair moves along the 1/u lubrication law in one step
+//!   (the law's own sub-stepping resolves the ODE of u within the step, but the relative
+//!   velocity it sees is constant over the step).
+//!
+//! After an accepted step dt is scaled by 0.9 `gap_change` / ρ (ρ the measured gap change),
+//! between 0.5 and 1.5, within [`dt_min`, `dt_max`]. A step whose gap change exceeds twice
+//! `gap_change`, or whose Newton iteration does not converge in `max_newton` iterations, is
+//! redone from its start with half the dt; a dt below `dt_min` ends the run with a message
+//! naming the values. The run records the range of dt it used ([`CoupledStats`]).
+//!
+//! # Cost
+//! One step costs one law evaluation per Newton iteration plus one (the final state), and one
+//! conjugate-gradient solve per iteration, each CG iteration one product with K (every pair
+//! visited twice, from each of its bodies: no scatter, the same bits for any number of
+//! threads).
+
+pub mod system;
+
+use crate::engine::interactions::Interaction;
+use crate::engine::self_coupling::PairCoupling;
+use crate::law::{LubricationLaw, PairObservables, PairParams, SharedParams};
+use system::PairJacobian;
+
+/// The coupled integrator's settings (`[coupled]` in a scene or suspension file).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CoupledSettings {
+    /// Largest |L′| dt per step, L′ the traceless part of the velocity gradient [-].
+    pub strain_per_step: f64,
+    /// Largest relative change of a pair's gap per step, |Δu| / (u + 2εa) [-].
+    pub gap_change: f64,
+    /// Newton stops when its last correction moves no sphere by more than this many asperity
+    /// heights 2εa [-].
+    pub newton_tol: f64,
+    /// Newton iterations per step before the step is redone with half the dt.
+    pub max_newton: u32,
+    /// Relative residual of each linear solve [-].
+    pub cg_tol: f64,
+    /// Conjugate-gradient iterations per linear solve.
+    pub max_cg: u32,
+    /// Smallest dt \[s\]: below it the run ends.
+    pub dt_min: f64,
+    /// Largest dt \[s\] (may be infinite: then the flow criterion bounds dt).
+    pub dt_max: f64,
+}
+
+impl CoupledSettings {
+    /// The defaults for a run starting at `dt`: dt may shrink a thousandfold and grow without
+    /// other bound than the two accuracy criteria.
+    pub fn defaults(dt: f64) -> Self {
+        Self {
+            strain_per_step: 5e-4,
+            gap_change: 0.5,
+            newton_tol: 1e-2,
+            max_newton: 12,
+            cg_tol: 1e-3,
+            max_cg: 2000,
+            dt_min: dt * 1e-3,
+            dt_max: f64::INFINITY,
+        }
+    }
+}
+
+impl Default for CoupledSettings {
+    /// The defaults for a first dt of 1 s ([`CoupledSettings::defaults`]).
+    fn default() -> Self {
+        Self::defaults(1.0)
+    }
+}
+
+/// What the coupled integrator did so far (kept in checkpoints, written to summary.json).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CoupledStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Steps redone with a smaller dt.
+    pub rejected: u64,
+    /// Newton iterations of the accepted steps.
+    pub newton_iterations: u64,
+    /// Conjugate-gradient iterations of the accepted steps.
+    pub cg_iterations: u64,
+    /// Smallest dt of an accepted step \[s\].
+    pub dt_min_used: f64,
+    /// Largest dt of an accepted step \[s\].
+    pub dt_max_used: f64,
+    /// The gap change ρ of the last accepted step [-].
+    pub last_gap_change: f64,
+}
+
+impl Default for CoupledStats {
+    fn default() -> Self {
+        Self {
+            steps: 0,
+            rejected: 0,
+            newton_iterations: 0,
+            cg_iterations: 0,
+            dt_min_used: f64::INFINITY,
+            dt_max_used: 0.0,
+            last_gap_change: 0.0,
+        }
+    }
+}
+
+impl CoupledStats {
+    /// Count an accepted step of `dt` that took `newton` iterations and `cg` CG iterations.
+    pub fn accept(&mut self, dt: f64, newton: u32, cg: u64, gap_change: f64) {
+        self.steps += 1;
+        self.newton_iterations += newton as u64;
+        self.cg_iterations += cg;
+        self.dt_min_used = self.dt_min_used.min(dt);
+        self.dt_max_used = self.dt_max_used.max(dt);
+        self.last_gap_change = gap_change;
+    }
+}
+
+/// The next dt after an accepted step of `dt` whose largest relative gap change was `rho`,
+/// with entries of the traceless velocity gradient up to `vel_grad_max` [1/s].
+pub fn next_dt(s: &CoupledSettings, dt: f64, rho: f64, vel_grad_max: f64) -> f64 {
+    let factor = if rho > 0. {
+        (0.9 * s.gap_change / rho).clamp(0.5, 1.5)
+    } else {
+        1.5
+    };
+    let mut next = dt * factor;
+    if vel_grad_max > 0. {
+        next = next.min(s.strain_per_step / vel_grad_max);
+    }
+    next.min(s.dt_max).max(s.dt_min)
+}
+
+/// d(normal force)/d(relative normal velocity) over a step of `dt` [N·s/m]: the law's normal
+/// direction is the lubrication dashpot 3/2 ν_n/u (in the θ-method, a stiffness
+/// 3/(2θ dt) ν_n/u over the step) in parallel with the asperity spring (in asperity contact),
+/// the two in series with the surface spring kn (module `law::normal`, eq. of Chèvremont et
+/// al. 2020). The derivative of k (un − u) with respect to un is then
+/// kn (k_asp + k_lub) / (kn + k_asp + k_lub), times dt for a velocity.
+pub fn normal_resistance(
+    law: &LubricationLaw,
+    p: &PairParams,
+    u: f64,
+    contact: bool,
+    dt: f64,
+) -> f64 {
+    let k_asperity = if contact { p.keps } else { 0. };
+    let k_lub = if p.eta > 0. && u > 0. {
+        1.5 * p.nun / u / (law.theta * dt)
+    } else {
+        0.
+    };
+    let parallel = k_asperity + k_lub;
+    let stiffness = if parallel.is_finite() {
+        p.kn * parallel / (p.kn + parallel)
+    } else {
+        p.kn
+    };
+    if stiffness.is_finite() && stiffness > 0. {
+        dt * stiffness
+    } else {
+        0.
+    }
+}
+
+/// One interaction's linearised response over the step after the law has run on it (its
+/// state holds the end-of-step gap and flags, `obs` its damping coefficients); `None` for an
+/// ended interaction or one without a normal yet.
+pub fn pair_jacobian(
+    law: &LubricationLaw,
+    shared: &SharedParams,
+    (it, obs): (&Interaction, &PairObservables),
+    radii: (f64, f64),
+    dt: f64,
+) -> Option<PairJacobian> {
+    if it.ended {
+        return None;
+    }
+    let normal = it.normal?;
+    let p = PairParams::of_pair(&it.params, radii.0, radii.1, shared);
+    let c = PairCoupling::of(law, shared, it, obs, radii, dt);
+    let c_normal = normal_resistance(law, &p, it.state.u, it.state.contact, dt);
+    Some(PairJacobian {
+        i: it.i,
+        j: it.j,
+        normal,
+        arms: radii,
+        c_normal,
+        c_shear: c.c_shear,
+        c_roll: c.c_roll,
+        c_twist: c.c_twist,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The next dt follows the measured gap change, within the flow bound and [dt_min, dt_max].
+    #[test]
+    fn next_dt_follows_the_gap_change_within_its_bounds() {
+        let s = CoupledSettings::defaults(1.0);
+        assert_eq!(next_dt(&s, 1.0, 0.0, 0.0), 1.5);
+        assert_eq!(next_dt(&s, 1.0, 10.0, 0.0), 0.5);
+        assert!((next_dt(&s, 1.0, 0.45, 0.0) - 1.0).abs() < 1e-12);
+        // |L| dt ≤ strain_per_step.
+        assert_eq!(next_dt(&s, 1.0, 0.0, 1e-2), 5e-4 / 1e-2);
+        let capped = CoupledSettings { dt_max: 1.2, ..s };
+        assert_eq!(next_dt(&capped, 1.0, 0.0, 0.0), 1.2);
+        assert_eq!(next_dt(&s, 1e-3, 10.0, 0.0), 1e-3);
+    }
+
+    /// The normal resistance: kn dt where the dashpot is infinitely stiff (u → 0), the
+    /// dashpot's where it is much softer than the spring, kn keps/(kn + keps) dt without fluid
+    /// in asperity contact, 0 without fluid nor contact.
+    #[test]
+    fn normal_resistance_is_the_series_of_spring_and_dashpot() {
+        let law = LubricationLaw::default();
+        let fluid = crate::law::FluidParams {
+            eta: 1.0,
+            eps: 1e-3,
+            keps: 3.0,
+        };
+        let m = crate::law::Material::default();
+        let p = PairParams::from_materials(&m, 1.0, &m, 1.0, &fluid);
+        let dt = 1e-9;
+        assert!((normal_resistance(&law, &p, 1e-300, false, dt) / (dt * p.kn) - 1.0).abs() < 1e-9);
+        let u = 1e3; // a soft dashpot: ≈ 3/2 ν_n/(u θ)
+        let soft = normal_resistance(&law, &p, u, false, 1.0);
+        assert!((soft / (1.5 * p.nun / u / law.theta) - 1.0).abs() < 1e-6);
+        let dry = PairParams {
+            eta: 0.,
+            nun: 0.,
+            ..p
+        };
+        let both = dry.kn * dry.keps / (dry.kn + dry.keps);
+        assert!((normal_resistance(&law, &dry, 1e-4, true, dt) / (dt * both) - 1.0).abs() < 1e-12);
+        assert_eq!(normal_resistance(&law, &dry, 1e-4, false, dt), 0.0);
+    }
+}

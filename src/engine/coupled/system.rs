@@ -1,0 +1,425 @@
+//! The linear system of one Newton iteration of the coupled step: (M + dt K) δ = −R, with K the
+//! pairs' resistance to the bodies' motion over the step, and its solution by a preconditioned
+//! conjugate gradient (faer's matrix-free `conjugate_gradient`, with the operator and a
+//! block-Jacobi preconditioner written here on the interaction list).
+//!
+//! Unknowns: per body b, six numbers `[v_x, v_y, v_z, ω_x, ω_y, ω_z]` (translation, rotation).
+//!
+//! One pair (bodies 1 = i, 2 = j, unit normal n from 1 to 2, arms r₁, r₂) sees over the step
+//! the relative velocity of its contact point and the relative spin
+//!
+//! ```text
+//!   w = v₂ − v₁ + r₁ n × ω₁ + r₂ n × ω₂,        Ω = ω₂ − ω₁,
+//! ```
+//!
+//! and resists them with the force f = c_n (n·w) n + c_s P w (P = I − nnᵀ) on body 1 (−f on
+//! body 2) and the torque τ = c_roll P Ω + c_twist nnᵀ Ω on body 1 (−τ on body 2), c being the
+//! derivatives of the law's forces at the end of the step with respect to these velocities
+//! ([`PairJacobian`]). With B the map from the twelve velocities to (w, Ω), the pair adds
+//! Bᵀ C B to K, positive semi-definite when every c ≥ 0; M + dt K is then symmetric positive
+//! definite and conjugate gradients apply. The generalised force of the pair on each body is
+//!
+//! ```text
+//!   body 1: (−f, r₁ f × n − τ),      body 2: (f, r₂ f × n + τ).
+//! ```
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::matrix_free::conjugate_gradient::{
+    conjugate_gradient, conjugate_gradient_scratch, CgError, CgParams,
+};
+use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
+use faer::{Mat, MatMut, MatRef, Par};
+use nalgebra::{Matrix3, Matrix6, Vector6};
+use rayon::prelude::*;
+
+use crate::vec3::Vec3;
+
+/// Bodies per task of the operator's parallel loop (fixed: the bits do not depend on the number
+/// of threads, each body's sum being made in its own row's order).
+const BODY_CHUNK: usize = 64;
+
+/// One pair's linearised response over the step: what it adds to K.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairJacobian {
+    /// First body.
+    pub i: u32,
+    /// Second body.
+    pub j: u32,
+    /// Unit normal from `i` to `j`.
+    pub normal: Vec3,
+    /// Lever arms: the radii of `i` and `j` \[m\].
+    pub arms: (f64, f64),
+    /// Normal: d(normal force)/d(relative normal velocity) over the step [N·s/m].
+    pub c_normal: f64,
+    /// Tangential: d(shear force)/d(relative tangential velocity) over the step [N·s/m].
+    pub c_shear: f64,
+    /// Roll lubrication [N·m·s].
+    pub c_roll: f64,
+    /// Twist lubrication [N·m·s].
+    pub c_twist: f64,
+}
+
+impl PairJacobian {
+    /// (f, τ) for the relative motion of `x1`, `x2` (each `[v, ω]`).
+    #[inline]
+    fn resistance(&self, x1: &[f64], x2: &[f64]) -> (Vec3, Vec3) {
+        let n = self.normal;
+        let (v1, w1) = (
+            Vec3::new(x1[0], x1[1], x1[2]),
+            Vec3::new(x1[3], x1[4], x1[5]),
+        );
+        let (v2, w2) = (
+            Vec3::new(x2[0], x2[1], x2[2]),
+            Vec3::new(x2[3], x2[4], x2[5]),
+        );
+        let w = v2 - v1 + n.cross(&w1) * self.arms.0 + n.cross(&w2) * self.arms.1;
+        let wn = n.dot(&w);
+        let f = n * (self.c_normal * wn) + (w - n * wn) * self.c_shear;
+        let spin = w2 - w1;
+        let sn = n.dot(&spin);
+        let tau = (spin - n * sn) * self.c_roll + n * (self.c_twist * sn);
+        (f, tau)
+    }
+
+    /// The 6×6 block this pair adds to K on the diagonal of body 1 (`first`) or body 2:
+    /// Bₛᵀ C Bₛ with Bₛ the columns of B for that body, (w, Ω) = (s v + r [n]× ω, s ω),
+    /// s = ∓1. Since [n]× n = 0, [n]× C_t = c_s [n]× and [n]×ᵀ C_t [n]× = c_s P, so that
+    ///
+    /// ```text
+    ///   Bₛᵀ C Bₛ = [ c_n nnᵀ + c_s P      s r c_s [n]×                     ]
+    ///              [ −s r c_s [n]×        (r² c_s + c_roll) P + c_twist nnᵀ ]
+    /// ```
+    fn diagonal_block(&self, first: bool) -> Matrix6<f64> {
+        let n = self.normal;
+        let nn = n * n.transpose();
+        let p = Matrix3::identity() - nn;
+        let (sign, arm) = if first {
+            (-1.0, self.arms.0)
+        } else {
+            (1.0, self.arms.1)
+        };
+        let cross = n.cross_matrix() * (sign * arm * self.c_shear);
+        let mut d = Matrix6::<f64>::zeros();
+        d.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(nn * self.c_normal + p * self.c_shear));
+        d.fixed_view_mut::<3, 3>(0, 3).copy_from(&cross);
+        d.fixed_view_mut::<3, 3>(3, 0).copy_from(&cross.transpose());
+        d.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(p * (arm * arm * self.c_shear + self.c_roll) + nn * self.c_twist));
+        d
+    }
+}
+
+/// M + dt K on the pairs of one step, with each body's rows of pairs.
+#[derive(Debug)]
+pub struct System {
+    /// Per body: mass \[kg\] and rotational inertia [kg·m²].
+    masses: Vec<(f64, f64)>,
+    /// Time step \[s\].
+    dt: f64,
+    /// The pairs.
+    pairs: Vec<PairJacobian>,
+    /// Per body, its pairs (index, body is the pair's `i`), in pair order.
+    rows: Vec<Vec<(u32, bool)>>,
+    /// Per body, the Cholesky factor of its diagonal block of M + dt K (the preconditioner);
+    /// `None` where the block is not positive definite (then the mass alone is used).
+    blocks: Vec<Option<nalgebra::Cholesky<f64, nalgebra::U6>>>,
+}
+
+/// What a linear solve did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveInfo {
+    /// Conjugate-gradient iterations.
+    pub iterations: usize,
+    /// Whether it reached the tolerance.
+    pub converged: bool,
+}
+
+impl System {
+    /// The system of `pairs` between bodies of `masses` (mass, inertia) for a step `dt`.
+    pub fn new(masses: Vec<(f64, f64)>, dt: f64, pairs: Vec<PairJacobian>) -> Self {
+        let n = masses.len();
+        let mut rows = vec![Vec::new(); n];
+        for (k, p) in pairs.iter().enumerate() {
+            rows[p.i as usize].push((k as u32, true));
+            rows[p.j as usize].push((k as u32, false));
+        }
+        let blocks = (0..n)
+            .into_par_iter()
+            .map(|b| {
+                let (m, inertia) = masses[b];
+                let mut a = Matrix6::<f64>::zeros();
+                for &(k, first) in &rows[b] {
+                    a += pairs[k as usize].diagonal_block(first);
+                }
+                a *= dt;
+                for d in 0..3 {
+                    a[(d, d)] += m;
+                    a[(3 + d, 3 + d)] += inertia;
+                }
+                a.cholesky()
+            })
+            .collect();
+        Self {
+            masses,
+            dt,
+            pairs,
+            rows,
+            blocks,
+        }
+    }
+
+    /// Number of unknowns (6 per body).
+    pub fn dim(&self) -> usize {
+        6 * self.masses.len()
+    }
+
+    /// y = (M + dt K) x.
+    pub fn apply_to(&self, x: &[f64], y: &mut [f64]) {
+        y.par_chunks_mut(6 * BODY_CHUNK)
+            .enumerate()
+            .for_each(|(c, ys)| {
+                for (o, yb) in ys.chunks_mut(6).enumerate() {
+                    let b = c * BODY_CHUNK + o;
+                    let (m, inertia) = self.masses[b];
+                    let xb = &x[6 * b..6 * b + 6];
+                    let mut force = Vec3::zeros();
+                    let mut torque = Vec3::zeros();
+                    for &(k, first) in &self.rows[b] {
+                        let p = &self.pairs[k as usize];
+                        let (i, j) = (p.i as usize, p.j as usize);
+                        let (f, tau) = p.resistance(&x[6 * i..6 * i + 6], &x[6 * j..6 * j + 6]);
+                        if first {
+                            force -= f;
+                            torque += f.cross(&p.normal) * p.arms.0 - tau;
+                        } else {
+                            force += f;
+                            torque += f.cross(&p.normal) * p.arms.1 + tau;
+                        }
+                    }
+                    for d in 0..3 {
+                        yb[d] = m * xb[d] + self.dt * force[d];
+                        yb[3 + d] = inertia * xb[3 + d] + self.dt * torque[d];
+                    }
+                }
+            });
+    }
+
+    /// z = D⁻¹ r, D the block diagonal of M + dt K.
+    fn precondition(&self, r: &[f64], z: &mut [f64]) {
+        z.par_chunks_mut(6 * BODY_CHUNK)
+            .enumerate()
+            .for_each(|(c, zs)| {
+                for (o, zb) in zs.chunks_mut(6).enumerate() {
+                    let b = c * BODY_CHUNK + o;
+                    let rb = Vector6::from_column_slice(&r[6 * b..6 * b + 6]);
+                    match &self.blocks[b] {
+                        Some(ch) => zb.copy_from_slice(ch.solve(&rb).as_slice()),
+                        None => {
+                            let (m, inertia) = self.masses[b];
+                            for d in 0..3 {
+                                zb[d] = rb[d] / m;
+                                zb[3 + d] = rb[3 + d] / inertia;
+                            }
+                        }
+                    }
+                }
+            });
+    }
+
+    /// Solve (M + dt K) δ = rhs to the relative residual `tol` in at most `max_iters`
+    /// iterations, starting from the preconditioner's guess D⁻¹ rhs. Returns δ (the last
+    /// iterate when the tolerance was not reached) and what the solve did.
+    pub fn solve(&self, rhs: &[f64], tol: f64, max_iters: usize) -> (Vec<f64>, SolveInfo) {
+        let n = self.dim();
+        let b = Mat::<f64>::from_fn(n, 1, |r, _| rhs[r]);
+        let mut guess = vec![0.0; n];
+        self.precondition(rhs, &mut guess);
+        let mut x = Mat::<f64>::from_fn(n, 1, |r, _| guess[r]);
+        let op = Operator(self);
+        let pre = Preconditioner(self);
+        let mut buf = MemBuffer::new(conjugate_gradient_scratch(&pre, &op, 1, Par::Seq));
+        let stack = MemStack::new(&mut buf);
+        // faer 0.23 leaves the residual unset with `InitialGuessStatus::Zero`: always give a
+        // guess.
+        let params = CgParams::<f64> {
+            initial_guess: InitialGuessStatus::MaybeNonZero,
+            rel_tolerance: tol,
+            max_iters,
+            ..Default::default()
+        };
+        let result = conjugate_gradient(
+            x.as_mut(),
+            &pre,
+            &op,
+            b.as_ref(),
+            params,
+            |_| {},
+            Par::Seq,
+            stack,
+        );
+        let info = match result {
+            Ok(info) => SolveInfo {
+                iterations: info.iter_count,
+                converged: true,
+            },
+            Err(CgError::NoConvergence { .. }) => SolveInfo {
+                iterations: max_iters,
+                converged: false,
+            },
+            Err(_) => SolveInfo {
+                iterations: 0,
+                converged: false,
+            },
+        };
+        let delta = (0..n).map(|r| x[(r, 0)]).collect();
+        (delta, info)
+    }
+}
+
+/// The operator M + dt K as faer's `LinOp`.
+#[derive(Debug)]
+struct Operator<'a>(&'a System);
+
+/// The block-Jacobi preconditioner as faer's `Precond`.
+#[derive(Debug)]
+struct Preconditioner<'a>(&'a System);
+
+/// The first column of `m` as a slice (faer's temporaries are column-major).
+fn column(m: MatRef<'_, f64>) -> &[f64] {
+    m.col(0)
+        .try_as_col_major()
+        .expect("a column-major vector")
+        .as_slice()
+}
+
+/// The first column of `m` as a mutable slice.
+fn column_mut(m: MatMut<'_, f64>) -> &mut [f64] {
+    m.col_mut(0)
+        .try_as_col_major_mut()
+        .expect("a column-major vector")
+        .as_slice_mut()
+}
+
+macro_rules! symmetric_lin_op {
+    ($t:ty, $method:ident) => {
+        impl LinOp<f64> for $t {
+            fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+                StackReq::EMPTY
+            }
+            fn nrows(&self) -> usize {
+                self.0.dim()
+            }
+            fn ncols(&self) -> usize {
+                self.0.dim()
+            }
+            fn apply(
+                &self,
+                out: MatMut<'_, f64>,
+                rhs: MatRef<'_, f64>,
+                _par: Par,
+                _stack: &mut MemStack,
+            ) {
+                assert_eq!(rhs.ncols(), 1, "one right-hand side");
+                self.0.$method(column(rhs), column_mut(out));
+            }
+            fn conj_apply(
+                &self,
+                out: MatMut<'_, f64>,
+                rhs: MatRef<'_, f64>,
+                par: Par,
+                stack: &mut MemStack,
+            ) {
+                // Real and symmetric.
+                self.apply(out, rhs, par, stack);
+            }
+        }
+    };
+}
+
+symmetric_lin_op!(Operator<'_>, apply_to);
+symmetric_lin_op!(Preconditioner<'_>, precondition);
+
+impl Precond<f64> for Preconditioner<'_> {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pair(i: u32, j: u32) -> PairJacobian {
+        PairJacobian {
+            i,
+            j,
+            normal: Vec3::new(0.48, -0.6, 0.64),
+            arms: (1.1, 0.9),
+            c_normal: 40.0,
+            c_shear: 0.7,
+            c_roll: 3.0,
+            c_twist: 0.2,
+        }
+    }
+
+    /// The operator is M + dt Bᵀ C B: symmetric, and its diagonal blocks are the
+    /// preconditioner's.
+    #[test]
+    fn operator_is_symmetric_with_the_preconditioner_blocks_on_its_diagonal() {
+        let sys = System::new(
+            vec![(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)],
+            0.1,
+            vec![
+                pair(0, 1),
+                PairJacobian {
+                    normal: Vec3::new(0.0, 0.6, 0.8),
+                    ..pair(1, 2)
+                },
+            ],
+        );
+        let n = sys.dim();
+        let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+        let mut y = vec![0.0; n];
+        for c in 0..n {
+            let mut e = vec![0.0; n];
+            e[c] = 1.0;
+            sys.apply_to(&e, &mut y);
+            for r in 0..n {
+                a[(r, c)] = y[r];
+            }
+        }
+        assert!((&a - a.transpose()).amax() < 1e-12);
+        assert!(a.clone().symmetric_eigenvalues().min() > 0.0);
+        for b in 0..3 {
+            let (m, inertia) = sys.masses[b];
+            let mut d = Matrix6::<f64>::zeros();
+            for &(k, first) in &sys.rows[b] {
+                d += sys.pairs[k as usize].diagonal_block(first) * sys.dt;
+            }
+            for q in 0..3 {
+                d[(q, q)] += m;
+                d[(3 + q, 3 + q)] += inertia;
+            }
+            for r in 0..6 {
+                for c in 0..6 {
+                    assert!((d[(r, c)] - a[(6 * b + r, 6 * b + c)]).abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    /// The solve gives x with (M + dt K) x = b.
+    #[test]
+    fn solve_inverts_the_operator() {
+        let sys = System::new(
+            vec![(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)],
+            10.0,
+            vec![pair(0, 1), pair(1, 2), pair(0, 2)],
+        );
+        let rhs: Vec<f64> = (0..sys.dim()).map(|k| (k as f64 * 0.7).sin()).collect();
+        let (x, info) = sys.solve(&rhs, 1e-12, 200);
+        assert!(info.converged, "{info:?}");
+        let mut y = vec![0.0; sys.dim()];
+        sys.apply_to(&x, &mut y);
+        for (a, b) in y.iter().zip(&rhs) {
+            assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+        }
+    }
+}

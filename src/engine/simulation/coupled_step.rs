@@ -1,0 +1,253 @@
+//! One step of the coupled implicit integrator ([`crate::engine::coupled`]): the cell and the
+//! neighbours as in every step, then Newton's iteration on the bodies' end-of-step velocities,
+//! each iterate's forces from the law run on trial positions from the pairs' saved states; the
+//! last iterate's pair states are kept. A step that fails its accuracy or convergence test is
+//! redone from its start (a snapshot) with half the dt.
+
+use crate::engine::coupled::system::{PairJacobian, System};
+use crate::engine::coupled::{next_dt, pair_jacobian};
+use crate::engine::interactions::Interaction;
+use crate::error::Error;
+use crate::law::SharedParams;
+use crate::vec3::Vec3;
+
+use super::gather::add_pair_force;
+use super::Simulation;
+
+/// Why an attempt at a step was not accepted.
+enum Refusal {
+    /// Newton's iteration did not converge.
+    Newton {
+        /// Its last correction, in asperity heights.
+        correction: f64,
+    },
+    /// A gap changed more than twice `gap_change`.
+    GapChange(f64),
+}
+
+/// What an accepted attempt measured.
+struct Accepted {
+    newton: u32,
+    cg: u64,
+    gap_change: f64,
+}
+
+impl Simulation {
+    /// One accepted step of the coupled integrator, and the dt of the next.
+    pub(super) fn coupled_step(&mut self) -> Result<(), Error> {
+        let start = self.snapshot();
+        loop {
+            let dt = self.dt;
+            match self.coupled_attempt(dt)? {
+                Ok(done) => {
+                    self.coupled_stats
+                        .accept(dt, done.newton, done.cg, done.gap_change);
+                    self.drop_ended();
+                    self.time += dt;
+                    self.iter += 1;
+                    let l = self.cell.vel_grad;
+                    let l_max = (l - crate::vec3::Mat3::identity() * (l.trace() / 3.)).amax();
+                    self.dt = next_dt(&self.coupled, dt, done.gap_change, l_max);
+                    return Ok(());
+                }
+                Err(refusal) => {
+                    let retry = dt * 0.5;
+                    if retry < self.coupled.dt_min {
+                        return Err(self.coupled_failure(dt, &refusal));
+                    }
+                    let (stats, settings, observe) =
+                        (self.coupled_stats, self.coupled, self.observe_parts);
+                    *self = Simulation::from_snapshot(start.clone());
+                    self.coupled_stats = stats;
+                    self.coupled_stats.rejected += 1;
+                    self.coupled = settings;
+                    self.observe_parts = observe;
+                    self.dt = retry;
+                }
+            }
+        }
+    }
+
+    /// The error that ends a run whose step cannot be made within `dt_min`.
+    fn coupled_failure(&self, dt: f64, refusal: &Refusal) -> Error {
+        let s = &self.coupled;
+        let (what, hint) = match refusal {
+            Refusal::Newton { correction } => (
+                format!(
+                    "Newton's iteration did not converge in max_newton = {} iterations (last \
+                     correction {correction:.3e} asperity heights, newton_tol = {:e})",
+                    s.max_newton, s.newton_tol
+                ),
+                "raise [coupled] max_newton, max_cg or newton_tol, or lower dt_min",
+            ),
+            Refusal::GapChange(rho) => (
+                format!(
+                    "a gap changed by {rho:.3e} of itself in one step (gap_change = {})",
+                    s.gap_change
+                ),
+                "raise [coupled] gap_change or lower dt_min",
+            ),
+        };
+        Error::Coupled {
+            step: self.iter,
+            message: format!(
+                "the coupled integrator needs dt < dt_min = {:e} (last try dt = {dt:e}): {what}; {hint}",
+                s.dt_min
+            ),
+        }
+    }
+
+    /// One try at the step with `dt` from the state at its start. On refusal the state is
+    /// left half-way: the caller restores it.
+    fn coupled_attempt(&mut self, dt: f64) -> Result<Result<Accepted, Refusal>, Error> {
+        self.dt = dt;
+        self.update_cell(dt);
+        self.detect_new_interactions();
+        self.compact();
+        let n = self.particles.len();
+        let saved: Vec<Interaction> = self.store.interactions.clone();
+        let events = self.events;
+        let batched = self.counters.batched;
+        let torques = self.kernel.terms().is_none_or(|t| t.any_torque());
+        let update = self.newton.begin(&mut self.cell, dt, torques);
+        let p = &self.particles;
+        let x0: Vec<Vec3> = p.pos.clone();
+        let free: Vec<(Vec3, Vec3)> = (0..n)
+            .map(|b| update.free_motion(&p.pos[b], &p.vel[b], &p.ang_vel[b]))
+            .collect();
+        let masses: Vec<(f64, f64)> = (0..n).map(|b| (p.mass[b], p.inertia[b])).collect();
+        let height = self.asperity_height();
+        let mut motion = free.clone();
+        let mut correction = f64::INFINITY;
+        let mut cg_total = 0u64;
+        let shared = SharedParams::new(&self.material, &self.fluid);
+        for iteration in 0..=self.coupled.max_newton {
+            // The law at the end of the step for this guess, from the saved pair states.
+            for b in 0..n {
+                let (v, w) = motion[b];
+                self.particles.pos[b] = x0[b] + v * dt;
+                self.particles.vel[b] = v;
+                self.particles.ang_vel[b] = w;
+            }
+            if iteration > 0 {
+                self.store.interactions.clone_from_slice(&saved);
+                self.events = events;
+                self.counters.batched = batched;
+            }
+            self.compute_pair_forces()?;
+            let (force, torque) = self.pair_force_sums();
+            self.particles.force.clone_from(&force);
+            self.particles.torque.clone_from(&torque);
+            if iteration > 0 && correction <= self.coupled.newton_tol {
+                self.newton.finish(&self.cell);
+                let gap_change = gap_change(&saved, &self.store.interactions, height);
+                if gap_change > 2. * self.coupled.gap_change {
+                    return Ok(Err(Refusal::GapChange(gap_change)));
+                }
+                return Ok(Ok(Accepted {
+                    newton: iteration,
+                    cg: cg_total,
+                    gap_change,
+                }));
+            }
+            if iteration == self.coupled.max_newton {
+                break;
+            }
+            // R = M (v − v*) − dt F, and the Newton correction (M + dt K) δ = −R.
+            let mut rhs = vec![0.0; 6 * n];
+            for b in 0..n {
+                let ((v, w), (vf, wf)) = (motion[b], free[b]);
+                let (m, inertia) = masses[b];
+                for d in 0..3 {
+                    rhs[6 * b + d] = dt * force[b][d] - m * (v[d] - vf[d]);
+                    rhs[6 * b + 3 + d] = if torques {
+                        dt * torque[b][d] - inertia * (w[d] - wf[d])
+                    } else {
+                        0.
+                    };
+                }
+            }
+            let system = System::new(
+                masses.clone(),
+                dt,
+                self.pair_jacobians(&shared, dt, torques),
+            );
+            let (delta, info) =
+                system.solve(&rhs, self.coupled.cg_tol, self.coupled.max_cg as usize);
+            cg_total += info.iterations as u64;
+            let mut largest = 0.0f64;
+            for b in 0..n {
+                let dv = Vec3::new(delta[6 * b], delta[6 * b + 1], delta[6 * b + 2]);
+                let dw = Vec3::new(delta[6 * b + 3], delta[6 * b + 4], delta[6 * b + 5]);
+                motion[b].0 += dv;
+                motion[b].1 += dw;
+                let arm = self.particles.radius[b];
+                largest = largest.max(dv.norm() * dt).max(dw.norm() * arm * dt);
+            }
+            correction = largest / height;
+            if !correction.is_finite() {
+                break;
+            }
+        }
+        Ok(Err(Refusal::Newton { correction }))
+    }
+
+    /// The asperity height 2εa of the smallest sphere, the scale of the gaps that carry the
+    /// stress (without roughness, 10⁻³ of its radius).
+    fn asperity_height(&self) -> f64 {
+        let r = self.particles.min_radius();
+        if self.fluid.eps > 0. {
+            2. * self.fluid.eps * r
+        } else {
+            1e-3 * r
+        }
+    }
+
+    /// Each body's force and torque sums over its pairs (compacted storage), in `(i, j)`
+    /// order.
+    fn pair_force_sums(&mut self) -> (Vec<Vec3>, Vec<Vec3>) {
+        let n = self.particles.len();
+        self.store.refresh_adjacency(n);
+        let (adj, forces) = (&self.store.adjacency, &self.store.forces);
+        let mut force = vec![Vec3::zeros(); n];
+        let mut torque = vec![Vec3::zeros(); n];
+        for b in 0..n {
+            let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
+            for e in adj.row(b) {
+                add_pair_force(&mut fs, &mut ts, &forces[e.index()], e.first());
+            }
+            (force[b], torque[b]) = (fs, ts);
+        }
+        (force, torque)
+    }
+
+    /// Every live pair's linearised response after this iterate's law (compacted storage);
+    /// without torques, only the normal and tangential translations.
+    fn pair_jacobians(&self, shared: &SharedParams, dt: f64, torques: bool) -> Vec<PairJacobian> {
+        let radius = &self.particles.radius;
+        self.store
+            .interactions
+            .iter()
+            .zip(&self.store.observed)
+            .filter_map(|pair| {
+                let radii = (radius[pair.0.i as usize], radius[pair.0.j as usize]);
+                let mut jac = pair_jacobian(&self.law, shared, pair, radii, dt)?;
+                if !torques {
+                    (jac.arms, jac.c_roll, jac.c_twist) = ((0., 0.), 0., 0.);
+                }
+                Some(jac)
+            })
+            .collect()
+    }
+}
+
+/// The largest relative change of a gap over the step, |u′ − u| / (u + `height`), over the
+/// pairs that existed at its start (`before`) and still do (`after`, the same order).
+fn gap_change(before: &[Interaction], after: &[Interaction], height: f64) -> f64 {
+    before
+        .iter()
+        .zip(after)
+        .filter(|(b, a)| b.state.u >= 0. && !a.ended)
+        .map(|(b, a)| (a.state.u - b.state.u).abs() / (b.state.u.max(0.) + height))
+        .fold(0.0, f64::max)
+}

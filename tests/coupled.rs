@@ -1,0 +1,204 @@
+//! The coupled implicit integrator (`integrator = "coupled"`, `src/engine/coupled/`) against
+//! exact behaviour: a squeeze film that stops where the lubrication ODE says, the same bits for
+//! one and two threads, and a failure that names its settings.
+
+use std::path::PathBuf;
+
+use rheodem::config::packing::{random_cloud, CloudSpec};
+use rheodem::config::particle_file::SphereRow as Sphere;
+use rheodem::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
+use rheodem::engine::coupled::CoupledSettings;
+use rheodem::engine::integrator::Integrator;
+use rheodem::engine::simulation::Simulation;
+use rheodem::law::{FluidParams, LubricationLaw, Material};
+use rheodem::vec3::{Mat3, Vec3};
+
+fn scene(h: Mat3, spheres: Vec<Sphere>, vel_grad: Mat3, material: Material, dt: f64) -> Scene {
+    Scene {
+        cell: CellSpec {
+            h,
+            vel_grad,
+            homo_deform: 2,
+            flip: false,
+        },
+        material,
+        fluid: FluidParams {
+            eta: 1.0,
+            eps: 1e-3,
+            keps: 10.0,
+        },
+        law: LubricationLaw::default(),
+        detection_factor: 1.5,
+        spheres,
+        particle_file: PathBuf::from("<generated>"),
+        run: RunSpec {
+            time_step: TimeStep::Fixed(dt),
+            steps: 0,
+            record_every: 1,
+            trajectory_every: 0,
+            integrator: Integrator::Coupled,
+            interactions_until: 0,
+            coupled: CoupledSettings::defaults(dt),
+        },
+        protocol: None,
+    }
+}
+
+/// The gap of the only interaction.
+fn gap(sim: &mut Simulation) -> f64 {
+    let states = sim.states();
+    assert_eq!(states.len(), 1);
+    states[0].1.u
+}
+
+/// Two equal spheres (radius a = 1) approach head-on with relative velocity V₀ through the
+/// fluid and nothing else. For stiff spheres the law's normal force is the lubrication force
+/// 3/2 ν_n u̇/u (ν_n = π η a²), so m_red dV/dt = −(3/2) ν_n V / u, i.e. V = V₀ − (3ν_n /
+/// (2 m_red)) ln(u/u₀): the spheres stop at u_stop = u₀ exp(2 m_red V₀ / (3 ν_n)). The
+/// coupled integrator, whose dt grows from 10⁻³ to many relaxation times of the film, follows
+/// that gap evolution: V(u) along the way within 1.5 % of V₀ for gap_change ≤ 0.2, and the
+/// stopping gap to first order in gap_change (within 2 % at 0.01).
+#[test]
+fn a_squeeze_film_stops_at_the_gap_of_the_lubrication_ode() {
+    let (u0, v0) = (0.5, -5.0);
+    let material = Material {
+        young: 1e6,
+        poisson: 0.3,
+        density: 1.0,
+        friction_angle: 0.0,
+    };
+    let mass = 4.0 / 3.0 * std::f64::consts::PI;
+    let m_red = mass / 2.0;
+    let nu_n = std::f64::consts::PI;
+    let u_stop = u0 * (2.0 * m_red * v0 / (3.0 * nu_n)).exp();
+    assert!(u_stop > 0.02 && u_stop < 0.1, "{u_stop}");
+    let sphere = |x: f64, vx: f64| Sphere {
+        pos: Vec3::new(x, 10.0, 10.0),
+        radius: 1.0,
+        vel: Vec3::new(vx, 0.0, 0.0),
+        ang_vel: Vec3::zeros(),
+    };
+    let spheres = vec![
+        sphere(9.0 - u0 / 2.0, -v0 / 2.0),
+        sphere(11.0 + u0 / 2.0, v0 / 2.0),
+    ];
+    let mut errors = Vec::new();
+    for gap_change in [0.2, 0.05, 0.01] {
+        let mut sc = scene(
+            Mat3::identity() * 20.0,
+            spheres.clone(),
+            Mat3::zeros(),
+            material,
+            1e-3,
+        );
+        sc.run.coupled.gap_change = gap_change;
+        let mut sim = sc.simulation(1e-3);
+        let mut worst_along = 0.0f64;
+        let mut steps = 0;
+        while sim.time < 50.0 {
+            sim.step().expect("step");
+            steps += 1;
+            let u = gap(&mut sim);
+            let v = sim.particles.vel[1].x - sim.particles.vel[0].x;
+            // V(u) of the ODE, where the spheres still move.
+            let v_exact = v0 - 3.0 * nu_n / (2.0 * m_red) * (u / u0).ln();
+            if v_exact < 0.1 * v0 {
+                worst_along = worst_along.max((v - v_exact).abs() / v0.abs());
+            }
+        }
+        let u_end = gap(&mut sim);
+        let err = (u_end - u_stop).abs() / u_stop;
+        let stats = sim.coupled_stats;
+        eprintln!(
+            "gap_change {gap_change}: u_end {u_end:.5} vs {u_stop:.5} ({err:.2e}), V(u) within \
+             {worst_along:.2e} of V0, {steps} steps, dt {:.2e} .. {:.2e}",
+            stats.dt_min_used, stats.dt_max_used
+        );
+        assert!(
+            stats.dt_max_used > 1.0,
+            "dt grew far beyond the film's relaxation time"
+        );
+        assert!(worst_along < 0.015, "V(u) off the ODE by {worst_along}");
+        assert!(sim.particles.vel[1].x - sim.particles.vel[0].x < 1e-6 * v0.abs());
+        errors.push(err);
+    }
+    // Backward Euler: first order in the step, so in gap_change (measured 0.149, 0.054, 0.016).
+    assert!(errors[2] < 0.02, "stopping gap off by {}", errors[2]);
+    assert!(
+        errors[0] > errors[1] && errors[1] > errors[2] && errors[0] > 5.0 * errors[2],
+        "converges with gap_change: {errors:?}"
+    );
+}
+
+fn dense_scene(integrator: Integrator) -> Scene {
+    let (h, spheres) = random_cloud(&CloudSpec {
+        n: 300,
+        phi: 0.35,
+        eps: 1e-3,
+        mean_radius: 1.0,
+        polydispersity: 0.1,
+        min_gap: 0.005,
+        seed: 4,
+    })
+    .expect("cloud");
+    let material = Material {
+        young: 1.0,
+        poisson: 0.3,
+        density: 5.0,
+        friction_angle: 0.2,
+    };
+    let shear = Mat3::new(-0.002, 0.01, 0.0, 0.0, -0.002, 0.0, 0.0, 0.0, -0.002);
+    let mut sc = scene(h, spheres, shear, material, 0.05);
+    sc.run.integrator = integrator;
+    sc.law.max_dist = 1.0;
+    sc
+}
+
+/// The coupled integrator keeps the engine's guarantee: the same bits for one and two threads
+/// (its operator sums each body's pairs in row order, faer's solver runs sequentially), with
+/// interactions created and ended along the way; and it is not the leapfrog.
+#[test]
+fn coupled_integrator_gives_the_same_bits_for_one_and_two_threads() {
+    let sc = dense_scene(Integrator::Coupled);
+    let run = |threads: usize, sc: &Scene| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(|| {
+                let mut sim = sc.simulation(0.05);
+                for _ in 0..60 {
+                    sim.step().expect("step");
+                }
+                sim
+            })
+    };
+    let one = run(1, &sc);
+    let two = run(2, &sc);
+    assert!(one.interaction_count() > 500);
+    assert!(one.counters.ended > 0 && one.coupled_stats.steps == 60);
+    assert_eq!(one.body_bits(), two.body_bits());
+    assert_eq!(one.dt.to_bits(), two.dt.to_bits());
+    assert_eq!(one.coupled_stats, two.coupled_stats);
+    let leapfrog = run(2, &dense_scene(Integrator::Leapfrog));
+    assert_ne!(one.body_bits(), leapfrog.body_bits());
+}
+
+/// A step that cannot be made within dt_min ends the run with one line naming the values and
+/// what to change.
+#[test]
+fn a_step_below_dt_min_names_the_settings() {
+    let mut sc = dense_scene(Integrator::Coupled);
+    sc.run.coupled.gap_change = 1e-9;
+    sc.run.coupled.dt_min = 0.01;
+    let mut sim = sc.simulation(0.05);
+    let err = (0..50)
+        .find_map(|_| sim.step().err())
+        .expect("the run fails");
+    let text = err.to_string();
+    assert!(text.contains("dt_min = 1e-2"), "{text}");
+    assert!(text.contains("gap_change = 0.000000001"), "{text}");
+    assert!(text.contains("[coupled]"), "{text}");
+    assert!(!text.contains('\n'), "{text}");
+    assert_eq!(err.exit_code(), 1);
+}
