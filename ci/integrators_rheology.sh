@@ -19,6 +19,9 @@ out=${1:?usage: ci/integrators_rheology.sh OUTDIR}
 seeds=${SEEDS:-3}
 jobs=${JOBS:-2}
 imp=${IMPLICIT_DT_FACTOR:-0.15}
+# Which integrators (INTEGRATORS="coupled" runs only the coupled one; its first dt, and the
+# compression's, is 0.15 t_contact like the implicit one's).
+integrators=${INTEGRATORS:-leapfrog implicit}
 # A copy of the binary, so that rebuilding while this runs (an hour) changes nothing.
 cargo build --release --locked --quiet
 mkdir -p "$out"
@@ -31,11 +34,12 @@ list=$out/jobs.txt
 for src in reference/rheology/*/suspension.toml; do
   name=$(basename "$(dirname "$src")")
   for seed in $(seq 1 "$seeds"); do
-    for integ in leapfrog implicit; do
+    for integ in $integrators; do
       d=$out/$name/${integ}_s$seed
       mkdir -p "$d"
       factor=0.15
       [ "$integ" = implicit ] && factor=$imp
+      [ "$integ" = coupled ] && factor=$imp
       # Same file, with the seed, the dt factor and the integrator replaced.
       sed -e "s/^seed = .*/seed = $seed/" -e "s/^dt_factor = .*/dt_factor = $factor\nintegrator = \"$integ\"/" \
         "$src" > "$d/suspension.toml"

@@ -258,7 +258,7 @@ fn bad_scenes_fail_with_one_line() {
         (
             scene(h, "dt = 0.01\nsteps = 10\nintegrator = \"euler\""),
             good_particles,
-            "run.integrator = \"euler\": must be \"leapfrog\" or \"implicit\"",
+            "run.integrator = \"euler\": must be \"leapfrog\", \"implicit\" or \"coupled\"",
         ),
         (
             scene(h, "dt = 0.01\nsteps = 10\nrecord = 3"),

@@ -59,6 +59,10 @@ pub enum BenchCommand {
     /// (independent arithmetic, no shared data): the yardstick for the engine's 2-thread /
     /// 1-thread ratio ([`crate::bench::scaling`]).
     Scaling(crate::bench::scaling::ScalingArgs),
+    /// Steps, cost per step and CPU time of the shear of a strain-10 point for the leapfrog,
+    /// the implicit and the coupled integrators, side by side on the paper's St
+    /// ([`crate::bench::coupled`]): a table and OUT/coupled.csv.
+    Coupled(crate::bench::coupled::CoupledArgs),
 }
 
 /// Options of `rheodem bench terms`.
@@ -96,6 +100,7 @@ pub fn run_bench(args: BenchArgs) -> Result<(), Error> {
             Ok(())
         }
         BenchCommand::Scaling(a) => crate::bench::scaling::run_scaling(&a),
+        BenchCommand::Coupled(a) => crate::bench::coupled::run_coupled_bench(&a),
     }
 }
 

@@ -33,9 +33,11 @@ pub fn prepare_suspension(susp: &Suspension, shear_strain: f64) -> Result<Prepar
         unreachable!("derived scenes have a fixed dt")
     };
     let mut sim = scene.simulation(dt);
+    let mut controller = Controller::new(derived.protocol.clone(), scene.fluid.eps);
+    controller.start(&mut sim);
     let mut updaters = Updaters {
         stepper: None,
-        controller: Some(Controller::new(derived.protocol.clone(), scene.fluid.eps)),
+        controller: Some(controller),
     };
     let cap = scene.run.steps;
     let mut check = Check::preparation(derived.protocol.gdot);

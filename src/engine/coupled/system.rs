@@ -121,6 +121,8 @@ pub struct System {
     pairs: Vec<PairJacobian>,
     /// Per body, its pairs (index, body is the pair's `i`), in pair order.
     rows: Vec<Vec<(u32, bool)>>,
+    /// Per body, dt times the weak pairs' doubled diagonal blocks ([`System::with_weak`]).
+    extra: Vec<Matrix6<f64>>,
     /// Per body, the Cholesky factor of its diagonal block of M + dt K (the preconditioner);
     /// `None` where the block is not positive definite (then the mass alone is used).
     blocks: Vec<Option<nalgebra::Cholesky<f64, nalgebra::U6>>>,
@@ -136,19 +138,39 @@ pub struct SolveInfo {
 }
 
 impl System {
-    /// The system of `pairs` between bodies of `masses` (mass, inertia) for a step `dt`.
+    /// The system of `pairs` between bodies of `masses` (mass, inertia) for a step `dt`, all of
+    /// them in the operator (the exact Jacobian of the linearised pairs).
     pub fn new(masses: Vec<(f64, f64)>, dt: f64, pairs: Vec<PairJacobian>) -> Self {
+        Self::with_weak(masses, dt, pairs, &[])
+    }
+
+    /// The same with the `weak` pairs kept on the block diagonal only, twice their own diagonal
+    /// blocks: since (x₁ + x₂)ᵀ C (x₁ + x₂) ≤ 2 (x₁ᵀ C x₁ + x₂ᵀ C x₂), their K is at most that
+    /// as a quadratic form, so the operator bounds the true Jacobian from above and Newton's
+    /// iteration still contracts (more slowly in the modes those pairs alone carry), while the
+    /// conjugate gradient works on the strong pairs only.
+    pub fn with_weak(
+        masses: Vec<(f64, f64)>,
+        dt: f64,
+        pairs: Vec<PairJacobian>,
+        weak: &[PairJacobian],
+    ) -> Self {
         let n = masses.len();
         let mut rows = vec![Vec::new(); n];
         for (k, p) in pairs.iter().enumerate() {
             rows[p.i as usize].push((k as u32, true));
             rows[p.j as usize].push((k as u32, false));
         }
-        let blocks = (0..n)
+        let mut extra = vec![Matrix6::<f64>::zeros(); n];
+        for w in weak {
+            extra[w.i as usize] += w.diagonal_block(true) * 2.0;
+            extra[w.j as usize] += w.diagonal_block(false) * 2.0;
+        }
+        let diagonal: Vec<Matrix6<f64>> = (0..n)
             .into_par_iter()
             .map(|b| {
                 let (m, inertia) = masses[b];
-                let mut a = Matrix6::<f64>::zeros();
+                let mut a = extra[b];
                 for &(k, first) in &rows[b] {
                     a += pairs[k as usize].diagonal_block(first);
                 }
@@ -157,14 +179,17 @@ impl System {
                     a[(d, d)] += m;
                     a[(3 + d, 3 + d)] += inertia;
                 }
-                a.cholesky()
+                a
             })
             .collect();
+        let blocks = diagonal.par_iter().map(|a| a.cholesky()).collect();
+        let extra = extra.into_iter().map(|e| e * dt).collect();
         Self {
             masses,
             dt,
             pairs,
             rows,
+            extra,
             blocks,
         }
     }
@@ -174,8 +199,18 @@ impl System {
         6 * self.masses.len()
     }
 
-    /// y = (M + dt K) x.
+    /// y = (M + dt K) x: each pair's resistance (f, τ) once (in parallel over the pairs),
+    /// then each body's sum over its row, in row order.
     pub fn apply_to(&self, x: &[f64], y: &mut [f64]) {
+        let mut resistance = Vec::with_capacity(self.pairs.len());
+        self.pairs
+            .par_iter()
+            .with_min_len(256)
+            .map(|p| {
+                let (i, j) = (p.i as usize, p.j as usize);
+                p.resistance(&x[6 * i..6 * i + 6], &x[6 * j..6 * j + 6])
+            })
+            .collect_into_vec(&mut resistance);
         y.par_chunks_mut(6 * BODY_CHUNK)
             .enumerate()
             .for_each(|(c, ys)| {
@@ -187,8 +222,7 @@ impl System {
                     let mut torque = Vec3::zeros();
                     for &(k, first) in &self.rows[b] {
                         let p = &self.pairs[k as usize];
-                        let (i, j) = (p.i as usize, p.j as usize);
-                        let (f, tau) = p.resistance(&x[6 * i..6 * i + 6], &x[6 * j..6 * j + 6]);
+                        let (f, tau) = &resistance[k as usize];
                         if first {
                             force -= f;
                             torque += f.cross(&p.normal) * p.arms.0 - tau;
@@ -197,9 +231,10 @@ impl System {
                             torque += f.cross(&p.normal) * p.arms.1 + tau;
                         }
                     }
+                    let weak = self.extra[b] * Vector6::from_column_slice(xb);
                     for d in 0..3 {
-                        yb[d] = m * xb[d] + self.dt * force[d];
-                        yb[3 + d] = inertia * xb[3 + d] + self.dt * torque[d];
+                        yb[d] = m * xb[d] + self.dt * force[d] + weak[d];
+                        yb[3 + d] = inertia * xb[3 + d] + self.dt * torque[d] + weak[3 + d];
                     }
                 }
             });

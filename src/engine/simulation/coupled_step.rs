@@ -14,6 +14,12 @@ use crate::vec3::Vec3;
 use super::gather::add_pair_force;
 use super::Simulation;
 
+/// Pairs farther apart than this many mean radii (their lubrication resistance ∝ 1/u is at
+/// most a hundredth of a near contact's) enter Newton's linear systems on the block diagonal
+/// only ([`System::with_weak`]): the conjugate gradient then works on the contact network and
+/// the near pairs, a third or less of the interactions at the paper's max_dist = 2.
+const WEAK_GAP: f64 = 0.1;
+
 /// Why an attempt at a step was not accepted.
 enum Refusal {
     /// Newton's iteration did not converge.
@@ -167,11 +173,8 @@ impl Simulation {
                     };
                 }
             }
-            let system = System::new(
-                masses.clone(),
-                dt,
-                self.pair_jacobians(&shared, dt, torques),
-            );
+            let (strong, weak) = self.pair_jacobians(&shared, dt, torques);
+            let system = System::with_weak(masses.clone(), dt, strong, &weak);
             let (delta, info) =
                 system.solve(&rhs, self.coupled.cg_tol, self.coupled.max_cg as usize);
             cg_total += info.iterations as u64;
@@ -221,23 +224,33 @@ impl Simulation {
         (force, torque)
     }
 
-    /// Every live pair's linearised response after this iterate's law (compacted storage);
-    /// without torques, only the normal and tangential translations.
-    fn pair_jacobians(&self, shared: &SharedParams, dt: f64, torques: bool) -> Vec<PairJacobian> {
+    /// Every live pair's linearised response after this iterate's law (compacted storage),
+    /// split into the strong ones (gap below [`WEAK_GAP`] mean radii: contacts and near
+    /// lubrication, in the conjugate gradient's operator) and the weak ones (on the block
+    /// diagonal: [`System::with_weak`]); without torques, only the translations.
+    fn pair_jacobians(
+        &self,
+        shared: &SharedParams,
+        dt: f64,
+        torques: bool,
+    ) -> (Vec<PairJacobian>, Vec<PairJacobian>) {
         let radius = &self.particles.radius;
-        self.store
-            .interactions
-            .iter()
-            .zip(&self.store.observed)
-            .filter_map(|pair| {
-                let radii = (radius[pair.0.i as usize], radius[pair.0.j as usize]);
-                let mut jac = pair_jacobian(&self.law, shared, pair, radii, dt)?;
-                if !torques {
-                    (jac.arms, jac.c_roll, jac.c_twist) = ((0., 0.), 0., 0.);
-                }
-                Some(jac)
-            })
-            .collect()
+        let (mut strong, mut weak) = (Vec::new(), Vec::new());
+        for pair in self.store.interactions.iter().zip(&self.store.observed) {
+            let radii = (radius[pair.0.i as usize], radius[pair.0.j as usize]);
+            let Some(mut jac) = pair_jacobian(&self.law, shared, pair, radii, dt) else {
+                continue;
+            };
+            if !torques {
+                (jac.arms, jac.c_roll, jac.c_twist) = ((0., 0.), 0., 0.);
+            }
+            if pair.0.state.u < WEAK_GAP * 0.5 * (radii.0 + radii.1) {
+                strong.push(jac);
+            } else {
+                weak.push(jac);
+            }
+        }
+        (strong, weak)
     }
 }
 

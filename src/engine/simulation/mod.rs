@@ -107,6 +107,40 @@ pub struct Snapshot {
     counters: EngineCounters,
 }
 
+/// The neighbour list's skin: a tenth of the smallest radius `r_min` (YADE's collider uses half
+/// of it as verletDist); the coupled integrator's steps move the spheres 10–1000 times farther,
+/// and a skin of 0.4 radii saves most of the rebuilds that would follow (the candidates are a
+/// superset of the interacting pairs either way: the results do not depend on the skin).
+fn skin(integrator: Integrator, r_min: f64) -> f64 {
+    match integrator {
+        Integrator::Coupled => 0.4 * r_min,
+        _ => 0.1 * r_min,
+    }
+}
+
+impl Snapshot {
+    /// The same state continued by another integrator, from time step `dt` (the coupled
+    /// integrator with `coupled`); the neighbour list's skin follows the integrator.
+    pub fn with_integrator(
+        mut self,
+        integrator: Integrator,
+        dt: f64,
+        coupled: CoupledSettings,
+    ) -> Self {
+        self.integrator = integrator;
+        self.dt = dt;
+        self.coupled = coupled;
+        self.coupled_stats = CoupledStats::default();
+        self.skin = skin(integrator, self.particles.min_radius());
+        self
+    }
+
+    /// Time at the start of the next step \[s\].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+}
+
 /// The whole state of a run.
 pub struct Simulation {
     /// The periodic cell.
@@ -187,8 +221,7 @@ impl Simulation {
             coupled,
             dt,
         } = setup;
-        // Skin: a tenth of the smallest radius (YADE's collider uses half of it as verletDist).
-        let skin = 0.1 * particles.min_radius();
+        let skin = skin(integrator, particles.min_radius());
         Self::from_snapshot(Snapshot {
             cell,
             particles,
