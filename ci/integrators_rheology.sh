@@ -52,4 +52,8 @@ echo "$(wc -l < "$list") runs to do, $jobs at a time" >&2
 # Longest first (leapfrog), so that the pool drains evenly.
 sort -r "$list" | xargs -P "$jobs" -I{} sh -c \
   'RAYON_NUM_THREADS=1 "$0" run {}/suspension.toml --out {} --quiet > {}/stdout.txt 2>&1 || echo "FAILED: {}" >&2' "$bin"
-python3 ci/integrators_summary.py "$out"
+# Without leapfrog runs of its own, the committed leapfrog replicas are the comparison.
+case " $integrators " in
+  *" leapfrog "*) python3 ci/integrators_summary.py "$out" ;;
+  *) python3 ci/integrators_summary.py "$out" --leapfrog reference/rheology/integrators/runs.csv ;;
+esac

@@ -2,9 +2,13 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Tabulate ci/integrators_rheology.sh's runs: OUTDIR/runs.csv and OUTDIR/summary.md.
 
+    ci/integrators_summary.py OUTDIR [--leapfrog RUNS_CSV]
+
 For each point and integrator the replicas (seeds) give a mean and a replica standard error
-(sample standard deviation / sqrt(n)); the two integrators are compared in units of the combined
-replica standard error sqrt(se_a^2 + se_b^2). Single-run autocorrelation SEMs are listed too:
+(sample standard deviation / sqrt(n)); every integrator other than the leapfrog is compared with
+the leapfrog in units of the combined replica standard error sqrt(se_a^2 + se_b^2). With
+--leapfrog, the leapfrog rows come from that runs.csv (e.g. the committed
+reference/rheology/integrators/runs.csv) instead of OUTDIR. Single-run autocorrelation SEMs are listed too:
 they underestimate the scatter between replicas (shared/design/yade-facts.md), which is why the
 comparison uses replicas.
 """
@@ -17,7 +21,7 @@ import sys
 QUANTITIES = ["eta_tau", "eta_p", "mu", "z"]
 
 
-def main(out):
+def main(out, leapfrog_csv=None):
     out = pathlib.Path(out)
     rows = []
     for s in sorted(out.glob("*/*_s*/summary.json")):
@@ -44,6 +48,23 @@ def main(out):
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
+    if leapfrog_csv:
+        with open(leapfrog_csv) as f:
+            for r in csv.DictReader(f):
+                if r["integrator"] != "leapfrog":
+                    continue
+                for k in ["phi", "dt", "wall_seconds"] + QUANTITIES + [q + "_sem" for q in QUANTITIES]:
+                    r[k] = float(r[k])
+                r["seed"], r["steps"] = int(r["seed"]), int(r["steps"])
+                rows.append(r)
+    others = sorted({r["integrator"] for r in rows} - {"leapfrog"})
+    if not others:
+        sys.exit("no integrator other than the leapfrog to compare")
+    for other in others:
+        compare(out, rows, other, leapfrog_csv)
+
+
+def compare(out, rows, other, leapfrog_csv):
 
     def stats(vals):
         n = len(vals)
@@ -51,45 +72,55 @@ def main(out):
         sd = math.sqrt(sum((v - m) ** 2 for v in vals) / (n - 1)) if n > 1 else float("nan")
         return m, sd / math.sqrt(n)
 
+    source = f" (leapfrog rows from `{leapfrog_csv}`)" if leapfrog_csv else ""
     lines = [
-        "# Implicit integrator against YADE's leapfrog at the rheology reference points",
+        f"# The {other} integrator against YADE's leapfrog at the rheology reference points",
         "",
-        "Made by `ci/integrators_rheology.sh` (seeds 1..n per point and integrator, one thread per run).",
+        f"Made by `ci/integrators_rheology.sh` (seeds 1..n per point and integrator, one thread per run){source}.",
         "Mean over replicas ± replica standard error; `gap` is |difference| in combined replica standard errors.",
         "",
-        "| point | quantity | leapfrog | implicit | gap |",
+        f"| point | quantity | leapfrog | {other} | gap |",
         "|---|---|---|---|---|",
     ]
     worst = 0.0
     cost = []
     for point in sorted({r["point"] for r in rows}):
-        by = {i: [r for r in rows if r["point"] == point and r["integrator"] == i] for i in ["leapfrog", "implicit"]}
-        if not by["leapfrog"] or not by["implicit"]:
+        by = {i: [r for r in rows if r["point"] == point and r["integrator"] == i] for i in ["leapfrog", other]}
+        if not by["leapfrog"] or not by[other]:
             continue
         for q in QUANTITIES:
             a = stats([r[q] for r in by["leapfrog"]])
-            b = stats([r[q] for r in by["implicit"]])
+            b = stats([r[q] for r in by[other]])
             comb = math.hypot(a[1], b[1])
             gap = abs(a[0] - b[0]) / comb if comb > 0 else float("inf")
             worst = max(worst, gap)
             lines.append(f"| {point} | {q} | {a[0]:.4g} ± {a[1]:.2g} (n={len(by['leapfrog'])}) "
-                         f"| {b[0]:.4g} ± {b[1]:.2g} (n={len(by['implicit'])}) | {gap:.2f} |")
+                         f"| {b[0]:.4g} ± {b[1]:.2g} (n={len(by[other])}) | {gap:.2f} |")
         wl = sum(r["wall_seconds"] for r in by["leapfrog"]) / len(by["leapfrog"])
-        wi = sum(r["wall_seconds"] for r in by["implicit"]) / len(by["implicit"])
+        wi = sum(r["wall_seconds"] for r in by[other]) / len(by[other])
         sl = sum(r["steps"] for r in by["leapfrog"]) / len(by["leapfrog"])
-        si = sum(r["steps"] for r in by["implicit"]) / len(by["implicit"])
-        cost.append((point, by["leapfrog"][0]["dt"], by["implicit"][0]["dt"], sl, si, wl, wi))
+        si = sum(r["steps"] for r in by[other]) / len(by[other])
+        cost.append((point, by["leapfrog"][0]["dt"], by[other][0]["dt"], sl, si, wl, wi))
     lines += ["", f"Largest gap: {worst:.2f} combined replica standard errors.", "",
-              "| point | dt leapfrog | dt implicit | steps leapfrog | steps implicit | wall s leapfrog | wall s implicit | time gain |",
+              f"| point | dt leapfrog | dt {other} | steps leapfrog | steps {other} | wall s leapfrog | wall s {other} | time gain |",
               "|---|---|---|---|---|---|---|---|"]
     for point, dl, di, sl, si, wl, wi in cost:
         lines.append(f"| {point} | {dl:.3g} | {di:.3g} | {sl:.0f} | {si:.0f} | {wl:.0f} | {wi:.0f} | {wl / wi:.2f}x |")
+    if not cost:
+        sys.exit(f"no point with both leapfrog and {other} runs")
     tl = sum(c[5] for c in cost)
     ti = sum(c[6] for c in cost)
-    lines += ["", f"Time per flow-curve point, all points together: leapfrog {tl:.0f} s, implicit {ti:.0f} s: {tl / ti:.2f}x less.", ""]
-    (out / "summary.md").write_text("\n".join(lines))
+    lines += ["", f"Time per flow-curve point, all points together: leapfrog {tl:.0f} s, {other} {ti:.0f} s: {tl / ti:.2f}x less.", ""]
+    name = "summary.md" if other == "implicit" else f"summary_{other}.md"
+    (out / name).write_text("\n".join(lines))
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "reference/rheology/integrators")
+    args = sys.argv[1:]
+    lf = None
+    if "--leapfrog" in args:
+        k = args.index("--leapfrog")
+        lf = args[k + 1]
+        del args[k:k + 2]
+    main(args[0] if args else "reference/rheology/integrators", lf)

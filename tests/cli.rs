@@ -261,6 +261,27 @@ fn bad_scenes_fail_with_one_line() {
             "run.integrator = \"euler\": must be \"leapfrog\", \"implicit\" or \"coupled\"",
         ),
         (
+            scene(
+                h,
+                "dt = 0.01\nsteps = 10\nintegrator = \"coupled\"\n[coupled]\ngap_change = 0",
+            ),
+            good_particles,
+            "coupled.gap_change = 0: must be in (0, 10]",
+        ),
+        (
+            scene(
+                h,
+                "dt = 0.01\nsteps = 10\nintegrator = \"coupled\"\n[coupled]\ndt_min = 0.5",
+            ),
+            good_particles,
+            "coupled.dt_min = 0.5: must be in (0, 1e-2], the first dt",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10\n[coupled]\nmax_newton = 3"),
+            good_particles,
+            "coupled = given with integrator = \"leapfrog\": is read only by integrator = \"coupled\"",
+        ),
+        (
             scene(h, "dt = 0.01\nsteps = 10\nrecord = 3"),
             good_particles,
             "run.record = 3: is not a known key",

@@ -370,11 +370,11 @@ impl Suspension {
             Integrator::Leapfrog => scales.binding(),
             // The viscous couplings are implicit: only the contact stiffness limits dt.
             Integrator::Implicit => (scales.t_contact, "contact stiffness sqrt(m/kn)"),
-            // The first dt, and the cap of the compression (Controller::start); the shear's
-            // adapts.
+            // The compression runs with the implicit integrator at this dt
+            // (Controller::start); the shear starts from it and adapts.
             Integrator::Coupled => (
                 scales.t_contact,
-                "contact stiffness sqrt(m/kn) (the first dt and the compression's; the shear's adapts)",
+                "contact stiffness sqrt(m/kn) (the compression's dt, implicit integrator; the shear's adapts)",
             ),
         };
         let dt = self.dt_factor * t_min;

@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::config::scene::ProtocolSpec;
+use crate::engine::integrator::Integrator;
 use crate::engine::simulation::Simulation;
 use crate::engine::stress::phi;
 use crate::stats::{autocorrelation_estimate, StatsError, SteadyState};
@@ -41,9 +42,9 @@ pub struct Controller {
     pub strain: f64,
     /// φ at the end of the last step.
     pub phi: f64,
-    /// With the coupled integrator, its `dt_max` for the shear phase, kept here while the
-    /// compression runs capped at the first dt ([`Controller::start`]).
-    pub shear_dt_max: Option<f64>,
+    /// The integrator of the shear phase, kept here while the compression runs with another
+    /// ([`Controller::start`]: the coupled integrator's compression is the implicit one's).
+    pub shear_integrator: Option<Integrator>,
 }
 
 /// What the controller says after a step.
@@ -66,21 +67,21 @@ impl Controller {
             switch_time: 0.0,
             strain: 0.0,
             phi: 0.0,
-            shear_dt_max: None,
+            shear_integrator: None,
         }
     }
 
-    /// Before the first step: with the coupled integrator, the compression runs with dt at
-    /// most the first dt (its rate per step is set by `compression_gain`, so its physical rate
-    /// is that of the implicit integrator's runs), and the shear phase with the integrator's
-    /// own `dt_max`, restored at the switch.
+    /// Before the first step: with the coupled integrator, the compression runs with the
+    /// implicit integrator at the first dt, and the shear with the coupled one from the switch
+    /// on. The compression closes a fixed fraction of the density gap per step
+    /// (`compression_gain`), so its step count (about 10⁴) is the same for every integrator and
+    /// its physical rate is set by dt: with the implicit integrator's dt it is the compression of
+    /// the implicit runs, at a fifth of the coupled integrator's cost per step; the coupled
+    /// integrator's adaptive dt would make it an ever slower compression instead.
     pub fn start(&mut self, sim: &mut Simulation) {
-        if sim.integrator == crate::engine::integrator::Integrator::Coupled
-            && self.phase == Phase::Compression
-            && self.shear_dt_max.is_none()
-        {
-            self.shear_dt_max = Some(sim.coupled.dt_max);
-            sim.coupled.dt_max = sim.dt;
+        if sim.integrator == Integrator::Coupled && self.phase == Phase::Compression {
+            self.shear_integrator = Some(Integrator::Coupled);
+            sim.integrator = Integrator::Implicit;
         }
     }
 
@@ -115,8 +116,8 @@ impl Controller {
                     self.switch_time = end;
                     self.strain = 0.0;
                     sim.cell.next_vel_grad = Some(self.shear_gradient());
-                    if let Some(dt_max) = self.shear_dt_max.take() {
-                        sim.coupled.dt_max = dt_max;
+                    if let Some(integrator) = self.shear_integrator.take() {
+                        sim.integrator = integrator;
                     }
                 } else {
                     sim.cell.next_vel_grad = Some(self.compression_gradient(self.phi, sim.dt));

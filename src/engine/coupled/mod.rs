@@ -58,9 +58,15 @@
 //!
 //! # Cost
 //! One step costs one law evaluation per Newton iteration plus one (the final state), and one
-//! conjugate-gradient solve per iteration, each CG iteration one product with K (every pair
-//! visited twice, from each of its bodies: no scatter, the same bits for any number of
-//! threads).
+//! conjugate-gradient solve per iteration. Each CG iteration is one product with the strong
+//! pairs' K (gaps below a tenth of a radius: the contacts and near pairs; each pair's
+//! resistance once, then each body's sum in its row's order, the same bits for any number of
+//! threads); the far pairs, most of the interactions with the paper's max_dist = 2, enter the
+//! systems on the block diagonal only (twice their diagonal blocks, an upper bound of their
+//! Jacobian, so that Newton's iteration still contracts). The systems are solved by faer's
+//! matrix-free conjugate gradient: K is never assembled. A direct sparse factorisation was not
+//! chosen: with detection_factor = max_dist = 2 each sphere interacts with 15–40 others, and
+//! the Cholesky factor of such a 3D network fills in towards a dense 6N × 6N matrix.
 
 pub mod system;
 

@@ -108,14 +108,13 @@ pub struct Snapshot {
 }
 
 /// The neighbour list's skin: a tenth of the smallest radius `r_min` (YADE's collider uses half
-/// of it as verletDist); the coupled integrator's steps move the spheres 10–1000 times farther,
-/// and a skin of 0.4 radii saves most of the rebuilds that would follow (the candidates are a
-/// superset of the interacting pairs either way: the results do not depend on the skin).
-fn skin(integrator: Integrator, r_min: f64) -> f64 {
-    match integrator {
-        Integrator::Coupled => 0.4 * r_min,
-        _ => 0.1 * r_min,
-    }
+/// of it as verletDist), whatever the integrator. (A larger skin would save the coupled
+/// integrator rebuilds, but the candidate list keeps one image per pair and its validity test
+/// assumes the range stays below half the cell's smallest width: a skin of 0.4 radii broke
+/// that in a 60-sphere cell, where a resumed run then created an interaction the uninterrupted
+/// one had missed.)
+fn skin(_integrator: Integrator, r_min: f64) -> f64 {
+    0.1 * r_min
 }
 
 impl Snapshot {
