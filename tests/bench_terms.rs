@@ -115,3 +115,68 @@ fn bench_terms_runs_every_configuration_and_writes_its_tables() {
     let (_, rows) = read_csv(&out.path().join("measurements.csv"));
     assert_eq!(rows.len(), 2 * 6 * 2, "rounds x configurations x kernels");
 }
+
+/// `rheodem bench coupled`, shortened (40 spheres, one point, a few steps): it prepares the
+/// point, runs the three integrators and writes one row per method with the steps of a
+/// strain-10 point that follow from each one's dt. Nothing here depends on the timings.
+#[test]
+fn bench_coupled_runs_the_three_integrators_and_writes_its_table() {
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::cargo_bin("rheodem")
+        .expect("binary built")
+        .args([
+            "bench",
+            "coupled",
+            "--n",
+            "40",
+            "--phi",
+            "0.5",
+            "--gdot",
+            "1e-5",
+            "--fixed-steps",
+            "5",
+            "--warmup-strain",
+            "0.002",
+            "--coupled-strain",
+            "0.005",
+        ])
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (header, rows) = read_csv(&out.path().join("coupled.csv"));
+    assert_eq!(
+        header,
+        [
+            "phi",
+            "gdot_star",
+            "method",
+            "dt_min",
+            "dt_max",
+            "steps_strain10",
+            "ms_per_step",
+            "cpu_s_strain10",
+            "extrapolated_from_strain"
+        ]
+    );
+    let methods: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
+    assert_eq!(methods, ["leapfrog", "implicit", "coupled"]);
+    let col = |r: &Vec<String>, k: usize| r[k].parse::<f64>().unwrap();
+    for r in &rows {
+        // A fixed dt: 10 / (gdot dt) steps.
+        if r[2] != "coupled" {
+            let expected = 10.0 / (1e-5 * col(r, 3));
+            assert!((col(r, 5) / expected - 1.0).abs() < 1e-9, "{r:?}");
+        }
+        assert!(col(r, 6) > 0.0 && col(r, 7) > 0.0, "{r:?}");
+    }
+    // The coupled dt grows beyond the implicit one, to at most strain_per_step / gdot.
+    let coupled = &rows[2];
+    assert!(col(coupled, 4) > col(&rows[1], 3), "{coupled:?}");
+    assert!(
+        col(coupled, 4) <= 5e-4 / 1e-5 * (1.0 + 1e-12),
+        "{coupled:?}"
+    );
+    assert!(col(coupled, 5) >= 10.0 / 5e-4 * 0.999, "{coupled:?}");
+}

@@ -7,6 +7,7 @@ use std::path::Path;
 use crate::config::scene::Scene;
 use crate::config::suspension::Suspension;
 use crate::drive::run::{run_scene_with, write_json, RunOptions, RunReport};
+use crate::engine::integrator::Integrator;
 use crate::error::Error;
 
 /// Whether a TOML file is a suspension file (it has a `[suspension]` table).
@@ -65,7 +66,12 @@ pub fn run_point(path: &Path, out: &Path, opts: &RunOptions) -> Result<RunReport
         .map(|s| s.radius)
         .fold(f64::INFINITY, f64::min);
     let scales = susp.time_scales(r_min);
-    let (_, binding) = scales.binding();
+    // What set dt: the integrator's own limit (the leapfrog's is the smallest time scale).
+    let binding = match susp.integrator {
+        Integrator::Leapfrog => scales.binding().1,
+        Integrator::Implicit => "contact stiffness sqrt(m/kn)",
+        Integrator::Coupled => "adaptive (coupled): strain_per_step and gap_change",
+    };
     let g = |k: &str, f: &str| steady[k][f].clone();
     let p = steady["p"]["mean"].as_f64().unwrap_or(f64::NAN);
     let reliable = ["eta_tau", "eta_p", "mu", "z"]
