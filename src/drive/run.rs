@@ -531,6 +531,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
             serde_json::json!({
                 "steps": c.steps,
                 "rejected_steps": c.rejected,
+                "unresolved_gap_changes": c.unresolved_gap_changes,
                 "newton_iterations": c.newton_iterations,
                 "cg_iterations": c.cg_iterations,
                 "dt_min_used": c.dt_min_used,

@@ -54,7 +54,11 @@
 //! between 0.5 and 1.5, within [`dt_min`, `dt_max`]. A step whose gap change exceeds twice
 //! `gap_change`, or whose Newton iteration does not converge in `max_newton` iterations, is
 //! redone from its start with half the dt; a dt below `dt_min` ends the run with a message
-//! naming the values. The run records the range of dt it used ([`CoupledStats`]).
+//! naming the values. A gap change that halving dt does not reduce by a quarter is not a
+//! resolution error but a jump of the law's own (a contact switching status, a film draining
+//! within the step, at any dt): that step is accepted and counted
+//! (`unresolved_gap_changes`), and the next dt is chosen as if the change had been
+//! `gap_change`. The run records the range of dt it used ([`CoupledStats`]).
 //!
 //! # Cost
 //! One step costs one law evaluation per Newton iteration plus one (the final state), and one
@@ -138,6 +142,9 @@ pub struct CoupledStats {
     pub dt_max_used: f64,
     /// The gap change ρ of the last accepted step [-].
     pub last_gap_change: f64,
+    /// Steps accepted with a gap change above twice `gap_change` because halving dt did not
+    /// reduce it (a jump of the law's own, not a resolution error).
+    pub unresolved_gap_changes: u64,
 }
 
 impl Default for CoupledStats {
@@ -150,6 +157,7 @@ impl Default for CoupledStats {
             dt_min_used: f64::INFINITY,
             dt_max_used: 0.0,
             last_gap_change: 0.0,
+            unresolved_gap_changes: 0,
         }
     }
 }

@@ -27,8 +27,9 @@ enum Refusal {
         /// Its last correction, in asperity heights.
         correction: f64,
     },
-    /// A gap changed more than twice `gap_change`.
-    GapChange(f64),
+    /// A gap changed more than twice `gap_change`: its measure, and what the (otherwise
+    /// complete) attempt did.
+    GapChange(f64, Accepted),
 }
 
 /// What an accepted attempt measured.
@@ -42,9 +43,24 @@ impl Simulation {
     /// One accepted step of the coupled integrator, and the dt of the next.
     pub(super) fn coupled_step(&mut self) -> Result<(), Error> {
         let start = self.snapshot();
+        // The gap change of the last refused attempt (at twice this dt).
+        let mut refused_change: Option<f64> = None;
         loop {
             let dt = self.dt;
-            match self.coupled_attempt(dt)? {
+            let attempt = self.coupled_attempt(dt)?;
+            // A gap change that halving dt did not reduce by a quarter is not a resolution
+            // error of the step but a jump of the law's own (a contact switching, a film
+            // draining within the step): the step is then accepted, and counted.
+            let attempt = match attempt {
+                Err(Refusal::GapChange(rho, done))
+                    if refused_change.is_some_and(|before| rho > 0.75 * before) =>
+                {
+                    self.coupled_stats.unresolved_gap_changes += 1;
+                    Ok(done)
+                }
+                other => other,
+            };
+            match attempt {
                 Ok(done) => {
                     self.coupled_stats
                         .accept(dt, done.newton, done.cg, done.gap_change);
@@ -53,10 +69,14 @@ impl Simulation {
                     self.iter += 1;
                     let l = self.cell.vel_grad;
                     let l_max = (l - crate::vec3::Mat3::identity() * (l.trace() / 3.)).amax();
-                    self.dt = next_dt(&self.coupled, dt, done.gap_change, l_max);
+                    let rho = done.gap_change.min(self.coupled.gap_change);
+                    self.dt = next_dt(&self.coupled, dt, rho, l_max);
                     return Ok(());
                 }
                 Err(refusal) => {
+                    if let Refusal::GapChange(rho, _) = refusal {
+                        refused_change = Some(rho);
+                    }
                     let retry = dt * 0.5;
                     if retry < self.coupled.dt_min {
                         return Err(self.coupled_failure(dt, &refusal));
@@ -86,7 +106,7 @@ impl Simulation {
                 ),
                 "raise [coupled] max_newton, max_cg or newton_tol, or lower dt_min",
             ),
-            Refusal::GapChange(rho) => (
+            Refusal::GapChange(rho, _) => (
                 format!(
                     "a gap changed by {rho:.3e} of itself in one step (gap_change = {})",
                     s.gap_change
@@ -147,14 +167,15 @@ impl Simulation {
             if iteration > 0 && correction <= self.coupled.newton_tol {
                 self.newton.finish(&self.cell);
                 let gap_change = gap_change(&saved, &self.store.interactions, height);
-                if gap_change > 2. * self.coupled.gap_change {
-                    return Ok(Err(Refusal::GapChange(gap_change)));
-                }
-                return Ok(Ok(Accepted {
+                let done = Accepted {
                     newton: iteration,
                     cg: cg_total,
                     gap_change,
-                }));
+                };
+                if gap_change > 2. * self.coupled.gap_change {
+                    return Ok(Err(Refusal::GapChange(gap_change, done)));
+                }
+                return Ok(Ok(done));
             }
             if iteration == self.coupled.max_newton {
                 break;
