@@ -79,17 +79,17 @@ fn same_outputs(a: &Path, b: &Path) {
     );
 }
 
-#[test]
-fn interrupted_then_resumed_equals_uninterrupted() {
-    let dir = tempfile::tempdir().unwrap();
-    // The long point (about 0.7 s here): the flag, raised after 0.1 s, finds it running.
-    let whole = uninterrupted_point(dir.path(), LONG_POINT);
-    let point = write_point_text(dir.path(), LONG_POINT);
-    let out = dir.path().join("parts");
+/// Run the point `text` uninterrupted, then again interrupted by the flag after `after_ms` and
+/// resumed; checks that the second was interrupted, that the two end with the same outputs,
+/// and returns both output directories.
+fn interrupted_then_resumed(dir: &Path, text: &str, after_ms: u64) -> (PathBuf, PathBuf) {
+    let whole = uninterrupted_point(dir, text);
+    let point = write_point_text(dir, text);
+    let out = dir.join("parts");
     let flag = Arc::new(AtomicBool::new(false));
     let setter = flag.clone();
     let t = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(100));
+        std::thread::sleep(Duration::from_millis(after_ms));
         setter.store(true, Ordering::SeqCst);
     });
     let opts = rheodem::drive::run::RunOptions {
@@ -113,43 +113,24 @@ fn interrupted_then_resumed_equals_uninterrupted() {
     .unwrap();
     assert!(!resumed.interrupted);
     same_outputs(&whole, &out);
+    (whole, out)
 }
 
-/// The coupled integrator resumes bit for bit too: its next dt, its settings (the compression's
-/// cap on dt) and its counters are in the checkpoint.
+#[test]
+fn interrupted_then_resumed_equals_uninterrupted() {
+    let dir = tempfile::tempdir().unwrap();
+    // The long point (about 0.7 s here): the flag, raised after 0.1 s, finds it running.
+    interrupted_then_resumed(dir.path(), LONG_POINT, 100);
+}
+
+/// The coupled integrator resumes bit for bit too: its next dt, its settings and its counters
+/// are in the checkpoint, and so is the protocol's switch from the implicit integrator (the
+/// compression's) to the coupled one.
 #[test]
 fn coupled_integrator_interrupted_then_resumed_equals_uninterrupted() {
     let text = format!("{LONG_POINT}integrator = \"coupled\"\n");
     let dir = tempfile::tempdir().unwrap();
-    let whole = uninterrupted_point(dir.path(), &text);
-    let point = write_point_text(dir.path(), &text);
-    let out = dir.path().join("parts");
-    let flag = Arc::new(AtomicBool::new(false));
-    let setter = flag.clone();
-    let t = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(150));
-        setter.store(true, Ordering::SeqCst);
-    });
-    let opts = rheodem::drive::run::RunOptions {
-        progress: false,
-        checkpoint_seconds: 0.0,
-        resume: false,
-        interrupt: Some(flag),
-    };
-    let first = rheodem::drive::point::run_point(&point, &out, &opts).unwrap();
-    t.join().unwrap();
-    assert!(first.interrupted, "stopped by the flag");
-    let resumed = rheodem::drive::point::run_point(
-        &point,
-        &out,
-        &rheodem::drive::run::RunOptions {
-            resume: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    assert!(!resumed.interrupted);
-    same_outputs(&whole, &out);
+    let (whole, out) = interrupted_then_resumed(dir.path(), &text, 150);
     let run = |d: &Path| -> serde_json::Value {
         serde_json::from_str(&read(&d.join("run.json"))).unwrap()
     };
