@@ -19,6 +19,7 @@
 //! | [`engine::kernel`], [`engine::batch`] | one pair's step (geometry, then the law) compiled for the scene's terms; the same over 32 pairs | `InteractionLoop` |
 //! | [`engine::integrator`] | leapfrog with the homothetic terms | `NewtonIntegrator` |
 //! | [`engine::self_coupling`] | each sphere's own viscous coupling, for the opt-in implicit integrator | — |
+//! | [`engine::coupled`] | the opt-in coupled implicit integrator: backward Euler for all spheres, Newton with faer's conjugate gradient, adaptive dt | — |
 //! | [`engine::timestep`] | fixed dt or the stiffness rule | `GlobalStiffnessTimeStepper` |
 //! | [`engine::stress`] | stress by component, volume fraction | `getTotalStresses`, `getTotalDynamicStress` |
 //! | [`engine::par`] | grain sizes and the sections of the parallel loops | — |
