@@ -113,13 +113,13 @@ pub struct Snapshot {
 /// assumes the range stays below half the cell's smallest width: a skin of 0.4 radii broke
 /// that in a 60-sphere cell, where a resumed run then created an interaction the uninterrupted
 /// one had missed.)
-fn skin(_integrator: Integrator, r_min: f64) -> f64 {
+fn skin(r_min: f64) -> f64 {
     0.1 * r_min
 }
 
 impl Snapshot {
     /// The same state continued by another integrator, from time step `dt` (the coupled
-    /// integrator with `coupled`); the neighbour list's skin follows the integrator.
+    /// integrator with `coupled`); the neighbour list is rebuilt.
     pub fn with_integrator(
         mut self,
         integrator: Integrator,
@@ -130,13 +130,8 @@ impl Snapshot {
         self.dt = dt;
         self.coupled = coupled;
         self.coupled_stats = CoupledStats::default();
-        self.skin = skin(integrator, self.particles.min_radius());
+        self.skin = skin(self.particles.min_radius());
         self
-    }
-
-    /// Time at the start of the next step \[s\].
-    pub fn time(&self) -> f64 {
-        self.time
     }
 }
 
@@ -220,7 +215,7 @@ impl Simulation {
             coupled,
             dt,
         } = setup;
-        let skin = skin(integrator, particles.min_radius());
+        let skin = skin(particles.min_radius());
         Self::from_snapshot(Snapshot {
             cell,
             particles,
