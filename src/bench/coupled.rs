@@ -27,10 +27,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::config::scene::TimeStep;
-use crate::config::suspension::{Suspension, TimeScales};
-use crate::drive::protocol::{Controller, Next, Phase};
-use crate::drive::stepping::{drive, Observer, StepInfo, Updaters};
+use crate::charts::engine::prepare_suspension_with;
+use crate::config::suspension::Suspension;
 use crate::engine::coupled::CoupledSettings;
 use crate::engine::integrator::Integrator;
 use crate::engine::simulation::{Simulation, Snapshot};
@@ -180,48 +178,6 @@ fn coupled(
     })
 }
 
-/// Ends the preparation once the protocol's shear has reached `strain`.
-struct StopAtStrain(f64);
-
-impl Observer for StopAtStrain {
-    fn observe(&mut self, _: &mut Simulation, _: &StepInfo, u: &Updaters) -> Result<Next, Error> {
-        let c = u.controller.as_ref().expect("the protocol runs");
-        Ok(if c.phase == Phase::Shear && c.strain >= self.0 {
-            Next::Done
-        } else {
-            Next::Continue
-        })
-    }
-}
-
-/// The sheared state of `susp` after its compression and `strain` of shear, run by the
-/// suspension's own integrator and dt; with the time scales of its smallest sphere.
-fn prepare(susp: &Suspension, strain: f64) -> Result<(Snapshot, TimeScales), Error> {
-    let derived = susp.derive().map_err(|source| Error::Config {
-        path: "bench coupled point".into(),
-        source,
-    })?;
-    let scene = &derived.scene;
-    let TimeStep::Fixed(dt) = scene.run.time_step else {
-        unreachable!("derived scenes have a fixed dt")
-    };
-    let mut sim = scene.simulation(dt);
-    let mut controller = Controller::new(derived.protocol.clone(), scene.fluid.eps);
-    controller.start(&mut sim);
-    let mut updaters = Updaters {
-        stepper: None,
-        controller: Some(controller),
-    };
-    drive(
-        &mut sim,
-        &mut updaters,
-        &mut [&mut StopAtStrain(strain)],
-        scene.run.steps,
-        None,
-    )?;
-    Ok((sim.snapshot(), derived.scales))
-}
-
 /// `rheodem bench coupled`: print the table and write OUT/coupled.csv.
 pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
     let bad = |field: &str, v: String, why: &str| Error::Config {
@@ -278,7 +234,8 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
                 path: "bench coupled point".into(),
                 source,
             })?;
-            let (snapshot, s) = prepare(&susp, 0.05)?;
+            let prep = prepare_suspension_with(&susp, 0.05, false)?;
+            let (snapshot, s) = (prep.snapshot, prep.scales);
             let dt_leap = 0.15 * s.binding().0;
             let dt_impl = 0.15 * s.t_contact;
             let leap = fixed(

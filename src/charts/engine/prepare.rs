@@ -24,6 +24,17 @@ fn blown_up_during_preparation(step: u64, dt: f64, what: String) -> Error {
 /// Run the compress-then-shear protocol of `susp` (with its own dt) until `shear_strain` of
 /// post-compression strain; returns the state at that point.
 pub fn prepare_suspension(susp: &Suspension, shear_strain: f64) -> Result<Prepared, Error> {
+    prepare_suspension_with(susp, shear_strain, true)
+}
+
+/// [`prepare_suspension`], with or without its blow-up check (`checked`): the check's
+/// runaway-velocity bound, 100 γ̇ ℓ, is met by the compression's own velocities at
+/// γ̇* ≲ 10⁻⁷, where it means nothing (`rheodem bench coupled` runs without it).
+pub fn prepare_suspension_with(
+    susp: &Suspension,
+    shear_strain: f64,
+    checked: bool,
+) -> Result<Prepared, Error> {
     let derived = susp.derive().map_err(|source| Error::Config {
         path: "suspension".into(),
         source,
@@ -45,13 +56,17 @@ pub fn prepare_suspension(susp: &Suspension, shear_strain: f64) -> Result<Prepar
         strain: shear_strain,
         reached: false,
     };
-    let ended = drive(
-        &mut sim,
-        &mut updaters,
-        &mut [&mut check, &mut stop],
-        cap,
-        None,
-    )
+    let ended = if checked {
+        drive(
+            &mut sim,
+            &mut updaters,
+            &mut [&mut check, &mut stop],
+            cap,
+            None,
+        )
+    } else {
+        drive(&mut sim, &mut updaters, &mut [&mut stop], cap, None)
+    }
     .map_err(|e| match e {
         e @ Error::Law { .. } => blown_up_during_preparation(sim.iter, dt, e.to_string()),
         other => other,
