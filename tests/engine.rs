@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use rheodem::config::packing::{random_cloud, CloudSpec};
 use rheodem::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
 use rheodem::engine::integrator::Integrator;
-use rheodem::engine::neighbors::{brute_force_candidates, cell_list_candidates, NeighborMode};
+use rheodem::engine::neighbors::{
+    all_images_candidates, brute_force_candidates, cell_list_candidates, NeighborMode,
+};
 use rheodem::engine::simulation::Simulation;
 use rheodem::law::{FluidParams, LubricationLaw, Material};
 use rheodem::vec3::{Mat3, Vec3};
@@ -110,6 +112,40 @@ fn cell_lists_find_exactly_the_brute_force_pairs() {
                 a, b,
                 "cell lists differ from brute force (skin {skin}, h {h})"
             );
+        }
+    }
+}
+
+/// The brute force's single-image path (a cell wider than twice the range) finds the same
+/// pairs and images as checking all 27 images, in sheared and skewed cells, and falls back to
+/// all images where two could be in range.
+#[test]
+fn single_image_brute_force_equals_all_images() {
+    let sc = scene(250, 0.4, Mat3::zeros(), 5);
+    let side = sc.cell.h[(0, 0)];
+    let radius: Vec<f64> = sc.spheres.iter().map(|s| s.radius).collect();
+    let pos: Vec<Vec3> = sc
+        .spheres
+        .iter()
+        .map(|s| s.pos + Vec3::new(-2.0 * side, side, 0.25))
+        .collect();
+    for (k, shear) in [0.0, 0.3, -0.49, 0.5].into_iter().enumerate() {
+        let h = Mat3::new(
+            side,
+            shear * side,
+            0.05 * k as f64 * side,
+            0.0,
+            side,
+            0.0,
+            0.0,
+            0.0,
+            side,
+        );
+        for (factor, skin) in [(1.2, 0.0), (2.0, 0.1), (2.0, 0.4), (6.0, 0.0)] {
+            let fast = brute_force_candidates(&h, &pos, &radius, factor, skin);
+            let all = all_images_candidates(&h, &pos, &radius, factor, skin);
+            assert!(!all.is_empty());
+            assert_eq!(fast, all, "shear {shear}, factor {factor}, skin {skin}");
         }
     }
 }

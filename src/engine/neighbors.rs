@@ -55,9 +55,54 @@ fn sub(a: [i32; 3], b: [i32; 3]) -> [i32; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-/// All pairs closer than `factor·(rᵢ + rⱼ) + skin` through their nearest image, by checking every
-/// pair against the 27 neighbouring images. O(N²): the reference for tests and tiny systems.
+/// All pairs closer than `factor·(rᵢ + rⱼ) + skin` through their nearest image. O(N²): the
+/// reference for tests and tiny systems.
+///
+/// Where the cell is wide enough that at most one image of a partner can lie within range
+/// (half the smallest perpendicular width beyond the largest range), only the image that wraps
+/// the reduced separation into (−½, ½)³ is tried: any other image o has some
+/// |Δsₖ + oₖ| ≥ ½, hence a distance of at least half the width wₖ (the distance across the
+/// lattice planes k is wₖ |Δsₖ + oₖ|), out of range. The pairs and images found, and the
+/// distances computed for them, are those of [`all_images_candidates`], bit for bit, at a
+/// 27th of its cost.
 pub fn brute_force_candidates(
+    h: &Mat3,
+    pos: &[Vec3],
+    radius: &[f64],
+    factor: f64,
+    skin: f64,
+) -> Vec<Candidate> {
+    let rmax = radius.iter().cloned().fold(0.0, f64::max);
+    let widest_range = 2. * rmax * factor + skin;
+    let widths = perpendicular_widths(h);
+    if 0.5 * widths.iter().cloned().fold(f64::INFINITY, f64::min) <= widest_range {
+        return all_images_candidates(h, pos, radius, factor, skin);
+    }
+    let hinv = h.try_inverse().expect("cell has positive volume");
+    let red: Vec<_> = pos.iter().map(|x| reduce(&hinv, x)).collect();
+    let mut out = Vec::new();
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            let range = factor * (radius[i] + radius[j]) + skin;
+            let gap = red[j].1 - red[i].1;
+            let o = [0, 1, 2].map(|k| -(gap[k].round() as i32));
+            let ds = gap + Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64);
+            if (h * ds).norm() < range {
+                out.push(Candidate {
+                    i: i as u32,
+                    j: j as u32,
+                    cell_dist: add(o, sub(red[i].0, red[j].0)),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// All pairs closer than `factor·(rᵢ + rⱼ) + skin` through their nearest image, by checking every
+/// pair against the 27 neighbouring images (cells so small that two images of a partner may be
+/// within range, and the reference of [`brute_force_candidates`]'s single-image path).
+pub fn all_images_candidates(
     h: &Mat3,
     pos: &[Vec3],
     radius: &[f64],
@@ -200,11 +245,16 @@ pub struct NeighborList {
     pub candidates: Vec<Candidate>,
     /// Verlet skin \[m\].
     pub skin: f64,
+    /// The largest skin a build may use where the cell is wide enough \[m\] (at least `skin`;
+    /// [`NeighborList::build`] says when it is used).
+    pub max_skin: f64,
     /// Detection factor.
     pub factor: f64,
     ref_red: Vec<Vec3>,
     ref_h: Mat3,
     range: f64,
+    /// The skin of the current build \[m\].
+    build_skin: f64,
     /// How many times the list was built.
     pub builds: u64,
 }
@@ -216,21 +266,33 @@ impl NeighborList {
             mode: NeighborMode::Verlet,
             candidates: Vec::new(),
             skin,
+            max_skin: skin,
             factor,
             ref_red: Vec::new(),
             ref_h: Mat3::zeros(),
             range: 0.0,
+            build_skin: skin,
             builds: 0,
         }
     }
 
-    /// Rebuild now.
+    /// Rebuild now, with `skin`, or up to `max_skin` where the cell leaves room: as long as
+    /// the detection range plus the skin stays within half the cell's smallest perpendicular
+    /// width, a pair is within range through one image at most, now and (the cell deforming by
+    /// less than skin/range before the next build) until then, so which pairs the list holds
+    /// does not depend on when it was built. A smaller cell gets `skin`.
     pub fn build(&mut self, h: &Mat3, pos: &[Vec3], radius: &[f64]) {
-        self.candidates = cell_list_candidates(h, pos, radius, self.factor, self.skin);
+        let detection = 2. * radius.iter().cloned().fold(0.0, f64::max) * self.factor;
+        let room = 0.5
+            * perpendicular_widths(h)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+        self.build_skin = (room - detection).clamp(self.skin, self.max_skin.max(self.skin));
+        self.candidates = cell_list_candidates(h, pos, radius, self.factor, self.build_skin);
         let hinv = h.try_inverse().expect("cell has positive volume");
         self.ref_red = pos.iter().map(|x| hinv * x).collect();
         self.ref_h = *h;
-        self.range = 2. * radius.iter().cloned().fold(0.0, f64::max) * self.factor + self.skin;
+        self.range = detection + self.build_skin;
         self.builds += 1;
     }
 
@@ -250,7 +312,7 @@ impl NeighborList {
         let ref_hinv = self.ref_h.try_inverse().expect("cell has positive volume");
         let strain = (h * ref_hinv - Mat3::identity()).norm();
         let reach = (1. - strain) * (self.range - 2. * self.ref_h.norm() * max_ds);
-        strain < 1. && reach >= self.range - self.skin
+        strain < 1. && reach >= self.range - self.build_skin
     }
 
     /// Rebuild if an unlisted pair could have come within range; returns whether it did.

@@ -4,21 +4,30 @@
 //! last iterate's pair states are kept. A step that fails its accuracy or convergence test is
 //! redone from its start (a snapshot) with half the dt.
 
+use crate::engine::cell::PeriodicCell;
 use crate::engine::coupled::system::{PairJacobian, System};
 use crate::engine::coupled::{next_dt, pair_jacobian};
+use crate::engine::integrator::Newton;
 use crate::engine::interactions::Interaction;
+use crate::engine::neighbors::NeighborList;
 use crate::error::Error;
-use crate::law::SharedParams;
+use crate::law::{LawEvents, PairObservables, SharedParams};
 use crate::vec3::Vec3;
 
-use super::gather::add_pair_force;
-use super::Simulation;
+use super::detection::Pending;
+use super::gather::{add_pair_force, for_each_pair_of_body};
+use super::{EngineCounters, Simulation};
 
 /// Pairs farther apart than this many mean radii (their lubrication resistance ∝ 1/u is at
 /// most a hundredth of a near contact's) enter Newton's linear systems on the block diagonal
 /// only ([`System::with_weak`]): the conjugate gradient then works on the contact network and
 /// the near pairs, a third or less of the interactions at the paper's max_dist = 2.
 const WEAK_GAP: f64 = 0.1;
+
+/// The neighbour list's skin may grow to this many times its own where the cell is wide
+/// enough ([`NeighborList::build`]): a coupled step moves the spheres a hundred times farther
+/// than a leapfrog step, and with the leapfrog's skin the list was rebuilt every other step.
+const SKIN_GROWTH: f64 = 4.0;
 
 /// Why an attempt at a step was not accepted.
 enum Refusal {
@@ -32,6 +41,26 @@ enum Refusal {
     GapChange(f64, Accepted),
 }
 
+/// The state at the start of a step that a refused attempt goes back to: what the attempt
+/// changes and the next one reads. Not the pairs' observer outputs nor their forces, which
+/// every evaluation of the law writes before anything reads them; the neighbour list is
+/// rebuilt (its candidates hold images of the cell it was built in, which an attempt may have
+/// flipped).
+struct StepStart {
+    cell: PeriodicCell,
+    pos: Vec<Vec3>,
+    vel: Vec<Vec3>,
+    ang_vel: Vec<Vec3>,
+    newton: Newton,
+    events: LawEvents,
+    counters: EngineCounters,
+    /// The sorted storage, its dead slots, and the fresh interactions.
+    interactions: Vec<Interaction>,
+    dead: usize,
+    fresh: Vec<Interaction>,
+    pending: Pending,
+}
+
 /// What an accepted attempt measured.
 struct Accepted {
     newton: u32,
@@ -42,12 +71,13 @@ struct Accepted {
 impl Simulation {
     /// One accepted step of the coupled integrator, and the dt of the next.
     pub(super) fn coupled_step(&mut self) -> Result<(), Error> {
-        let start = self.snapshot();
+        self.neighbors.max_skin = SKIN_GROWTH * self.neighbors.skin;
+        let start = self.step_start();
         // The gap change of the last refused attempt (at twice this dt).
         let mut refused_change: Option<f64> = None;
         loop {
             let dt = self.dt;
-            let attempt = self.coupled_attempt(dt)?;
+            let attempt = self.coupled_attempt(dt, &start)?;
             // A gap change that halving dt did not reduce by a quarter is not a resolution
             // error of the step but a jump of the law's own (a contact switching, a film
             // draining within the step): the step is then accepted, and counted.
@@ -81,17 +111,60 @@ impl Simulation {
                     if retry < self.coupled.dt_min {
                         return Err(self.coupled_failure(dt, &refusal));
                     }
-                    let (stats, settings, observe) =
-                        (self.coupled_stats, self.coupled, self.observe_parts);
-                    *self = Simulation::from_snapshot(start.clone());
-                    self.coupled_stats = stats;
+                    self.restore(&start);
                     self.coupled_stats.rejected += 1;
-                    self.coupled = settings;
-                    self.observe_parts = observe;
                     self.dt = retry;
                 }
             }
         }
+    }
+
+    /// The state a refused attempt goes back to.
+    fn step_start(&self) -> StepStart {
+        let p = &self.particles;
+        StepStart {
+            cell: self.cell.clone(),
+            pos: p.pos.clone(),
+            vel: p.vel.clone(),
+            ang_vel: p.ang_vel.clone(),
+            newton: self.newton.clone(),
+            events: self.events,
+            counters: self.counters,
+            interactions: self.store.interactions.clone(),
+            dead: self.store.dead,
+            fresh: self.store.fresh.clone(),
+            pending: self.pending.clone(),
+        }
+    }
+
+    /// Go back to the start of the step.
+    fn restore(&mut self, s: &StepStart) {
+        self.cell.clone_from(&s.cell);
+        self.particles.pos.clone_from(&s.pos);
+        self.particles.vel.clone_from(&s.vel);
+        self.particles.ang_vel.clone_from(&s.ang_vel);
+        self.newton.clone_from(&s.newton);
+        (self.events, self.counters) = (s.events, s.counters);
+        let store = &mut self.store;
+        store.interactions.clone_from(&s.interactions);
+        store.fresh.clone_from(&s.fresh);
+        store.dead = s.dead;
+        store
+            .observed
+            .resize(s.interactions.len(), PairObservables::default());
+        store
+            .fresh_observed
+            .resize(s.fresh.len(), PairObservables::default());
+        store.keys = store.interactions.iter().map(|it| it.key()).collect();
+        store.forces.clear();
+        store.fresh_forces.clear();
+        (store.adjacency_stale, store.fresh_stale) = (true, true);
+        store.newly_ended = (0, 0);
+        store.ended_keys.clear();
+        self.pending.clone_from(&s.pending);
+        let skin = self.neighbors.skin;
+        self.neighbors = NeighborList::new(self.detection_factor, skin);
+        self.neighbors.max_skin = SKIN_GROWTH * skin;
     }
 
     /// The error that ends a run whose step cannot be made within `dt_min`.
@@ -123,15 +196,25 @@ impl Simulation {
         }
     }
 
-    /// One try at the step with `dt` from the state at its start. On refusal the state is
+    /// One try at the step with `dt` from the state at its `start`. On refusal the state is
     /// left half-way: the caller restores it.
-    fn coupled_attempt(&mut self, dt: f64) -> Result<Result<Accepted, Refusal>, Error> {
+    fn coupled_attempt(
+        &mut self,
+        dt: f64,
+        start: &StepStart,
+    ) -> Result<Result<Accepted, Refusal>, Error> {
         self.dt = dt;
         self.update_cell(dt);
+        let compactions = self.store.compactions;
         self.detect_new_interactions();
-        self.compact();
         let n = self.particles.len();
-        let saved: Vec<Interaction> = self.store.interactions.clone();
+        // The pairs as each Newton iterate starts them: the sorted storage is the step's start
+        // unless a flip of the cell re-imaged it or the detection compacted it.
+        let moved =
+            self.counters.flips != start.counters.flips || self.store.compactions != compactions;
+        let copy = moved.then(|| self.store.interactions.clone());
+        let saved_main: &[Interaction] = copy.as_deref().unwrap_or(&start.interactions);
+        let saved_fresh: Vec<Interaction> = self.store.fresh.clone();
         let events = self.events;
         let batched = self.counters.batched;
         let torques = self.kernel.terms().is_none_or(|t| t.any_torque());
@@ -156,7 +239,8 @@ impl Simulation {
                 self.particles.ang_vel[b] = w;
             }
             if iteration > 0 {
-                self.store.interactions.clone_from_slice(&saved);
+                self.store.interactions.clone_from_slice(saved_main);
+                self.store.fresh.clone_from_slice(&saved_fresh);
                 self.events = events;
                 self.counters.batched = batched;
             }
@@ -166,7 +250,8 @@ impl Simulation {
             self.particles.torque.clone_from(&torque);
             if iteration > 0 && correction <= self.coupled.newton_tol {
                 self.newton.finish(&self.cell);
-                let gap_change = gap_change(&saved, &self.store.interactions, height);
+                let gap_change = gap_change(saved_main, &self.store.interactions, height)
+                    .max(gap_change(&saved_fresh, &self.store.fresh, height));
                 let done = Accepted {
                     newton: iteration,
                     cg: cg_total,
@@ -227,26 +312,28 @@ impl Simulation {
         }
     }
 
-    /// Each body's force and torque sums over its pairs (compacted storage), in `(i, j)`
-    /// order.
+    /// Each body's force and torque sums over its pairs, in `(i, j)` order (the sorted
+    /// storage's and the fresh interactions' rows merged, as in the leapfrog's gather).
     fn pair_force_sums(&mut self) -> (Vec<Vec3>, Vec<Vec3>) {
         let n = self.particles.len();
         self.store.refresh_adjacency(n);
-        let (adj, forces) = (&self.store.adjacency, &self.store.forces);
+        let s = &self.store;
         let mut force = vec![Vec3::zeros(); n];
         let mut torque = vec![Vec3::zeros(); n];
         for b in 0..n {
             let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-            for e in adj.row(b) {
-                add_pair_force(&mut fs, &mut ts, &forces[e.index()], e.first());
-            }
+            let rows = (b as u32, s.adjacency.row(b), s.fresh_adjacency.row(b));
+            for_each_pair_of_body(rows, &s.forces, &s.fresh_forces, |e, pf| {
+                add_pair_force(&mut fs, &mut ts, pf, e.first());
+            });
             (force[b], torque[b]) = (fs, ts);
         }
         (force, torque)
     }
 
-    /// Every live pair's linearised response after this iterate's law (compacted storage),
-    /// split into the strong ones (gap below [`WEAK_GAP`] mean radii: contacts and near
+    /// Every live pair's linearised response after this iterate's law, in `(i, j)` order (the
+    /// sorted storage and the fresh interactions merged, so that the bits do not depend on
+    /// when the storage was compacted), split into the strong ones (gap below [`WEAK_GAP`] mean radii: contacts and near
     /// lubrication, in the conjugate gradient's operator) and the weak ones (on the block
     /// diagonal: [`System::with_weak`]); without torques, only the translations.
     fn pair_jacobians(
@@ -257,7 +344,10 @@ impl Simulation {
     ) -> (Vec<PairJacobian>, Vec<PairJacobian>) {
         let radius = &self.particles.radius;
         let (mut strong, mut weak) = (Vec::new(), Vec::new());
-        for pair in self.store.interactions.iter().zip(&self.store.observed) {
+        let s = &self.store;
+        let main = s.interactions.iter().zip(&s.observed);
+        let fresh = s.fresh.iter().zip(&s.fresh_observed);
+        for pair in merge_by_key(main, fresh) {
             let radii = (radius[pair.0.i as usize], radius[pair.0.j as usize]);
             let Some(mut jac) = pair_jacobian(&self.law, shared, pair, radii, dt) else {
                 continue;
@@ -273,6 +363,20 @@ impl Simulation {
         }
         (strong, weak)
     }
+}
+
+/// Two sequences of pairs sorted by key, merged in key order (for equal keys, `a`'s first).
+fn merge_by_key<'a>(
+    a: impl Iterator<Item = (&'a Interaction, &'a PairObservables)>,
+    b: impl Iterator<Item = (&'a Interaction, &'a PairObservables)>,
+) -> impl Iterator<Item = (&'a Interaction, &'a PairObservables)> {
+    let (mut a, mut b) = (a.peekable(), b.peekable());
+    std::iter::from_fn(move || match (a.peek(), b.peek()) {
+        (Some(x), Some(y)) if x.0.key() <= y.0.key() => a.next(),
+        (Some(_), Some(_)) => b.next(),
+        (Some(_), None) => a.next(),
+        (None, _) => b.next(),
+    })
 }
 
 /// The largest relative change of a gap over the step, |u′ − u| / (u + `height`), over the

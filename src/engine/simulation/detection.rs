@@ -112,7 +112,7 @@ impl Storage {
 
 /// The candidates that are not interactions, found again after every neighbour-list build
 /// and whenever an interaction ends; those that become interactions leave it.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub(super) struct Pending {
     /// Sorted by key.
     pub(super) pairs: Vec<Candidate>,

@@ -173,7 +173,7 @@ pub(super) fn add_pair_force(fs: &mut Vec3, ts: &mut Vec3, pf: &PairForces, firs
 /// the law has ended gives zeros, which leave a sum that starts at +0 unchanged bit for bit
 /// (such a sum is never −0), as skipping it would.
 #[inline]
-fn for_each_pair_of_body(
+pub(super) fn for_each_pair_of_body(
     (body, sorted, fresh): (u32, &[Entry], &[Entry]),
     forces: &[PairForces],
     fresh_forces: &[PairForces],

@@ -108,11 +108,10 @@ pub struct Snapshot {
 }
 
 /// The neighbour list's skin: a tenth of the smallest radius `r_min` (YADE's collider uses half
-/// of it as verletDist), whatever the integrator. (A larger skin would save the coupled
-/// integrator rebuilds, but the candidate list keeps one image per pair and its validity test
-/// assumes the range stays below half the cell's smallest width: a skin of 0.4 radii broke
-/// that in a 60-sphere cell, where a resumed run then created an interaction the uninterrupted
-/// one had missed.)
+/// of it as verletDist), whatever the integrator. The coupled integrator lets a build grow it
+/// where the cell is wide enough for one image per pair ([`NeighborList::build`]); a fixed
+/// larger skin broke that in a 60-sphere cell, where a resumed run then created an interaction
+/// the uninterrupted one had missed.
 fn skin(r_min: f64) -> f64 {
     0.1 * r_min
 }

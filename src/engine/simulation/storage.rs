@@ -47,6 +47,8 @@ pub(super) struct Storage {
     pub(super) newly_ended: (usize, usize),
     /// Their keys.
     pub(super) ended_keys: Vec<(u32, u32)>,
+    /// Compactions so far (the coupled step tells from it whether its sorted storage moved).
+    pub(super) compactions: u64,
 }
 
 impl Storage {
@@ -95,6 +97,7 @@ impl Storage {
         );
         (self.interactions, self.observed) = merge_sorted(main, fresh);
         self.dead = 0;
+        self.compactions += 1;
         (self.adjacency_stale, self.fresh_stale) = (true, true);
         self.keys = self.interactions.iter().map(|it| it.key()).collect();
         self.forces.clear();
