@@ -5,7 +5,8 @@
 //!
 //! For each (φ, γ̇*) the sheared state is prepared once: the suspension's compress-then-shear
 //! protocol with the implicit integrator (cheap, and the same compression for all three
-//! methods), to a post-compression strain of 0.05. From that state, on one thread:
+//! methods), to a post-compression strain of 0.05. From that state, on one thread (a pool of
+//! its own, whatever `-j` says; the preparation uses every thread):
 //!
 //! * **leapfrog** (dt = `dt_factor` × the binding time scale, YADE's rule) and **implicit**
 //!   (dt = `dt_factor` × t_contact) run `--fixed-steps` steps; their dt is fixed, so the steps
@@ -234,24 +235,33 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
                 path: "bench coupled point".into(),
                 source,
             })?;
+            // The preparation on every thread the run has; the timed runs on one.
             let prep = prepare_suspension_with(&susp, 0.05, false)?;
             let (snapshot, s) = (prep.snapshot, prep.scales);
             let dt_leap = 0.15 * s.binding().0;
             let dt_impl = 0.15 * s.t_contact;
-            let leap = fixed(
-                &snapshot,
-                Integrator::Leapfrog,
-                dt_leap,
-                gdot,
-                a.fixed_steps,
-            )?;
-            let imp = fixed(
-                &snapshot,
-                Integrator::Implicit,
-                dt_impl,
-                gdot,
-                a.fixed_steps,
-            )?;
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .map_err(|e| bad("threads", "1".into(), &e.to_string()))?;
+            let leap = one.install(|| {
+                fixed(
+                    &snapshot,
+                    Integrator::Leapfrog,
+                    dt_leap,
+                    gdot,
+                    a.fixed_steps,
+                )
+            })?;
+            let imp = one.install(|| {
+                fixed(
+                    &snapshot,
+                    Integrator::Implicit,
+                    dt_impl,
+                    gdot,
+                    a.fixed_steps,
+                )
+            })?;
             let mut settings = CoupledSettings::defaults(dt_impl);
             if let Some(x) = a.strain_per_step {
                 settings.strain_per_step = x;
@@ -265,7 +275,7 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
             if let Some(x) = a.cg_tol {
                 settings.cg_tol = x;
             }
-            let cpl = coupled(&snapshot, settings, dt_impl, gdot, a)?;
+            let cpl = one.install(|| coupled(&snapshot, settings, dt_impl, gdot, a))?;
             println!(
                 "{phi:>5.2} {gdot:>8.0e} | {:>10.3e} {:>8.3} {:>10.3e} | {:>10.3e} {:>8.3} {:>10.3e} | {:>9.0} {:>8.3} {:>10.3e} {:>9.2e}-{:>9.2e} | {:>6.1} {:>8.1} {:>8.1}",
                 leap.steps_10, leap.cost * 1e3, leap.cpu_10(),

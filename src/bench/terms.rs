@@ -57,11 +57,11 @@ pub enum BenchCommand {
     Terms(TermsArgs),
     /// The two-thread speedup this machine gives right now to an ideal parallel loop
     /// (independent arithmetic, no shared data): the yardstick for the engine's 2-thread /
-    /// 1-thread ratio ([`crate::bench::scaling`]).
+    /// 1-thread ratio.
     Scaling(crate::bench::scaling::ScalingArgs),
     /// Steps, cost per step and CPU time of the shear of a strain-10 point for the leapfrog,
     /// the implicit and the coupled integrators, side by side on the paper's St
-    /// ([`crate::bench::coupled`]): a table and OUT/coupled.csv.
+    /// (the method: `src/bench/coupled.rs`): a table and OUT/coupled.csv.
     Coupled(crate::bench::coupled::CoupledArgs),
 }
 

@@ -8,7 +8,7 @@
 //! gap_change = 0.5         # largest |Δu| / (u + 2εa) per step
 //! newton_tol = 0.1         # last Newton correction, in asperity heights 2εa
 //! max_newton = 12          # Newton iterations before the step is redone with dt/2
-//! cg_tol = 1e-2            # relative residual of each linear solve
+//! cg_tol = 0.1             # relative residual of each linear solve
 //! max_cg = 2000            # conjugate-gradient iterations per solve
 //! dt_min = 1e-3            # default: 1e-3 × the first dt
 //! dt_max = 1e9             # default: none (|L| dt ≤ strain_per_step bounds dt)

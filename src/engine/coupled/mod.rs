@@ -110,7 +110,7 @@ impl CoupledSettings {
             gap_change: 0.5,
             newton_tol: 0.1,
             max_newton: 12,
-            cg_tol: 1e-2,
+            cg_tol: 0.1,
             max_cg: 2000,
             dt_min: dt * 1e-3,
             dt_max: f64::INFINITY,
