@@ -202,3 +202,37 @@ fn a_step_below_dt_min_names_the_settings() {
     assert!(!text.contains('\n'), "{text}");
     assert_eq!(err.exit_code(), 1);
 }
+
+/// At a fixed dt (the stability map's mode) the coupled step keeps that dt whatever the gaps
+/// do, and a Newton iteration that cannot converge ends the run with the Newton message
+/// instead of a smaller dt.
+#[test]
+fn a_fixed_dt_coupled_run_keeps_its_dt_or_fails_on_newton() {
+    use rheodem::engine::coupled::CoupledSettings;
+    let mut sc = dense_scene(Integrator::Coupled);
+    sc.run.coupled = CoupledSettings::fixed(0.05);
+    let mut sim = sc.simulation(0.05);
+    for _ in 0..30 {
+        sim.step().expect("step");
+    }
+    let s = sim.coupled_stats;
+    assert_eq!((s.steps, s.rejected), (30, 0));
+    assert_eq!((s.dt_min_used, s.dt_max_used), (0.05, 0.05));
+    assert!(s.last_gap_change > 0.0);
+    let mut sc = dense_scene(Integrator::Coupled);
+    sc.run.coupled = CoupledSettings {
+        max_newton: 1,
+        newton_tol: 1e-12,
+        ..CoupledSettings::fixed(0.05)
+    };
+    let mut sim = sc.simulation(0.05);
+    let err = sim
+        .step()
+        .expect_err("one Newton iteration to 1e-12 cannot converge");
+    let text = err.to_string();
+    assert!(
+        text.contains("Newton's iteration did not converge"),
+        "{text}"
+    );
+    assert!(text.contains("dt_min = 5e-2"), "{text}");
+}

@@ -48,7 +48,7 @@ pub enum ChartCommand {
         /// Many-body: the suspension file (default: examples/charts/dense_small.toml, built in).
         #[arg(long, requires = "many_body")]
         suspension: Option<PathBuf>,
-        /// Many-body: methods as `res<R>_theta<T>[_leapfrog|_implicit]`, comma-separated; the first
+        /// Many-body: methods as `res<R>_theta<T>[_leapfrog|_implicit|_coupled]`, comma-separated; the first
         /// at the smallest dt is the reference (default res0_theta0.5_leapfrog,
         /// res0_theta0.55_leapfrog,res0_theta0.55_implicit).
         #[arg(long, value_delimiter = ',', requires = "many_body")]
@@ -95,7 +95,8 @@ pub enum ChartCommand {
         /// Stokes numbers, comma-separated (default 7e-4,7e-3,7e-2).
         #[arg(long, value_delimiter = ',')]
         stokes: Vec<f64>,
-        /// Methods as `res<R>_theta<T>[_leapfrog|_implicit]`, comma-separated (default
+        /// Methods as `res<R>_theta<T>[_leapfrog|_implicit|_coupled]` (the coupled integrator at
+        /// a fixed dt), comma-separated (default
         /// res0_theta0.55_leapfrog,res0_theta0.55_implicit).
         #[arg(long, value_delimiter = ',')]
         methods: Vec<String>,
@@ -141,7 +142,7 @@ fn parse_methods(ids: &[String]) -> Result<Vec<EngineMethod>, Error> {
         .map(|s| {
             EngineMethod::parse(s.trim()).ok_or_else(|| {
                 option(format!(
-                    "--methods: `{s}` is not a method (res<0-3>_theta<(0,1]>[_leapfrog|_implicit], e.g. res0_theta0.55_implicit)"
+                    "--methods: `{s}` is not a method (res<0-3>_theta<(0,1]>[_leapfrog|_implicit|_coupled], e.g. res0_theta0.55_implicit)"
                 ))
             })
         })

@@ -83,6 +83,11 @@ pub fn continued(
     let mut sim = prep.simulation();
     method.apply(&mut sim);
     sim.dt = dt;
+    if method.integrator == Integrator::Coupled {
+        // A fixed dt, like the other methods here: the charts ask what dt the method survives.
+        sim.coupled = crate::engine::coupled::CoupledSettings::fixed(dt);
+        sim.coupled_stats = Default::default();
+    }
     if let Some(m) = change.max_dist {
         let df = 1.0 + 0.5 * m;
         sim.law.max_dist = m;

@@ -118,6 +118,21 @@ impl CoupledSettings {
     }
 }
 
+impl CoupledSettings {
+    /// The coupled step at a fixed `dt` (dt_min = dt_max = dt) with neither accuracy criterion:
+    /// how large a step the method survives, for stability maps. A step whose Newton
+    /// iteration does not converge then ends the run (dt cannot be halved).
+    pub fn fixed(dt: f64) -> Self {
+        Self {
+            strain_per_step: f64::INFINITY,
+            gap_change: f64::INFINITY,
+            dt_min: dt,
+            dt_max: dt,
+            ..Self::defaults(dt)
+        }
+    }
+}
+
 impl Default for CoupledSettings {
     /// The defaults for a first dt of 1 s ([`CoupledSettings::defaults`]).
     fn default() -> Self {

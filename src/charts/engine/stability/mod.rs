@@ -28,9 +28,16 @@
 //! tangential lubrication binds (t_tangential, which acts on rotation through the lever arm as
 //! well as on translation); unstable still, the normal direction binds (the law's series
 //! spring kn and dashpot: contact stiffness, t_contact). What ran away in the first unstable trial
-//! (rotation, velocity, an overlap, the law's gap) is given alongside. For the implicit
-//! integrator, whose implicit terms are exactly these, switching them off also removes damping
-//! and can itself destabilise a run: there "normal" means that removing them did not help.
+//! (rotation, velocity, an overlap, the law's gap, the coupled integrator's Newton iteration) is
+//! given alongside. For the implicit integrator, whose implicit terms are exactly these,
+//! switching them off also removes damping and can itself destabilise a run: there "normal"
+//! means that removing them did not help.
+//!
+//! ## The coupled integrator
+//! Its dt adapts to accuracy in a run; here it runs at the trial's fixed dt with neither of its
+//! accuracy criteria ([`crate::engine::coupled::CoupledSettings::fixed`]), from `start_implicit`
+//! t_contact like the implicit integrator: a trial fails when the step blows up by the checks
+//! above or when its Newton iteration does not converge (dt cannot be halved).
 //!
 //! ## Periodic images
 //! Interactions are keyed by the pair, so a pair must not reach a second periodic image: the
@@ -304,6 +311,8 @@ fn runaway_kind(reason: &str) -> String {
         "gap (law failure)".into()
     } else if reason.contains("kinetic energy") {
         "kinetic energy".into()
+    } else if reason.contains("Newton's iteration did not converge") {
+        "Newton (coupled)".into()
     } else if reason.is_empty() {
         String::new()
     } else {
