@@ -2,7 +2,8 @@
 //! neighbours as in every step, then Newton's iteration on the bodies' end-of-step velocities,
 //! each iterate's forces from the law run on trial positions from the pairs' saved states; the
 //! last iterate's pair states are kept. A step that fails its accuracy or convergence test is
-//! redone from its start (a snapshot) with half the dt.
+//! redone from its start (what the attempt changed, saved before it: `StepStart`) with half the
+//! dt.
 
 use crate::engine::cell::PeriodicCell;
 use crate::engine::coupled::system::{PairJacobian, System};
