@@ -52,6 +52,44 @@ fn fails_with(args: &[&str], expect: &str) {
     assert!(o.stdout.is_empty(), "no output on failure");
 }
 
+/// `fit sgr` needs φc(0) from exactly one of `--phi-c0` and `--scaling`: a clap argument
+/// group, shown as required alternatives in its usage line, refused when both or neither are
+/// given (clap's usage error, exit 2, naming both options).
+#[test]
+fn fit_sgr_takes_phi_c0_from_exactly_one_of_two_options() {
+    let help = rheodem().args(["fit", "sgr", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&help.stdout).to_string();
+    let usage = help
+        .lines()
+        .find(|l| l.starts_with("Usage:"))
+        .expect("a usage line");
+    assert!(
+        usage.contains("<--phi-c0 <PHI_C0>|--scaling <SCALING>>"),
+        "{usage}"
+    );
+    for args in [
+        vec!["fit", "sgr", "flowcurves.csv"],
+        vec![
+            "fit",
+            "sgr",
+            "flowcurves.csv",
+            "--phi-c0",
+            "0.64",
+            "--scaling",
+            "s.json",
+        ],
+    ] {
+        let o = rheodem().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("--phi-c0") && err.contains("--scaling"),
+            "{err}"
+        );
+        assert!(o.stdout.is_empty() && !err.contains("panicked"), "{err}");
+    }
+}
+
 #[test]
 fn fit_scaling_json_has_every_key_with_its_error() {
     let v = json_of(&["fit", "scaling", &fine(), "--gdot-max", "3.2e-6", "--json"]);
@@ -267,10 +305,6 @@ fn degenerate_and_bad_inputs_fail_with_one_line() {
     fails_with(
         &["fit", "scaling", &f, "--fix", "phi_c"],
         "expected NAME=VALUE",
-    );
-    fails_with(
-        &["fit", "sgr", &c],
-        "give --phi-c0 VALUE or --scaling scaling.json",
     );
     fails_with(
         &["fit", "scaling", &f, "--phi-min", "0.9"],

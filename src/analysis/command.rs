@@ -92,7 +92,9 @@ pub enum FitCommand {
         #[arg(long)]
         json: bool,
     },
-    /// Soft granular rheology, Eqs. (6)–(9), and its prediction, Eq. (10).
+    /// Soft granular rheology, Eqs. (6)–(9), and its prediction, Eq. (10). φc(0) is held fixed:
+    /// give it (`--phi-c0`) or a scaling fit to take it from (`--scaling`), one of the two.
+    #[command(group(clap::ArgGroup::new("phi_c").required(true).args(["phi_c0", "scaling"])))]
     Sgr {
         /// flowcurves.csv
         file: PathBuf,
@@ -100,7 +102,7 @@ pub enum FitCommand {
         #[command(flatten)]
         range: RangeArgs,
         /// φc(0) held fixed.
-        #[arg(long, conflicts_with = "scaling")]
+        #[arg(long)]
         phi_c0: Option<f64>,
         /// Take φc(0) from this `rheodem fit scaling --json` output.
         #[arg(long)]
@@ -312,15 +314,11 @@ pub fn run_fit(args: FitArgs) -> Result<()> {
             predict,
             json,
         } => {
+            // clap's `phi_c` group gives exactly one of the two.
             let phi_c0 = match (phi_c0, scaling) {
                 (Some(v), _) => v,
                 (None, Some(path)) => report::read_phi_c(&path)?,
-                (None, None) => {
-                    return Err(AnalysisError::Option(
-                        "fit sgr: give --phi-c0 VALUE or --scaling scaling.json (phi_c(0) is held fixed)"
-                            .into(),
-                    ))
-                }
+                (None, None) => unreachable!("the phi_c argument group is required"),
             };
             let curves = FlowCurves::read(&file)?;
             let mut opts = SgrOptions::new(phi_c0);
