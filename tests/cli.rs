@@ -473,3 +473,48 @@ fn a_large_stokes_number_is_warned_about() {
             "warning: suspension.stokes = 50: not << 1",
         ));
 }
+
+/// Too few spheres for the interaction range is an error about the user's `n` (not about the
+/// derived scene's cell), with a number of spheres that is enough.
+#[test]
+fn too_few_spheres_names_n() {
+    let dir = tempfile::tempdir().unwrap();
+    let point = dir.path().join("point.toml");
+    std::fs::write(
+        &point,
+        "[suspension]\nn = 8\nphi = 0.6\ngdot_star = 1e-3\nstokes = 7e-3\n",
+    )
+    .unwrap();
+    let o = rheodem()
+        .arg("run")
+        .arg(&point)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("n = 8: too few spheres"), "{err}");
+    assert!(!err.contains("cell.h"), "{err}");
+    let enough: usize = err
+        .split("; n = ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("a number of spheres in {err}"));
+    std::fs::write(
+        &point,
+        format!("[suspension]\nn = {enough}\nphi = 0.6\ngdot_star = 1e-3\nstokes = 7e-3\n"),
+    )
+    .unwrap();
+    let o = rheodem()
+        .arg("prepare")
+        .arg(&point)
+        .arg("--out")
+        .arg(dir.path().join("prep"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -9,6 +9,7 @@ use super::reader::{parse_toml, TableReader};
 use super::scene::{CellSpec, ProtocolSpec, RunSpec, Scene, TimeStep};
 use crate::config::coupled::CoupledKeys;
 use crate::config::packing::{random_cloud, CloudSpec};
+use crate::config::particle_file::SphereRow;
 use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
 use crate::law::{FluidParams, LubricationLaw, Material};
@@ -350,9 +351,44 @@ impl Suspension {
         }
     }
 
+    /// Where the cell of `h` is narrower than twice the interaction range of `spheres` (the
+    /// scene's check: one image per pair), its smallest width and that range.
+    fn one_image_shortfall(&self, h: &Mat3, spheres: &[SphereRow]) -> Option<(f64, f64)> {
+        let rmax = spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
+        let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);
+        let widths = crate::engine::neighbors::perpendicular_widths(h);
+        let wmin = widths.iter().cloned().fold(f64::INFINITY, f64::min);
+        (wmin < 2. * reach).then_some((wmin, reach))
+    }
+
+    /// The scene's one-image check failed for the starting cloud of `cloud`: the error, said of
+    /// the user's `n`, with the smallest n (with this seed) that passes.
+    fn too_few_spheres(&self, cloud: &CloudSpec, (wmin, reach): (f64, f64)) -> ConfigError {
+        let mut enough = cloud.n + 1;
+        while enough < 100 * cloud.n {
+            match random_cloud(&CloudSpec {
+                n: enough,
+                ..*cloud
+            }) {
+                Ok((h, spheres)) if self.one_image_shortfall(&h, &spheres).is_none() => break,
+                _ => enough += 1 + enough / 50,
+            }
+        }
+        ConfigError::new(
+            "n",
+            cloud.n.to_string(),
+            format!(
+                "too few spheres: their starting cell (phi_init = {}) is {wmin:.3} wide, less than \
+                 twice the interaction range 2*{reach:.3} (one image per pair); n = {enough} is \
+                 enough with this seed, or lower detection_factor",
+                self.protocol.phi_init
+            ),
+        )
+    }
+
     /// Build the initial cloud and the derived scene.
     pub fn derive(&self) -> Result<Derived, ConfigError> {
-        let (h, spheres) = random_cloud(&CloudSpec {
+        let cloud = CloudSpec {
             n: self.spec.n,
             phi: self.protocol.phi_init,
             eps: self.spec.eps,
@@ -360,7 +396,11 @@ impl Suspension {
             polydispersity: self.spec.polydispersity,
             min_gap: 0.05,
             seed: self.spec.seed,
-        })?;
+        };
+        let (h, spheres) = random_cloud(&cloud)?;
+        if let Some(short) = self.one_image_shortfall(&h, &spheres) {
+            return Err(self.too_few_spheres(&cloud, short));
+        }
         let r_min = spheres
             .iter()
             .map(|s| s.radius)
