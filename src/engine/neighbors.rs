@@ -78,25 +78,11 @@ pub fn brute_force_candidates(
     if 0.5 * widths.iter().cloned().fold(f64::INFINITY, f64::min) <= widest_range {
         return all_images_candidates(h, pos, radius, factor, skin);
     }
-    let hinv = h.try_inverse().expect("cell has positive volume");
-    let red: Vec<_> = pos.iter().map(|x| reduce(&hinv, x)).collect();
-    let mut out = Vec::new();
-    for i in 0..pos.len() {
-        for j in i + 1..pos.len() {
-            let range = factor * (radius[i] + radius[j]) + skin;
-            let gap = red[j].1 - red[i].1;
-            let o = [0, 1, 2].map(|k| -(gap[k].round() as i32));
-            let ds = gap + Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64);
-            if (h * ds).norm() < range {
-                out.push(Candidate {
-                    i: i as u32,
-                    j: j as u32,
-                    cell_dist: add(o, sub(red[i].0, red[j].0)),
-                });
-            }
-        }
-    }
-    out
+    each_pair_within_range(h, pos, radius, (factor, skin), |gap, range| {
+        let o = [0, 1, 2].map(|k| -(gap[k].round() as i32));
+        let ds = gap + Vec3::new(o[0] as f64, o[1] as f64, o[2] as f64);
+        ((h * ds).norm() < range).then_some(o)
+    })
 }
 
 /// All pairs closer than `factor·(rᵢ + rⱼ) + skin` through their nearest image, by checking every
@@ -109,26 +95,40 @@ pub fn all_images_candidates(
     factor: f64,
     skin: f64,
 ) -> Vec<Candidate> {
+    each_pair_within_range(h, pos, radius, (factor, skin), |gap, range| {
+        let mut best: Option<(f64, [i32; 3])> = None;
+        for ox in -1..=1 {
+            for oy in -1..=1 {
+                for oz in -1..=1 {
+                    let ds = gap + Vec3::new(ox as f64, oy as f64, oz as f64);
+                    let d = (h * ds).norm();
+                    if d < range && best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, [ox, oy, oz]));
+                    }
+                }
+            }
+        }
+        best.map(|(_, o)| o)
+    })
+}
+
+/// Every pair `i < j` whose partner image `image(Δs, range)` finds within its range
+/// `factor·(rᵢ + rⱼ) + skin` (Δs the reduced separation of the wrapped positions, the image as
+/// the shift of Δs), as candidates in `(i, j)` order.
+fn each_pair_within_range(
+    h: &Mat3,
+    pos: &[Vec3],
+    radius: &[f64],
+    (factor, skin): (f64, f64),
+    image: impl Fn(Vec3, f64) -> Option<[i32; 3]>,
+) -> Vec<Candidate> {
     let hinv = h.try_inverse().expect("cell has positive volume");
     let red: Vec<_> = pos.iter().map(|x| reduce(&hinv, x)).collect();
     let mut out = Vec::new();
     for i in 0..pos.len() {
         for j in i + 1..pos.len() {
             let range = factor * (radius[i] + radius[j]) + skin;
-            let mut best: Option<(f64, [i32; 3])> = None;
-            for ox in -1..=1 {
-                for oy in -1..=1 {
-                    for oz in -1..=1 {
-                        let o = [ox, oy, oz];
-                        let ds = red[j].1 - red[i].1 + Vec3::new(ox as f64, oy as f64, oz as f64);
-                        let d = (h * ds).norm();
-                        if d < range && best.is_none_or(|(bd, _)| d < bd) {
-                            best = Some((d, o));
-                        }
-                    }
-                }
-            }
-            if let Some((_, o)) = best {
+            if let Some(o) = image(red[j].1 - red[i].1, range) {
                 out.push(Candidate {
                     i: i as u32,
                     j: j as u32,
