@@ -480,11 +480,11 @@ fn a_large_stokes_number_is_warned_about() {
 fn too_few_spheres_names_n() {
     let dir = tempfile::tempdir().unwrap();
     let point = dir.path().join("point.toml");
-    std::fs::write(
-        &point,
-        "[suspension]\nn = 8\nphi = 0.6\ngdot_star = 1e-3\nstokes = 7e-3\n",
-    )
-    .unwrap();
+    let write_point = |n: usize| {
+        let text = format!("[suspension]\nn = {n}\nphi = 0.6\ngdot_star = 1e-3\nstokes = 7e-3\n");
+        std::fs::write(&point, text).unwrap();
+    };
+    write_point(8);
     let o = rheodem()
         .arg("run")
         .arg(&point)
@@ -504,11 +504,7 @@ fn too_few_spheres_names_n() {
         .and_then(|rest| rest.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("a number of spheres in {err}"));
-    std::fs::write(
-        &point,
-        format!("[suspension]\nn = {enough}\nphi = 0.6\ngdot_star = 1e-3\nstokes = 7e-3\n"),
-    )
-    .unwrap();
+    write_point(enough);
     let o = rheodem()
         .arg("prepare")
         .arg(&point)
