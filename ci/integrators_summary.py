@@ -32,15 +32,15 @@ def main(out, leapfrog_csv=None):
             "point": run.parent.name,
             "integrator": integ,
             "seed": int(seed),
-            "phi": j["phi"],
-            "dt": j["derived"]["dt"],
-            "dt_binding": j["derived"]["dt_binding"],
-            "steps": j["derived"]["steps"],
-            "wall_seconds": j["wall_seconds_this_run"],
+            "phi": j["inputs"]["suspension"]["phi"],
+            "dt": j["runs"][0]["derived"]["dt"],
+            "dt_binding": j["runs"][0]["derived"]["dt_binding"],
+            "steps": j["runs"][0]["derived"]["steps"],
+            "wall_seconds": j["wall_seconds"],
         }
         for q in QUANTITIES:
-            r[q] = j[q]
-            r[q + "_sem"] = j[q + "_sem"]
+            r[q] = j["results"][q]["mean"]
+            r[q + "_sem"] = j["results"][q]["error"]
         rows.append(r)
     if not rows:
         sys.exit(f"no summary.json under {out}")

@@ -97,6 +97,16 @@ pub enum Error {
         /// What failed, with the values, and what to change.
         message: String,
     },
+    /// One replica of a point failed (the others ran to their end and are kept).
+    #[error("{dir} (seed {seed}): {source}")]
+    Replica {
+        /// Its directory.
+        dir: String,
+        /// Its seed.
+        seed: u64,
+        /// What failed.
+        source: Box<Error>,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -126,6 +136,7 @@ impl Error {
             Error::Io { .. } => 2,
             Error::Law { .. } | Error::Unstable { .. } | Error::Coupled { .. } => 1,
             Error::Analysis(e) => e.exit_code(),
+            Error::Replica { source, .. } => source.exit_code(),
         }
     }
 }

@@ -53,6 +53,10 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Replicas of a suspension point (seeds seed, seed + 1, ...; overrides [suspension]
+        /// replicas): the error bars are then the replicas' standard error.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=rheodem::config::suspension::MAX_REPLICAS as i64))]
+        replicas: Option<u32>,
     },
     /// Run a grid of flow-curve points (phi x gdot*) in parallel, skipping points already done,
     /// and collect OUT/flowcurves.csv; or, with --emit-slurm, write a Slurm job-array script.
@@ -204,7 +208,19 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             force,
             checkpoint_minutes,
             quiet,
+            replicas,
         } => {
+            let suspension = rheodem::drive::point::is_suspension_file(&scene)?;
+            if replicas.is_some() && !suspension {
+                return Err(Error::Config {
+                    path: scene.display().to_string(),
+                    source: rheodem::error::ConfigError::new(
+                        "--replicas",
+                        replicas.unwrap_or(1).to_string(),
+                        "is for suspension files (a scene file is one run of its own particles)",
+                    ),
+                });
+            }
             if !(resume || force) {
                 refuse_to_overwrite(&out)?;
             }
@@ -221,47 +237,48 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 checkpoint_seconds: 60.0 * checkpoint_minutes,
                 resume,
                 interrupt: Some(interrupt),
+                ..Default::default()
             };
-            let report = if rheodem::drive::point::is_suspension_file(&scene)? {
-                warn_about(&scene)?;
-                rheodem::drive::point::run_point(&scene, &out, &opts)?
-            } else {
+            if !suspension {
                 let sc = rheodem::config::scene::Scene::from_file(&scene)?;
-                rheodem::drive::run::run_scene_with(&sc, &out, &opts)?
-            };
-            if report.interrupted {
-                eprintln!(
-                    "rheodem run: interrupted at step {}; checkpoint written, continue with --resume",
-                    report.steps
-                );
-                return Ok(ExitCode::from(130));
-            }
-            println!(
-                "rheodem run: {} steps in {:.2} s ({:.3} ms/step), {} interactions at the end; outputs in {}",
-                report.steps,
-                report.wall_seconds,
-                1e3 * report.wall_seconds / report.steps.max(1) as f64,
-                report.interactions,
-                out.display()
-            );
-            if out.join("summary.json").exists() {
-                let s: serde_json::Value = serde_json::from_str(
-                    &std::fs::read_to_string(out.join("summary.json")).map_err(|source| {
-                        Error::Io {
-                            path: out.join("summary.json").display().to_string(),
-                            source,
-                        }
-                    })?,
-                )
-                .expect("own json");
+                let report = rheodem::drive::run::run_scene_with(&sc, &out, &opts)?;
+                if report.interrupted {
+                    return Ok(interrupted(&[report.steps]));
+                }
                 println!(
-                    "phi = {}, gdot* = {}: eta_tau = {:.6e} +- {:.2e}, eta_p = {:.6e} +- {:.2e}, mu = {:.5} +- {:.5}, Z = {:.4}",
-                    s["phi"], s["gdot_star"],
-                    s["eta_tau"].as_f64().unwrap_or(f64::NAN), s["eta_tau_sem"].as_f64().unwrap_or(f64::NAN),
-                    s["eta_p"].as_f64().unwrap_or(f64::NAN), s["eta_p_sem"].as_f64().unwrap_or(f64::NAN),
-                    s["mu"].as_f64().unwrap_or(f64::NAN), s["mu_sem"].as_f64().unwrap_or(f64::NAN),
-                    s["z"].as_f64().unwrap_or(f64::NAN),
+                    "rheodem run: {}; outputs in {}",
+                    steps_line(&report),
+                    out.display()
                 );
+                return Ok(ExitCode::SUCCESS);
+            }
+            warn_about(&scene)?;
+            let mut susp = rheodem::config::suspension::Suspension::from_file(&scene)?;
+            if let Some(r) = replicas {
+                susp.spec.replicas = r as usize;
+            }
+            let point = rheodem::drive::point::run_suspension(
+                &susp,
+                &scene.display().to_string(),
+                &out,
+                &opts,
+            )?;
+            if point.interrupted {
+                let steps: Vec<u64> = point.runs.iter().flatten().map(|r| r.steps).collect();
+                return Ok(interrupted(&steps));
+            }
+            for (k, run) in point.runs.iter().enumerate() {
+                let who = match point.runs.len() {
+                    1 => String::new(),
+                    _ => format!(" replica_{k}:"),
+                };
+                match run {
+                    Some(r) => println!("rheodem run:{who} {}", steps_line(r)),
+                    None => println!("rheodem run:{who} finished earlier, kept"),
+                }
+            }
+            if let Some(s) = &point.summary {
+                print_summary(s, &out);
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -507,16 +524,38 @@ fn main() -> ExitCode {
 /// `rheodem run` never destroys work: an output directory that holds the results or the
 /// checkpoint of an earlier run is refused, naming what it holds and the two ways on.
 fn refuse_to_overwrite(out: &std::path::Path) -> Result<(), Error> {
-    let held = [
-        "checkpoint.bin",
-        "run.json",
-        "summary.json",
-        "timeseries.csv",
-    ]
-    .into_iter()
-    .find(|f| out.join(f).exists());
+    // The directory itself, and the replica directories of a point of several runs.
+    let mut dirs = vec![out.to_path_buf()];
+    if let Ok(entries) = std::fs::read_dir(out) {
+        let mut replicas: Vec<_> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| {
+                p.is_dir()
+                    && p.file_name()
+                        .is_some_and(|n| n.to_string_lossy().starts_with("replica_"))
+            })
+            .collect();
+        replicas.sort();
+        dirs.extend(replicas);
+    }
+    let held = dirs.iter().find_map(|d| {
+        [
+            "checkpoint.bin",
+            "run.json",
+            "summary.json",
+            "timeseries.csv",
+        ]
+        .into_iter()
+        .map(|f| d.join(f))
+        .find(|f| f.exists())
+    });
     let Some(held) = held else { return Ok(()) };
-    let what = if held == "checkpoint.bin" {
+    let held = held
+        .strip_prefix(out)
+        .map(|p| p.display().to_string())
+        .unwrap_or_else(|_| held.display().to_string());
+    let what = if held.ends_with("checkpoint.bin") {
         "the checkpoint of an unfinished run"
     } else {
         "the results of an earlier run"
@@ -531,6 +570,57 @@ fn refuse_to_overwrite(out: &std::path::Path) -> Result<(), Error> {
             ),
         ),
     })
+}
+
+/// One line on a run's steps and wall time: a resumed run says how many steps of the total
+/// this invocation ran, and its time per step is theirs.
+fn steps_line(r: &rheodem::drive::run::RunReport) -> String {
+    let ran = r.steps - r.resumed_from;
+    let per = 1e3 * r.wall_seconds / ran.max(1) as f64;
+    let resumed = match r.resumed_from {
+        0 => String::new(),
+        from => format!(" (resumed at step {from}: {ran} steps in this run)"),
+    };
+    format!(
+        "{} steps{resumed} in {:.2} s ({per:.3} ms/step), {} interactions at the end",
+        r.steps, r.wall_seconds, r.interactions
+    )
+}
+
+/// The exit of an interrupted run: checkpoints written, how to continue.
+fn interrupted(steps: &[u64]) -> ExitCode {
+    let at: Vec<String> = steps.iter().map(|s| s.to_string()).collect();
+    eprintln!(
+        "rheodem run: interrupted at step {}; checkpoint written, continue with --resume",
+        at.join(", ")
+    );
+    ExitCode::from(130)
+}
+
+/// The headline of a point: φ, γ̇*, and η_τ, η_p, μ, Z with their error bars; a warning when
+/// an error is unreliable.
+fn print_summary(s: &rheodem::drive::summary::Summary, out: &std::path::Path) {
+    let q = |k: &str| {
+        let r = s.get(k);
+        format!("{k} = {:.5e} ± {:.2e}", r.mean, r.error)
+    };
+    let what = match s.replicas {
+        1 => "± one run's standard error".to_string(),
+        r => format!("± standard error of {r} replicas"),
+    };
+    println!(
+        "phi = {}, gdot* = {}: {}, {}, {}, {} ({what}); {}",
+        s.phi(),
+        s.gdot_star(),
+        q("eta_tau"),
+        q("eta_p"),
+        q("mu"),
+        q("z"),
+        out.join("summary.json").display()
+    );
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// Print what a suspension file allows but its user should hear about (to stderr).

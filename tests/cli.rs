@@ -514,3 +514,44 @@ fn too_few_spheres_names_n() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// `--replicas` is for suspension files: on a scene file it is refused naming the option.
+/// `collect` refuses a summary.json of another version, naming it.
+#[test]
+fn replicas_option_and_summary_versions() {
+    let scene = manifest("reference/small/chain3_shear/scene.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let o = rheodem()
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .args(["--quiet", "--replicas", "3"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--replicas = 3: is for suspension files"),
+        "{err}"
+    );
+    let point = dir.path().join("sweep/phi_0.5_gdot_1e-3");
+    std::fs::create_dir_all(&point).unwrap();
+    std::fs::write(
+        point.join("summary.json"),
+        r#"{"eta_tau": 1.0, "engine": "rheodem 0.0.9"}"#,
+    )
+    .unwrap();
+    let o = rheodem()
+        .arg("collect")
+        .arg(dir.path().join("sweep"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("version (none), written by rheodem 0.0.9")
+            && err.contains("reads \"rheodem summary\" version 2"),
+        "{err}"
+    );
+}

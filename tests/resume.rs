@@ -62,17 +62,8 @@ fn same_outputs(a: &Path, b: &Path) {
     );
     let sa: serde_json::Value = serde_json::from_str(&read(&a.join("summary.json"))).unwrap();
     let sb: serde_json::Value = serde_json::from_str(&read(&b.join("summary.json"))).unwrap();
-    for k in [
-        "eta_tau",
-        "eta_tau_sem",
-        "eta_p",
-        "eta_p_sem",
-        "mu",
-        "mu_sem",
-        "z",
-    ] {
-        assert_eq!(sa[k], sb[k], "{k}");
-    }
+    assert_eq!(sa["results"], sb["results"], "same results, bit for bit");
+    assert!(sa["results"]["eta_tau"]["mean"].is_f64());
     assert!(
         !b.join("checkpoint.bin").exists(),
         "checkpoint removed once finished"
@@ -97,6 +88,7 @@ fn interrupted_then_resumed(dir: &Path, text: &str, after_ms: u64) -> (PathBuf, 
         checkpoint_seconds: 0.0,
         resume: false,
         interrupt: Some(flag),
+        ..Default::default()
     };
     let first = rheodem::drive::point::run_point(&point, &out, &opts).unwrap();
     t.join().unwrap();
@@ -208,5 +200,68 @@ fn a_checkpoint_of_another_format_is_refused() {
         assert!(err.contains("checkpoint.bin"), "{err}");
         assert!(err.contains(expect), "{err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    }
+}
+
+/// A point of three replicas killed with SIGKILL while its replicas run (some finished, some
+/// checkpointed, perhaps one not started) continues with `--resume` to the summary of an
+/// uninterrupted run: the finished replicas are kept, the others resumed or started.
+#[test]
+fn killed_replicas_resume_to_the_same_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = POINT
+        .replace("seed = 5\n", "seed = 5\nreplicas = 3\n")
+        .replace("strain = 0.6", "strain = 1.5");
+    let whole = uninterrupted_point(dir.path(), &text);
+    let point = write_point_text(dir.path(), &text);
+    let out = dir.path().join("killed");
+    let mut child = Command::new(bin())
+        .args(["-j", "2", "run"])
+        .arg(&point)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--checkpoint-minutes", "0.002"])
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !out.join("replica_0/checkpoint.bin").exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(30));
+    child.kill().unwrap();
+    assert!(!child.wait().unwrap().success(), "killed before finishing");
+    assert!(!out.join("summary.json").exists());
+    // Without --resume the directory is refused: it holds an unfinished replica.
+    let o = Command::new(bin())
+        .arg("run")
+        .arg(&point)
+        .arg("--out")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("replica_0/"));
+    let st = Command::new(bin())
+        .arg("run")
+        .arg(&point)
+        .arg("--out")
+        .arg(&out)
+        .args(["--quiet", "--resume"])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let s = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&read(&d.join("summary.json"))).unwrap()
+    };
+    assert_eq!(s(&whole)["results"], s(&out)["results"]);
+    assert_eq!(s(&out)["replicas"], 3);
+    for k in 0..3 {
+        let r = format!("replica_{k}/timeseries.csv");
+        assert_eq!(read(&whole.join(&r)), read(&out.join(&r)), "{r}");
     }
 }

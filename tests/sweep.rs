@@ -21,7 +21,7 @@ fn flowcurves(dir: &Path) -> Vec<Vec<f64>> {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "phi,gdot_star,eta_tau,eta_tau_sem,eta_p,eta_p_sem,mu,mu_sem,z,p_star,j,z_sem,phi_measured,reliable"
+        "phi,gdot_star,eta_tau,eta_tau_sem,eta_p,eta_p_sem,mu,mu_sem,z,p_star,j,z_sem,phi_measured,reliable,n_replicas,p_star_sem,j_sem"
     );
     lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -54,6 +54,30 @@ fn sweep_runs_skips_and_collects() {
     for r in &rows {
         assert!(r[2] > 0.0 && r[2].is_finite(), "eta_tau > 0: {r:?}");
         assert!(r[3] > 0.0, "with an error bar");
+        assert_eq!(r[14], 3.0, "three replicas per point by default");
+    }
+    // Each point's error bar is its replicas' standard error (or their own, where larger).
+    let point = out.join("phi_0.40000_gdot_1.0000e-3");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(point.join("summary.json")).unwrap())
+            .unwrap();
+    let eta = &s["results"]["eta_tau"];
+    let means: Vec<f64> = eta["replicas"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["mean"].as_f64().unwrap())
+        .collect();
+    assert_eq!(means.len(), 3);
+    let m = means.iter().sum::<f64>() / 3.0;
+    let se = (means.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / 2.0 / 3.0).sqrt();
+    assert!((rows[0][2] - m).abs() <= 1e-12 * m, "mean of the replicas");
+    assert!(
+        rows[0][3] >= se * (1.0 - 1e-12),
+        "error at least the replicas' SE"
+    );
+    for k in 0..3 {
+        assert!(point.join(format!("replica_{k}/steady.json")).exists());
     }
     // Denser is more viscous at every rate.
     for k in 0..3 {
@@ -193,7 +217,10 @@ fn bad_suspension_and_sweep_files_name_the_field() {
         ("run", "[suspension]\nn = 60\nphi = 0.5\ngdot_star = nan\n", "suspension.gdot_star = nan: must be finite"),
         ("sweep", "[sweep]\nphi = []\ngdot_star = [1e-3]\n[suspension]\nn = 60\n", "sweep.phi = []: must not be empty"),
         ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = { from = 0.0, to = 1e-2, count = 3, log = true }\n[suspension]\nn = 60\n", "sweep.gdot_star.from = 0: a log range needs from, to > 0"),
-        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\n[suspension]\nn = 60\nphi = 0.5\n", "suspension.phi = 0.5: is set by [sweep]; remove it"),
+        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\n[suspension]\nn = 60\nphi = 0.5\n", "suspension.phi = 0.5: is set by [sweep] phi; remove it"),
+        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\n[suspension]\nn = 60\nreplicas = 2\n", "suspension.replicas = 2: is set by [sweep] replicas; remove it"),
+        ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\nreplicas = 0\n[suspension]\nn = 60\n", "sweep.replicas = 0: must be in 1..=1000"),
+        ("run", "[suspension]\nn = 60\nphi = 0.5\ngdot_star = 1e-3\nreplicas = 0\n", "suspension.replicas = 0: must be in 1..=1000"),
         ("sweep", "[sweep]\nphi = [0.5]\ngdot_star = [1e-3]\njobs = 0\n[suspension]\nn = 60\n", "sweep.jobs = 0: must be in 1..=1024"),
     ];
     let dir = tempfile::tempdir().unwrap();
@@ -214,4 +241,18 @@ fn bad_suspension_and_sweep_files_name_the_field() {
         assert!(err.contains(expect), "expected {expect:?} in {err:?}");
         assert!(!err.contains("panicked"));
     }
+}
+
+/// The example sweep of the docs is a valid sweep of 6 points of 3 replicas, and the README's
+/// default job is a point of 3 replicas.
+#[test]
+fn the_example_sweep_and_default_job_are_valid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sw = rheodem::drive::sweep::Sweep::from_file(&root.join("examples/sweep.toml")).unwrap();
+    assert_eq!((sw.phi.len(), sw.gdot_star.len(), sw.replicas), (2, 3, 3));
+    let s = rheodem::config::suspension::Suspension::from_file(
+        &root.join("examples/default/suspension.toml"),
+    )
+    .unwrap();
+    assert_eq!(s.spec.replicas, 3);
 }

@@ -36,8 +36,11 @@ pub struct SuspensionSpec {
     pub friction: f64,
     /// Poisson ratio (ks = ν kn).
     pub poisson: f64,
-    /// Seed of the initial cloud.
+    /// Seed of the initial cloud (of the first replica; replica k uses seed + k).
     pub seed: u64,
+    /// Independent replicas of the point (runs that differ only in their seed), whose scatter
+    /// gives the error bars (docs/protocol.md, "Replicas").
+    pub replicas: usize,
 }
 
 /// The time-step constraints of a suspension, for its smallest sphere \[s\].
@@ -105,6 +108,9 @@ fn in_range(
     }
 }
 
+/// The most replicas a point may have.
+pub const MAX_REPLICAS: usize = 1000;
+
 /// The Stokes number up to which a suspension counts as overdamped ([`Suspension::warnings`]).
 pub const OVERDAMPED_STOKES: f64 = 0.1;
 
@@ -130,6 +136,7 @@ impl Suspension {
             "friction",
             "poisson",
             "seed",
+            "replicas",
         ])?;
         let n = s.i64_req("n")?;
         if !(2..=10_000_000).contains(&n) {
@@ -173,6 +180,14 @@ impl Suspension {
                 s.field("seed"),
                 seed.to_string(),
                 "must be >= 0",
+            ));
+        }
+        let replicas = s.i64_or("replicas", 1)?;
+        if !(1..=MAX_REPLICAS as i64).contains(&replicas) {
+            return Err(ConfigError::new(
+                s.field("replicas"),
+                replicas.to_string(),
+                format!("must be in 1..={MAX_REPLICAS}"),
             ));
         }
         s.finish()?;
@@ -285,6 +300,7 @@ impl Suspension {
                 friction,
                 poisson,
                 seed: seed as u64,
+                replicas: replicas as usize,
             },
             protocol: ProtocolSpec {
                 phi,
@@ -330,6 +346,14 @@ impl Suspension {
         } else {
             Vec::new()
         }
+    }
+
+    /// Replica `k` of the point (0-based): the same suspension with seed `seed + k`, run once.
+    pub fn replica(&self, k: usize) -> Suspension {
+        let mut r = self.clone();
+        r.spec.seed = self.spec.seed + k as u64;
+        r.spec.replicas = 1;
+        r
     }
 
     /// Density in the paper's units: ρ = St/γ̇* (a = 1, η₀ = 1).

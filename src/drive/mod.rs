@@ -10,4 +10,5 @@ pub mod point;
 pub mod protocol;
 pub mod run;
 pub mod stepping;
+pub mod summary;
 pub mod sweep;

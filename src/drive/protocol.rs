@@ -85,6 +85,29 @@ impl Controller {
         }
     }
 
+    /// The steps the whole protocol is expected to take from `sim`'s state (for a progress
+    /// bar): the compression closes the fraction `compression_gain` of the density gap per
+    /// step until it is below `switch_tolerance`, so it needs about
+    /// ln(gap / tolerance) / −ln(1 − gain) more steps; the shear needs strain / (γ̇ dt), dt
+    /// being the shear's (the coupled integrator's is strain_per_step / γ̇).
+    pub fn expected_steps(&self, sim: &Simulation) -> u64 {
+        let s = &self.spec;
+        let compression = match self.phase {
+            Phase::Compression => {
+                let phi_now = phi(&sim.cell, &sim.particles, self.eps);
+                let gap = (s.phi - phi_now).abs().max(s.switch_tolerance);
+                ((gap / s.switch_tolerance).ln() / -(1.0 - s.compression_gain).ln()).ceil()
+            }
+            Phase::Shear => 0.0,
+        };
+        let dt = match self.shear_integrator.unwrap_or(sim.integrator) {
+            Integrator::Coupled => sim.coupled.strain_per_step / s.gdot,
+            _ => sim.dt,
+        };
+        let shear = ((s.strain - self.strain).max(0.0) / (s.gdot * dt)).ceil();
+        sim.iter + (compression + shear) as u64
+    }
+
     fn compression_gradient(&self, phi_now: f64, dt: f64) -> Mat3 {
         let s = &self.spec;
         let next = phi_now + s.compression_gain * (s.phi - phi_now);
@@ -153,8 +176,8 @@ pub struct Sample {
     pub contacts: usize,
 }
 
-/// A steady-state estimate in a form for summary.json.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A steady-state estimate of one run (steady.json, and each replica's in summary.json).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
     /// Mean.
     pub mean: f64,
@@ -181,7 +204,7 @@ impl From<SteadyState> for Estimate {
 }
 
 /// The steady-state rheology of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SteadyRheology {
     /// Samples averaged.
     pub samples: usize,

@@ -40,6 +40,10 @@ pub struct RunOptions {
     pub resume: bool,
     /// Set to stop at the next step with a checkpoint (Ctrl-C).
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Draw the bar in this group of bars (one per replica of a point), labelled `label`.
+    pub bars: Option<indicatif::MultiProgress>,
+    /// The bar's label (e.g. `replica 2`).
+    pub label: String,
 }
 
 impl Default for RunOptions {
@@ -49,6 +53,8 @@ impl Default for RunOptions {
             checkpoint_seconds: 300.0,
             resume: false,
             interrupt: None,
+            bars: None,
+            label: String::new(),
         }
     }
 }
@@ -58,7 +64,9 @@ impl Default for RunOptions {
 pub struct RunReport {
     /// Steps run (in total, over resumes).
     pub steps: u64,
-    /// Wall time of this invocation's stepping \[s\].
+    /// The step this invocation started from (0, or the checkpoint's step on a resume).
+    pub resumed_from: u64,
+    /// Wall time of this invocation's stepping \[s\] (the steps from `resumed_from` on).
     pub wall_seconds: f64,
     /// Neighbour-list builds in this invocation.
     pub neighbor_builds: u64,
@@ -322,8 +330,10 @@ fn stability_hint(sim: &Simulation) -> String {
     let t_rot = crate::law::formulas::rotational_time(inertia, r, eta, sim.fluid.eps);
     // kn of two equal spheres of radius r: E r.
     let t_contact = (p.mass.get(b).copied().unwrap_or(0.0) / (sim.material.young * r)).sqrt();
+    // dt = 0.15 t_rot, as a suspension derives it, is within the limit (not 0.150… above it).
+    let above_limit = sim.dt / t_rot > STABLE_DT_OVER_T_ROT * (1.0 + 1e-9);
     match sim.integrator {
-        Integrator::Leapfrog if sim.dt / t_rot > STABLE_DT_OVER_T_ROT => format!(
+        Integrator::Leapfrog if above_limit => format!(
             "this is most likely the explicit integration above its stability limit: dt / t_rot = {:.3} \
              with t_rot = {t_rot:.4e} (rotational lubrication time of the smallest sphere); \
              dt <= {STABLE_DT_OVER_T_ROT} t_rot is stable for roll lubrication at small gaps (or use [run] \
@@ -439,8 +449,13 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         }),
         false => None,
     };
+    let resumed_from = sim.iter;
+    let expected = updaters
+        .controller
+        .as_ref()
+        .map_or(budget, |c| c.expected_steps(&sim).min(budget));
     let mut progress = Progress {
-        bar: progress_bar(opts.progress, budget, sim.iter),
+        bar: progress_bar(opts, expected, sim.iter),
         record_every: scene.run.record_every,
     };
     let n = sim.particles.len();
@@ -500,6 +515,7 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
     let interrupted = ended.how == End::Interrupted;
     let report = RunReport {
         steps: sim.iter,
+        resumed_from,
         wall_seconds: start.elapsed().as_secs_f64(),
         neighbor_builds: sim.neighbors.builds - builds_before,
         interactions: sim.interaction_count(),
@@ -562,21 +578,28 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
     Ok(report)
 }
 
-/// A progress bar of `len` steps at `pos`, drawn only when asked and on a terminal.
-fn progress_bar(shown: bool, len: u64, pos: u64) -> indicatif::ProgressBar {
-    if !(shown && std::io::stderr().is_terminal()) {
+/// A progress bar of `len` steps at `pos`, drawn only when asked and on a terminal; in
+/// `opts.bars` (one line per replica) when given.
+fn progress_bar(opts: &RunOptions, len: u64, pos: u64) -> indicatif::ProgressBar {
+    if !(opts.progress && std::io::stderr().is_terminal()) {
         return indicatif::ProgressBar::hidden();
     }
     let b = indicatif::ProgressBar::new(len);
     b.set_style(
         indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:30}] {pos}/{len} steps, {per_sec}, ETA {eta}",
+            "{prefix}{msg} [{bar:30}] {pos}/{len} steps, {per_sec}, ETA {eta}",
         )
         .expect("template")
         .progress_chars("=> "),
     );
+    if !opts.label.is_empty() {
+        b.set_prefix(format!("{}: ", opts.label));
+    }
     b.set_position(pos);
-    b
+    match &opts.bars {
+        Some(m) => m.add(b),
+        None => b,
+    }
 }
 
 /// Write pretty JSON atomically.

@@ -3,11 +3,15 @@
 //! skipped and interrupted ones resumed, and `flowcurves.csv` collected at the end. For clusters,
 //! a Slurm job-array script runs one point per array task in the same layout.
 //!
+//! Each point is `replicas` runs (default 3) that differ only in their seed, so that every
+//! point of `flowcurves.csv` has an error bar from the scatter between seeds.
+//!
 //! ```toml
 //! [sweep]
 //! phi = [0.55, 0.60]                                          # a list, or
 //! gdot_star = { from = 1e-4, to = 1e-2, count = 3, log = true }   # a range (log or linear)
 //! jobs = 2                                                    # parallel points (default: cores)
+//! replicas = 3                                                # runs per point (default 3)
 //! [suspension]          # the base point, without phi and gdot_star (docs/protocol.md)
 //! n = 250
 //! [protocol]            # optional, as in a suspension file
@@ -18,8 +22,12 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::config::reader::{parse_toml, TableReader};
-use crate::config::suspension::Suspension;
+use crate::config::suspension::{Suspension, MAX_REPLICAS};
+use crate::drive::summary::Summary;
 use crate::error::{ConfigError, Error};
+
+/// Replicas per point of a sweep unless `[sweep] replicas` says otherwise.
+pub const DEFAULT_SWEEP_REPLICAS: usize = 3;
 
 /// A parsed sweep.
 #[derive(Debug, Clone)]
@@ -30,6 +38,8 @@ pub struct Sweep {
     pub gdot_star: Vec<f64>,
     /// Parallel points.
     pub jobs: usize,
+    /// Runs per point (seeds seed, seed + 1, …).
+    pub replicas: usize,
     /// The base suspension file text without `phi`/`gdot_star` (re-emitted per point).
     base: toml::Table,
 }
@@ -115,7 +125,7 @@ impl Sweep {
             TableReader::new("", &root).allow_only(&["sweep", "suspension", "protocol", "law"])?;
         let mut s = r
             .table_req("sweep")?
-            .allow_only(&["phi", "gdot_star", "jobs"])?;
+            .allow_only(&["phi", "gdot_star", "jobs", "replicas"])?;
         let phi = axis(&mut s, "phi", 0.0, 0.95)?;
         let gdot_star = axis(&mut s, "gdot_star", 0.0, 1.0)?;
         let cores = std::thread::available_parallelism()
@@ -129,6 +139,14 @@ impl Sweep {
                 "must be in 1..=1024",
             ));
         }
+        let replicas = s.i64_or("replicas", DEFAULT_SWEEP_REPLICAS as i64)?;
+        if !(1..=MAX_REPLICAS as i64).contains(&replicas) {
+            return Err(ConfigError::new(
+                s.field("replicas"),
+                replicas.to_string(),
+                format!("must be in 1..={MAX_REPLICAS}"),
+            ));
+        }
         s.finish()?;
         let _ = r.table_req("suspension")?;
         let _ = r.table_opt("protocol")?;
@@ -137,12 +155,12 @@ impl Sweep {
         let mut base = root.clone();
         base.remove("sweep");
         if let Some(toml::Value::Table(t)) = base.get("suspension") {
-            for k in ["phi", "gdot_star"] {
+            for k in ["phi", "gdot_star", "replicas"] {
                 if t.contains_key(k) {
                     return Err(ConfigError::new(
                         format!("suspension.{k}"),
                         t[k].to_string(),
-                        "is set by [sweep]; remove it",
+                        format!("is set by [sweep] {k}; remove it"),
                     ));
                 }
             }
@@ -151,6 +169,7 @@ impl Sweep {
             phi,
             gdot_star,
             jobs: jobs as usize,
+            replicas: replicas as usize,
             base,
         };
         for (_, text) in sweep.points() {
@@ -180,6 +199,10 @@ impl Sweep {
                 if let Some(toml::Value::Table(s)) = t.get_mut("suspension") {
                     s.insert("phi".into(), toml::Value::Float(phi));
                     s.insert("gdot_star".into(), toml::Value::Float(g));
+                    s.insert(
+                        "replicas".into(),
+                        toml::Value::Integer(self.replicas as i64),
+                    );
                 }
                 out.push((format!("phi_{phi:.5}_gdot_{g:.4e}"), t.to_string()));
             }
@@ -241,9 +264,10 @@ pub fn run_sweep(
                     .arg("--out")
                     .arg(d)
                     .arg("--quiet");
-                // An unfinished point: continued from its checkpoint, else run again over
-                // whatever a killed run left (the sweep's own directory, no result in it).
-                if d.join("checkpoint.bin").exists() {
+                // An unfinished point: continued (its finished replicas kept, the others
+                // from their checkpoints), else run again over whatever a killed run left
+                // (the sweep's own directory, no result in it).
+                if started(d) {
                     cmd.arg("--resume");
                 } else {
                     cmd.arg("--force");
@@ -273,8 +297,17 @@ pub fn run_sweep(
     Ok((todo.len(), skipped, failed.into_inner().expect("lock")))
 }
 
-/// The columns of `flowcurves.csv`.
-pub const FLOWCURVE_COLUMNS: [&str; 14] = [
+/// Whether a point directory holds a run to continue: a checkpoint, or replica directories.
+fn started(d: &Path) -> bool {
+    d.join("checkpoint.bin").exists()
+        || std::fs::read_dir(d).is_ok_and(|mut e| {
+            e.any(|e| e.is_ok_and(|e| e.file_name().to_string_lossy().starts_with("replica_")))
+        })
+}
+
+/// The columns of `flowcurves.csv`: each `_sem` is the error bar of summary.json (the
+/// replicas' standard error when `n_replicas` ≥ 2, else one run's).
+pub const FLOWCURVE_COLUMNS: [&str; 17] = [
     "phi",
     "gdot_star",
     "eta_tau",
@@ -289,7 +322,34 @@ pub const FLOWCURVE_COLUMNS: [&str; 14] = [
     "z_sem",
     "phi_measured",
     "reliable",
+    "n_replicas",
+    "p_star_sem",
+    "j_sem",
 ];
+
+/// A flowcurves.csv row of a point's summary, in [`FLOWCURVE_COLUMNS`] order.
+fn flowcurve_row(s: &Summary) -> Vec<f64> {
+    let (m, e) = (|k: &str| s.get(k).mean, |k: &str| s.get(k).error);
+    vec![
+        s.phi(),
+        s.gdot_star(),
+        m("eta_tau"),
+        e("eta_tau"),
+        m("eta_p"),
+        e("eta_p"),
+        m("mu"),
+        e("mu"),
+        m("z"),
+        m("p_star"),
+        m("j"),
+        e("z"),
+        m("phi_measured"),
+        s.reliable() as u8 as f64,
+        s.replicas as f64,
+        e("p_star"),
+        e("j"),
+    ]
+}
 
 /// Gather every `*/summary.json` under `dir` into `dir/flowcurves.csv` (sorted by φ then γ̇*);
 /// returns the number of points (none: nothing is written).
@@ -301,21 +361,10 @@ pub fn collect(dir: &Path) -> Result<usize, Error> {
     })?;
     for e in entries.flatten() {
         let f = e.path().join("summary.json");
-        let Ok(text) = std::fs::read_to_string(&f) else {
+        if !f.exists() {
             continue;
-        };
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Csv {
-            path: f.display().to_string(),
-            message: format!("not a rheodem summary: {e}"),
-        })?;
-        let row: Vec<f64> = FLOWCURVE_COLUMNS
-            .iter()
-            .map(|k| match &v[*k] {
-                serde_json::Value::Bool(b) => *b as u8 as f64,
-                x => x.as_f64().unwrap_or(f64::NAN),
-            })
-            .collect();
-        rows.push(row);
+        }
+        rows.push(flowcurve_row(&Summary::read(&f)?));
     }
     rows.sort_by(|a, b| {
         (a[0], a[1])
@@ -361,7 +410,7 @@ pub fn slurm_script(dirs: &[PathBuf], rheodem: &Path) -> String {
          d=${{points[$SLURM_ARRAY_TASK_ID]}}\n\
          if [ -f \"$d/summary.json\" ]; then echo \"$d: done already\"; exit 0; fi\n\
          resume=(--force)\n\
-         if [ -f \"$d/checkpoint.bin\" ]; then resume=(--resume); fi\n\
+         if [ -f \"$d/checkpoint.bin\" ] || compgen -G \"$d/replica_*\" > /dev/null; then resume=(--resume); fi\n\
          export RAYON_NUM_THREADS=${{SLURM_CPUS_PER_TASK:-1}}\n\
          exec {bin:?} run \"$d/suspension.toml\" --out \"$d\" --quiet \"${{resume[@]}}\"\n",
         last = dirs.len().saturating_sub(1),

@@ -105,7 +105,10 @@ pub use observables::{
     add_tensor_series, add_tensors, after_strain, contact_number, contact_number_series, pressure,
     rheology, rheology_series, shear_stress, Rheology, RheologySeries,
 };
-pub use replicas::{combine_replicas, replica_spread, Combined, ErrorSource, ReplicaSpread};
+pub use replicas::{
+    combine_means, combine_replicas, replica_spread, t_factor_68, Combined, ErrorSource,
+    ReplicaSpread, ONE_SIGMA_COVERAGE,
+};
 
 /// Why a statistic could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

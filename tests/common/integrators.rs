@@ -51,9 +51,9 @@ pub fn point_run(point: &str, seed: u64, integrator: &str) -> PointRun {
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let mut v = BTreeMap::new();
     for q in QUANTITIES {
-        v.insert(q, json[q].as_f64().unwrap());
+        v.insert(q, json["results"][q]["mean"].as_f64().unwrap());
     }
-    (v, json["derived"]["steps"].as_u64().unwrap())
+    (v, json["runs"][0]["derived"]["steps"].as_u64().unwrap())
 }
 
 /// The leapfrog rows of `runs.csv`, by point and seed.
