@@ -9,7 +9,7 @@ For each point and integrator the replicas (seeds) give a mean and a replica sta
 the leapfrog in units of the combined replica standard error sqrt(se_a^2 + se_b^2). With
 --leapfrog, the leapfrog rows come from that runs.csv (e.g. the committed
 reference/rheology/integrators/runs.csv) instead of OUTDIR. Single-run autocorrelation SEMs are listed too:
-they underestimate the scatter between replicas (shared/design/yade-facts.md), which is why the
+they underestimate the scatter between replicas (docs/protocol.md, "Error bars"), which is why the
 comparison uses replicas.
 """
 import csv

@@ -24,8 +24,8 @@ The two lattice scenes (build_lattice()) start most pairs inside the roughness l
 from, un - d(un)/dt * dt (check_back_gaps()), since initial velocities could make it negative.
 
 Time step: dt = DT_FACTOR * t_rot with t_rot = I_min / (1.5*pi*eta*r_min^3*ln(1/(2*eps))), the
-explicit-rotation limit measured in /work/shared/design/yade-facts.md (0.15 t_rot was stable
-everywhere in the paper's scenes).
+explicit-rotation limit measured on Debian's YADE 2023.02a (0.15 t_rot was stable everywhere
+in the paper's scenes, 0.3 t_rot blew up at phi = 0.64).
 """
 import argparse
 import math

@@ -11,7 +11,10 @@ use rheodem::error::Error;
 #[command(
     name = "rheodem",
     version,
-    about = "Rheology of dense suspensions of soft spheres, YADE-compatible"
+    about = "Rheology of dense suspensions of soft spheres, YADE-compatible",
+    after_help = "--out/-o names a directory for the commands that write several files (run, \
+                  sweep, prepare, pack, chart, bench), the file itself for pair, and a path \
+                  without extension for plot (OUT.png and OUT.svg)."
 )]
 struct Cli {
     /// Threads of the parallel loops, given before the command (default: RAYON_NUM_THREADS if
@@ -29,7 +32,7 @@ enum Command {
         /// The case file (TOML).
         case: PathBuf,
         /// Output CSV.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
     },
     /// Run a scene file (docs/scene-format.md) or a suspension file (docs/protocol.md: the
@@ -38,7 +41,7 @@ enum Command {
         /// The scene or suspension file (TOML).
         scene: PathBuf,
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Continue from OUT/checkpoint.bin.
         #[arg(long, conflicts_with = "force")]
@@ -64,7 +67,7 @@ enum Command {
         /// The sweep file (TOML).
         sweep: PathBuf,
         /// Output directory (default: next to the sweep file, named after it).
-        #[arg(long)]
+        #[arg(short, long)]
         out: Option<PathBuf>,
         /// Only lay out the points and write OUT/sweep.slurm (one point per array task).
         #[arg(long)]
@@ -81,7 +84,7 @@ enum Command {
         /// The suspension file.
         suspension: PathBuf,
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
     },
     /// Write a dense random packing and a scene with the paper's parameters (a = 1, E = 1,
@@ -121,7 +124,7 @@ enum Command {
         #[arg(long, default_value_t = 10)]
         record_every: u64,
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
     },
     /// Compare a result CSV with a reference CSV, column by column; exit 1 when any is out of

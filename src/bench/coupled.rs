@@ -75,7 +75,7 @@ pub struct CoupledArgs {
     #[arg(long)]
     pub cg_tol: Option<f64>,
     /// Output directory (OUT/coupled.csv).
-    #[arg(long, default_value = "out/bench_coupled")]
+    #[arg(short, long, default_value = "out/bench_coupled")]
     pub out: PathBuf,
 }
 

@@ -84,7 +84,7 @@ pub struct TermsArgs {
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
     /// Output directory.
-    #[arg(long)]
+    #[arg(short, long)]
     pub out: PathBuf,
 }
 
