@@ -14,6 +14,7 @@ use super::plots;
 use super::report;
 use super::scaling::{self, ScalingOptions, ScalingParams};
 use super::sgr::{self, SgrOptions, SgrParams};
+use crate::figure::FigureOptions;
 
 /// `rheodem fit …`
 #[derive(Debug, Args)]
@@ -128,12 +129,15 @@ pub struct PlotArgs {
     /// Which figure.
     #[command(subcommand)]
     pub what: PlotCommand,
+    /// Figure formats and size.
+    #[command(flatten)]
+    pub figure: FigureOptions,
 }
 
-/// Which figure. Each writes OUT.png and OUT.svg.
+/// Which figure. Each writes OUT.png and OUT.svg (`--format` for others).
 #[derive(Debug, Subcommand)]
 pub enum PlotCommand {
-    /// η_τ and η_p against φ per γ̇*, with the rigid-suspension models (Fig. 1).
+    /// η_τ and η_p against φ per γ̇*, with the Boyer et al. 2011 model (Fig. 1).
     Viscosity {
         /// flowcurves.csv
         file: PathBuf,
@@ -143,8 +147,12 @@ pub enum PlotCommand {
         /// Jamming point of the models and of the vertical line.
         #[arg(long, default_value_t = PHI_C_FIGURES)]
         phi_c: f64,
+        /// Also draw the Chèvremont-type form μ = μc + aJ^½ + J, φ = φc/(1 + bJ^½), whose
+        /// constants are this crate's reading, not checked against the 2019 article.
+        #[arg(long)]
+        chevremont: bool,
     },
-    /// μ against φ per γ̇*, with the rigid-suspension models (Fig. 2).
+    /// μ against φ per γ̇*, with the Boyer et al. 2011 model (Fig. 2).
     Friction {
         /// flowcurves.csv
         file: PathBuf,
@@ -154,6 +162,10 @@ pub enum PlotCommand {
         /// Jamming point of the models and of the vertical line.
         #[arg(long, default_value_t = PHI_C_FIGURES)]
         phi_c: f64,
+        /// Also draw the Chèvremont-type form μ = μc + aJ^½ + J, φ = φc/(1 + bJ^½), whose
+        /// constants are this crate's reading, not checked against the 2019 article.
+        #[arg(long)]
+        chevremont: bool,
     },
     /// Scaling collapse of p* and τ* without corrections (Figs. 3 and 4).
     Collapse {
@@ -376,13 +388,20 @@ fn sgr_params(file: &FlowCurves, from: Option<&Path>, phi_c0: f64) -> Result<Sgr
 
 /// Run `rheodem plot …`; prints the files written.
 pub fn run_plot(args: PlotArgs) -> Result<()> {
+    let fig = &args.figure;
     let written = match args.what {
-        PlotCommand::Viscosity { file, out, phi_c } => {
-            plots::viscosity(&FlowCurves::read(&file)?, phi_c, &out)?
-        }
-        PlotCommand::Friction { file, out, phi_c } => {
-            plots::friction(&FlowCurves::read(&file)?, phi_c, &out)?
-        }
+        PlotCommand::Viscosity {
+            file,
+            out,
+            phi_c,
+            chevremont,
+        } => plots::viscosity(&FlowCurves::read(&file)?, phi_c, chevremont, &out, fig)?,
+        PlotCommand::Friction {
+            file,
+            out,
+            phi_c,
+            chevremont,
+        } => plots::friction(&FlowCurves::read(&file)?, phi_c, chevremont, &out, fig)?,
         PlotCommand::Collapse {
             file,
             out,
@@ -392,7 +411,7 @@ pub fn run_plot(args: PlotArgs) -> Result<()> {
         } => {
             let curves = FlowCurves::read(&file)?;
             let (p, x_range) = scaling_params(&curves, scaling.as_deref())?;
-            plots::collapse(&curves, &p, x_range, corrected, &title, &out)?
+            plots::collapse(&curves, &p, (x_range, corrected), &title, &out, fig)?
         }
         PlotCommand::Exponents {
             files,
@@ -409,7 +428,7 @@ pub fn run_plot(args: PlotArgs) -> Result<()> {
                     .unwrap_or_default();
                 sets.push((name, exponents::exponent_map(&c, window)?));
             }
-            plots::exponent_maps(&sets, phi_c, &out)?
+            plots::exponent_maps(&sets, phi_c, &out, fig)?
         }
         PlotCommand::SgrCollapse {
             file,
@@ -419,7 +438,7 @@ pub fn run_plot(args: PlotArgs) -> Result<()> {
         } => {
             let curves = FlowCurves::read(&file)?;
             let p = sgr_params(&curves, sgr.as_deref(), phi_c0)?;
-            plots::sgr_collapse(&curves, &p, &out)?
+            plots::sgr_collapse(&curves, &p, &out, fig)?
         }
         PlotCommand::SgrPredict {
             file,
@@ -429,7 +448,7 @@ pub fn run_plot(args: PlotArgs) -> Result<()> {
         } => {
             let curves = FlowCurves::read(&file)?;
             let p = sgr_params(&curves, sgr.as_deref(), phi_c0)?;
-            plots::sgr_predictions(&curves, &p, &out)?
+            plots::sgr_predictions(&curves, &p, &out, fig)?
         }
         PlotCommand::Scan { file, out, range } => {
             let curves = FlowCurves::read(&file)?;
@@ -438,7 +457,7 @@ pub fn run_plot(args: PlotArgs) -> Result<()> {
                 jackknife_blocks: Some(0),
                 ..Default::default()
             };
-            plots::scan(&scaling::scan(&curves, &opts)?, &out)?
+            plots::scan(&scaling::scan(&curves, &opts)?, &out, fig)?
         }
     };
     for w in written {

@@ -13,6 +13,7 @@ use super::pair::stability::{self, StabilityOptions};
 use super::pair::work_precision::{self, WorkPrecisionOptions};
 use crate::analysis::AnalysisError;
 use crate::error::Error;
+use crate::figure::FigureOptions;
 
 /// `rheodem chart …`
 #[derive(Debug, Args)]
@@ -20,6 +21,9 @@ pub struct ChartArgs {
     /// Which chart.
     #[command(subcommand)]
     pub what: ChartCommand,
+    /// Figure formats and size.
+    #[command(flatten)]
+    pub figure: FigureOptions,
 }
 
 /// Which chart.
@@ -151,6 +155,7 @@ fn parse_methods(ids: &[String]) -> Result<Vec<EngineMethod>, Error> {
 
 /// Run a chart command, print what was written and the headline numbers.
 pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
+    let fig = &args.figure;
     match args.what {
         ChartCommand::WorkPrecision {
             out,
@@ -186,7 +191,7 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
             }
             let susp = many_body::suspension(suspension.as_deref())?;
             let res = many_body::run(&susp, &opts, &|line| eprintln!("{line}"))?;
-            for f in many_body::write(&res, &out)? {
+            for f in many_body::write(&res, &out, fig)? {
                 println!("wrote {}", f.display());
             }
             for line in many_body::summary(&res) {
@@ -209,7 +214,7 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
             }
             let motions = work_precision::canonical_motions();
             let points = work_precision::run(&motions, &opts)?;
-            let files = work_precision::write(&points, &motions, &opts, &out)?;
+            let files = work_precision::write(&points, &motions, &opts, &out, fig)?;
             for f in &files {
                 println!("wrote {}", f.display());
             }
@@ -238,7 +243,7 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
             };
             opts.speeds = speeds;
             let points = stability::run(&opts)?;
-            let files = stability::write(&points, &out)?;
+            let files = stability::write(&points, &out, fig)?;
             for f in &files {
                 println!("wrote {}", f.display());
             }
@@ -298,7 +303,7 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
                 opts.n = n;
             }
             let points = engine_stability::run(&opts, &|line| eprintln!("{line}"))?;
-            for f in engine_stability::write(&points, &opts, &out)? {
+            for f in engine_stability::write(&points, &opts, &out, fig)? {
                 println!("wrote {}", f.display());
             }
             for line in engine_stability::summary(&points) {
@@ -333,7 +338,7 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
             }
             let susp = max_dist::suspension(suspension.as_deref(), quick)?;
             let res = max_dist::run(&susp, &opts, &|line| eprintln!("{line}"))?;
-            for f in max_dist::write(&res, &out)? {
+            for f in max_dist::write(&res, &out, fig)? {
                 println!("wrote {}", f.display());
             }
             for line in max_dist::summary(&res) {

@@ -10,7 +10,7 @@ fn collapse_panel<DB: DrawingBackend>(
     f_range: Option<(f64, f64)>,
     q: Quantity,
     corrected: bool,
-    (caption, legend): (&str, bool),
+    caption: &str,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
@@ -23,6 +23,12 @@ where
         Quantity::Tau => pt.eta_tau * pt.gdot_star,
         Quantity::P => pt.eta_p * pt.gdot_star,
     };
+    // σ of τ* = η_τγ̇* and p* = η_pγ̇*; the scaling and the correction are exact.
+    let raw_sem = |pt: &FlowPoint| match q {
+        Quantity::Tau => pt.eta_tau_sem * pt.gdot_star,
+        Quantity::P => pt.eta_p_sem * pt.gdot_star,
+    };
+    let scaled_sem = |pt: &FlowPoint| raw_sem(pt) / pt.gdot_star.powf(p.y_over_znu);
     let scaled = |pt: &FlowPoint| {
         let g = pt.gdot_star;
         let x = p.x(pt.phi, g);
@@ -37,37 +43,44 @@ where
     let xr = lin_range(all.iter().map(|v| v.0));
     let yr = log_range(all.iter().map(|v| v.1));
     let y_desc = if corrected {
-        format!("[{name} − γ˙*^(y/zν+ω/z) g(x)] / γ˙*^(y/zν)")
+        format!("[{name} − γ̇*^{{y/zν+ω/z}} g(x)] / γ̇*^{{y/zν}}")
     } else {
-        format!("{name} / γ˙*^(y/zν)")
+        format!("{name} / γ̇*^{{y/zν}}")
     };
+    let ticks = LogTicks::new(&yr);
     let mut chart = ChartBuilder::on(area)
-        .caption(caption, (FONT, 26))
+        .caption(caption, (FONT, 24))
         .margin(15)
-        .x_label_area_size(55)
-        .y_label_area_size(85)
+        .x_label_area_size(60)
+        .y_label_area_size(95)
         .build_cartesian_2d(xr.clone(), yr.clone().log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("x = (φ − φc) / γ˙*^(1/zν)")
-        .y_desc(y_desc)
         .label_style((FONT, 18))
-        .axis_desc_style((FONT, 22))
-        .y_label_formatter(&|v| sci(*v))
+        .y_label_formatter(&|v| ticks.label(*v))
         .light_line_style(WHITE)
         .draw()?;
+    axis_titles(
+        area,
+        chart.plotting_area(),
+        ("x = (φ − φ_{c}) / γ̇*^{1/zν}", &y_desc),
+        22.0,
+        (45, 78),
+    )?;
     let n = groups.len();
-    for (k, (g, pts)) in groups.iter().enumerate() {
+    for (k, (_, pts)) in groups.iter().enumerate() {
         let col = rate_color(k, n);
-        chart
-            .draw_series(
-                pts.iter()
-                    .map(scaled)
-                    .filter(|v| v.1 > 0.0)
-                    .map(|v| Circle::new(v, 4, col.filled())),
-            )?
-            .label(rate_label(*g))
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
+        let shown: Vec<&FlowPoint> = pts.iter().filter(|pt| scaled(pt).1 > 0.0).collect();
+        chart.draw_series(
+            shown
+                .iter()
+                .filter_map(|pt| y_bar(scaled(pt), scaled_sem(pt), yr.start, col)),
+        )?;
+        chart.draw_series(
+            shown
+                .iter()
+                .map(|pt| Circle::new(scaled(pt), 4, col.filled())),
+        )?;
     }
     // f(x) only where it was fitted: an exp-polynomial diverges outside.
     let (f0, f1) = f_range.map_or((xr.start, xr.end), |(a, b)| {
@@ -78,28 +91,13 @@ where
         .map(|x| (x, p.f(q, x)))
         .filter(|v| v.1 > yr.start && v.1 < yr.end)
         .collect();
-    chart
-        .draw_series(LineSeries::new(curve, BLACK.stroke_width(2)))?
-        .label("fitted f(x)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.stroke_width(2)));
-    chart
-        .draw_series(DashedLineSeries::new(
-            vec![(0.0, yr.start), (0.0, yr.end)],
-            6,
-            6,
-            PHI_C_GREEN.stroke_width(2),
-        ))?
-        .label("x = 0 (φ = φc)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], PHI_C_GREEN.stroke_width(2)));
-    if legend {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 15))
-            .draw()?;
-    }
+    chart.draw_series(LineSeries::new(curve, BLACK.stroke_width(2)))?;
+    chart.draw_series(DashedLineSeries::new(
+        vec![(0.0, yr.start), (0.0, yr.end)],
+        6,
+        6,
+        PHI_C_GREEN.stroke_width(2),
+    ))?;
     // Inset: the unscaled flow curves, 𝒫 against γ̇* per φ.
     let (w, h) = area.dim_in_pixel();
     let inset = area.margin(h as i32 * 52 / 100, 80, w as i32 * 58 / 100, 30);
@@ -107,23 +105,23 @@ where
     let phis = distinct(c.points.iter().map(|p| p.phi));
     let gr = log_range(c.points.iter().map(|p| p.gdot_star));
     let vr = log_range(c.points.iter().map(raw));
+    let (gt, vt) = (LogTicks::new(&gr), LogTicks::new(&vr));
+    let v_floor = vr.start;
     let mut ic = ChartBuilder::on(&inset)
         .caption("unscaled; colour φ: low green → high magenta", (FONT, 14))
         .margin(4)
-        .x_label_area_size(34)
-        .y_label_area_size(62)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
         .build_cartesian_2d(gr.log_scale(), vr.log_scale())?;
     ic.configure_mesh()
-        .x_desc("γ˙*")
-        .y_desc(name)
         .label_style((FONT, 13))
-        .axis_desc_style((FONT, 15))
-        .x_label_formatter(&|v| sci(*v))
-        .y_label_formatter(&|v| sci(*v))
+        .x_label_formatter(&|v| gt.label(*v))
+        .y_label_formatter(&|v| vt.label(*v))
         .x_labels(4)
         .y_labels(4)
         .light_line_style(WHITE)
         .draw()?;
+    axis_titles(&inset, ic.plotting_area(), ("γ̇*", name), 15.0, (30, 44))?;
     let nphi = phis.len();
     for (k, phi) in phis.iter().enumerate() {
         let mut pts: Vec<(f64, f64)> = c
@@ -140,6 +138,12 @@ where
         };
         let col = r_color(1.0 - t);
         ic.draw_series(LineSeries::new(pts, col.stroke_width(2)))?;
+        ic.draw_series(
+            c.points
+                .iter()
+                .filter(|p| (p.phi - phi).abs() <= 1e-12)
+                .filter_map(|p| y_bar((p.gdot_star, raw(p)), raw_sem(p), v_floor, col)),
+        )?;
     }
     Ok(())
 }
@@ -160,11 +164,8 @@ where
     } else {
         root.titled(title, (FONT, 28))?
     };
-    let panels = root.split_evenly((1, 2));
-    let note = format!(
-        "φc = {:.4}, y/zν = {:.3}, 1/zν = {:.3}",
-        p.phi_c, p.y_over_znu, p.one_over_znu
-    );
+    let (main, side) = with_legend_strip(&root);
+    let panels = main.split_evenly((1, 2));
     collapse_panel(
         &panels[0],
         c,
@@ -172,7 +173,7 @@ where
         f_range,
         Quantity::P,
         corrected,
-        (&format!("(a) pressure   [{note}]"), true),
+        "(a) pressure",
     )?;
     collapse_panel(
         &panels[1],
@@ -181,25 +182,36 @@ where
         f_range,
         Quantity::Tau,
         corrected,
-        ("(b) shear stress", false),
+        "(b) shear stress",
     )?;
+    let mut entries = rate_entries(&by_rate(c));
+    entries.push((Mark::Line(BLACK), "fitted f(x)".into()));
+    entries.push((Mark::Dashed(PHI_C_GREEN), "x = 0 (φ = φ_{c})".into()));
+    let y = legend(&side, (6, 60), Some("data ± 1 SEM"), &entries, 16.0)?;
+    let fit = [
+        (Mark::Blank, format!("φ_{{c}} = {:.4}", p.phi_c)),
+        (Mark::Blank, format!("y/zν = {:.3}", p.y_over_znu)),
+        (Mark::Blank, format!("1/zν = {:.3}", p.one_over_znu)),
+    ];
+    legend(&side, (6, y + 12), Some("fit"), &fit, 16.0)?;
     Ok(())
 }
 
-/// Figs. 3 and 4: the scaling collapse of p* and τ*, without (default) or with the fitted
-/// corrections removed, the fitted f(x) over `f_range` (the x range it was fitted on), and an
-/// inset of the unscaled flow curves.
+/// Figs. 3 and 4: the scaling collapse of p* and τ* with their SEMs, without (default) or with
+/// the fitted corrections removed, the fitted f(x) over `f_range` (the x range it was fitted
+/// on), and an inset of the unscaled flow curves.
 pub fn collapse(
     c: &FlowCurves,
     p: &ScalingParams,
-    f_range: Option<(f64, f64)>,
-    corrected: bool,
+    (f_range, corrected): (Option<(f64, f64)>, bool),
     title: &str,
     out: &Path,
+    fig: &FigureOptions,
 ) -> Result<Vec<PathBuf>> {
     Ok(render!(
         out,
-        (1700, 780),
+        (1900, 780),
+        fig,
         draw_collapse(c, p, f_range, corrected, title)
     )?)
 }
@@ -208,24 +220,30 @@ fn draw_scan<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[ScanRow]
 where
     DB::ErrorType: 'static,
 {
-    let panels = root.split_evenly((1, 2));
+    let (main, side) = with_legend_strip(root);
+    let panels = main.split_evenly((1, 2));
     let xr = log_range(rows.iter().map(|r| r.gdot_max));
+    let xt = LogTicks::new(&xr);
     let yr = lin_range(rows.iter().map(|r| r.chi2_dof).chain([0.0, 1.0]));
     let mut chart = ChartBuilder::on(&panels[0])
-        .caption("(a) χ²/DOF against γ˙*_max", (FONT, 24))
+        .caption("(a) goodness of fit", (FONT, 24))
         .margin(15)
-        .x_label_area_size(55)
-        .y_label_area_size(80)
+        .x_label_area_size(60)
+        .y_label_area_size(85)
         .build_cartesian_2d(xr.clone().log_scale(), yr)?;
     chart
         .configure_mesh()
-        .x_desc("γ˙*_max")
-        .y_desc("χ²/DOF")
         .label_style((FONT, 18))
-        .axis_desc_style((FONT, 22))
-        .x_label_formatter(&|v| sci(*v))
+        .x_label_formatter(&|v| xt.label(*v))
         .y_label_formatter(&|v| format!("{v:.2}"))
         .draw()?;
+    axis_titles(
+        &panels[0],
+        chart.plotting_area(),
+        ("γ̇*_{max}", "χ²/DOF"),
+        22.0,
+        (45, 70),
+    )?;
     let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.gdot_max, r.chi2_dof)).collect();
     chart.draw_series(DashedLineSeries::new(
         vec![(xr.start, 1.0), (xr.end, 1.0)],
@@ -240,42 +258,53 @@ where
             .flat_map(|r| [r.values[1], r.values[2], r.values[3]]),
     );
     let mut chart = ChartBuilder::on(&panels[1])
-        .caption("(b) exponents against γ˙*_max", (FONT, 24))
+        .caption("(b) exponents", (FONT, 24))
         .margin(15)
-        .x_label_area_size(55)
-        .y_label_area_size(80)
+        .x_label_area_size(60)
+        .y_label_area_size(85)
         .build_cartesian_2d(xr.log_scale(), yr2)?;
     chart
         .configure_mesh()
-        .x_desc("γ˙*_max")
-        .y_desc("exponent")
         .light_line_style(WHITE)
         .label_style((FONT, 18))
-        .axis_desc_style((FONT, 22))
-        .x_label_formatter(&|v| sci(*v))
+        .x_label_formatter(&|v| xt.label(*v))
         .draw()?;
-    for (k, name, col) in [(1, "y/zν", RED), (2, "1/zν", BLUE), (3, "ω/z", PHI_C_GREEN)] {
+    axis_titles(
+        &panels[1],
+        chart.plotting_area(),
+        ("γ̇*_{max}", "exponent"),
+        22.0,
+        (45, 70),
+    )?;
+    let series = [(1, "y/zν", RED), (2, "1/zν", BLUE), (3, "ω/z", PHI_C_GREEN)];
+    for (k, _, col) in series {
         let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.gdot_max, r.values[k])).collect();
-        chart
-            .draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(2)));
+        chart.draw_series(LineSeries::new(pts.clone(), col.stroke_width(2)))?;
         chart.draw_series(pts.iter().map(|&v| Circle::new(v, 5, col.filled())))?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 18))
-        .draw()?;
+    let mut entries = vec![
+        (Mark::Dot(BLACK), "χ²/DOF".to_string()),
+        (Mark::Dashed(PHI_C_GREEN), "χ²/DOF = 1".to_string()),
+    ];
+    entries.extend(
+        series
+            .iter()
+            .map(|&(_, n, c)| (Mark::Dot(c), n.to_string())),
+    );
+    let y = legend(&side, (6, 60), None, &entries, 16.0)?;
+    let notes = [
+        (Mark::Blank, "each point: one fit".to_string()),
+        (Mark::Blank, "without jackknife".to_string()),
+        (Mark::Blank, "(no error bars)".to_string()),
+    ];
+    legend(&side, (6, y + 12), None, &notes, 16.0)?;
     Ok(())
 }
 
 /// χ²/DOF and the exponents of the critical-scaling fit against γ̇*_max.
-pub fn scan(rows: &[ScanRow], out: &Path) -> Result<Vec<PathBuf>> {
+pub fn scan(rows: &[ScanRow], out: &Path, fig: &FigureOptions) -> Result<Vec<PathBuf>> {
     if rows.is_empty() {
         return Err(AnalysisError::Degenerate("scan plot: no rows".into()));
     }
-    Ok(render!(out, (1600, 700), draw_scan(rows))?)
+    Ok(render!(out, (1800, 700), fig, draw_scan(rows))?)
 }

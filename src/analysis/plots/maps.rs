@@ -32,11 +32,12 @@ where
     };
     let xe = edges(&phis, false);
     let ye = edges(&rates, true);
+    let ticks = LogTicks::new(&(ye[0]..ye[ye.len() - 1]));
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FONT, 24))
         .margin(12)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
+        .x_label_area_size(55)
+        .y_label_area_size(85)
         .build_cartesian_2d(
             xe[0]..xe[xe.len() - 1],
             (ye[0]..ye[ye.len() - 1]).log_scale(),
@@ -44,13 +45,11 @@ where
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_desc("φ")
-        .y_desc("γ˙*")
         .label_style((FONT, 17))
-        .axis_desc_style((FONT, 22))
-        .y_label_formatter(&|v| sci(*v))
+        .y_label_formatter(&|v| ticks.label(*v))
         .x_label_formatter(&|v| format!("{v:.3}"))
         .draw()?;
+    axis_titles(area, chart.plotting_area(), ("φ", "γ̇*"), 22.0, (42, 70))?;
     let idx = |v: &[f64], x: f64| {
         v.iter()
             .position(|y| (y - x).abs() <= 1e-12 * x.abs().max(1e-300))
@@ -124,14 +123,14 @@ where
             pts,
             true,
             phi_c,
-            &format!("({la}) R_τ, {name}"),
+            &format!("({la}) R of τ*, {name}"),
         )?;
         map_panel(
             &panels[2 * k + 1],
             pts,
             false,
             phi_c,
-            &format!("({lb}) R_p, {name}"),
+            &format!("({lb}) R of p*, {name}"),
         )?;
     }
     // Colour bar.
@@ -172,10 +171,11 @@ pub fn exponent_maps(
     sets: &[(String, Vec<ExponentPoint>)],
     phi_c: f64,
     out: &Path,
+    fig: &FigureOptions,
 ) -> Result<Vec<PathBuf>> {
     if sets.is_empty() || sets.iter().any(|s| s.1.is_empty()) {
         return Err(AnalysisError::Degenerate("exponent maps: no data".into()));
     }
     let h = 620 * sets.len() as u32;
-    Ok(render!(out, (1600, h), draw_maps(sets, phi_c))?)
+    Ok(render!(out, (1600, h), fig, draw_maps(sets, phi_c))?)
 }

@@ -11,7 +11,9 @@
 //! | [`scan`] | χ²/DOF and exponents against γ̇*_max (Sec. V) |
 //!
 //! Colours follow the paper: γ̇* from yellow (slow) to blue (fast); R from magenta (0, yield
-//! stress) through white (0.5) to green (1, Newtonian).
+//! stress) through white (0.5) to green (1, Newtonian). Every data point carries its ±1 SEM bar
+//! (from the `*_sem` columns, propagated linearly to derived quantities); where a bar is shorter
+//! than the marker it is hidden by it. Legends stand in a strip beside the panels.
 
 use std::error::Error as StdError;
 use std::ops::Range;
@@ -39,7 +41,9 @@ pub use maps::exponent_maps;
 pub use rigid::{friction, viscosity};
 pub use sgr::{sgr_collapse, sgr_predictions};
 
-use crate::figure::{render, sci, FONT};
+use crate::figure::{
+    axis_titles, legend, render, sci_sup, x_bar, y_bar, FigureOptions, LogTicks, Mark, FONT,
+};
 
 fn lerp_stops(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
@@ -140,7 +144,38 @@ fn by_rate(c: &FlowCurves) -> Vec<(f64, Vec<FlowPoint>)> {
 }
 
 fn rate_label(g: f64) -> String {
-    format!("γ˙* = {}", sci(g))
+    format!("γ̇* = {}", sci_sup(g))
+}
+
+/// The width in pixels of the legend strip beside the panels.
+const LEGEND_W: u32 = 270;
+
+/// The panels' area and the legend strip to its right.
+fn with_legend_strip<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+    let (w, _) = root.dim_in_pixel();
+    root.split_horizontally(w.saturating_sub(LEGEND_W))
+}
+
+/// One legend entry per rate: its colour, a point with its error bar.
+fn rate_entries(groups: &[(f64, Vec<FlowPoint>)]) -> Vec<(Mark, String)> {
+    let n = groups.len();
+    groups
+        .iter()
+        .enumerate()
+        .map(|(k, (g, _))| (Mark::DotBar(rate_color(k, n)), rate_label(*g)))
+        .collect()
+}
+
+/// The SEM of p* = η_p γ̇*.
+fn p_star_sem(p: &FlowPoint) -> f64 {
+    p.eta_p_sem * p.gdot_star
+}
+
+/// The SEM of J = γ̇*/p* = 1/η_p: σ_J = J σ_p*/p*.
+fn j_sem(p: &FlowPoint) -> f64 {
+    p.j * p_star_sem(p) / p.p_star
 }
 
 /// Model curves below φc on a fine grid.
@@ -162,6 +197,30 @@ fn model_curve(
 mod tests {
     use super::*;
 
+    fn point(eta_p: f64, eta_p_sem: f64, gdot_star: f64) -> FlowPoint {
+        FlowPoint {
+            phi: 0.6,
+            gdot_star,
+            eta_tau: 1.0,
+            eta_tau_sem: 0.0,
+            eta_p,
+            eta_p_sem,
+            mu: 1.0 / eta_p,
+            mu_sem: 0.0,
+            z: f64::NAN,
+            p_star: eta_p * gdot_star,
+            j: 1.0 / eta_p,
+        }
+    }
+
+    #[test]
+    fn derived_errors_propagate_linearly() {
+        let p = point(200.0, 4.0, 1e-5);
+        assert!((p_star_sem(&p) - 4e-5).abs() < 1e-18);
+        // J = 1/η_p: σ_J/J = σ_p/η_p = 2 %.
+        assert!((j_sem(&p) - 0.02 * p.j).abs() < 1e-15);
+    }
+
     #[test]
     fn colour_maps_hit_their_stops() {
         assert_eq!(r_color(0.0), RGBColor(142, 1, 82));
@@ -169,7 +228,6 @@ mod tests {
         assert_eq!(r_color(1.0), RGBColor(39, 100, 25));
         assert_eq!(r_color(7.0), RGBColor(39, 100, 25));
         assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
-        assert_eq!(sci(1e-9), "1e-9");
-        assert_eq!(sci(3.1622776e-6), "3.2e-6");
+        assert_eq!(rate_label(3.1622776e-6), "γ̇* = 3.2×10⁻⁶");
     }
 }

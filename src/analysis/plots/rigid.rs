@@ -1,147 +1,191 @@
 //! Figs. 1 and 2: the viscosities and the friction coefficient against φ per γ̇*, with the
-//! rigid-suspension models and the φc line.
+//! rigid-suspension model of Boyer et al. (2011) and the φc line.
 
 use super::*;
 
-/// One panel of a per-rate quantity against φ, log y, with the two models and the φc line.
+/// A per-rate quantity and its SEM at a state point.
+type Getter = fn(&FlowPoint) -> (f64, f64);
+
+/// A rigid-suspension model's value at φ, `None` where it has none.
+type ModelOf = fn(&dyn RigidModel, f64) -> Option<f64>;
+
+/// What the rigid-suspension panels draw beside the data.
+#[derive(Debug, Clone, Copy)]
+struct Models {
+    /// The jamming point of the models and of the vertical line.
+    phi_c: f64,
+    /// Also the Chèvremont-type form, whose constants are this crate's unverified reading.
+    chevremont: bool,
+}
+
+/// The Chèvremont-type curve's legend, two rows: what it is, not a citation.
+const CHEVREMONT_LABEL: [&str; 2] = ["Chèvremont-type form", "(constants unverified)"];
+
+/// One panel of a per-rate quantity against φ, log y, with its error bars, the models and the
+/// φc line.
 fn phi_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
-    phi_c: f64,
+    models: Models,
     (caption, y_desc): (&str, &str),
-    get: impl Fn(&FlowPoint) -> f64,
-    model: impl Fn(&dyn RigidModel, f64) -> Option<f64> + Copy,
-    legend: Option<SeriesLabelPosition>,
+    get: Getter,
+    model: ModelOf,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
 {
+    let phi_c = models.phi_c;
     let groups = by_rate(c);
     let xr = lin_range(c.points.iter().map(|p| p.phi));
-    let yr = log_range(c.points.iter().map(&get));
+    let yr = log_range(c.points.iter().map(|p| get(p).0));
+    let ticks = LogTicks::new(&yr);
     let mut chart = ChartBuilder::on(area)
         .caption(caption, (FONT, 26))
         .margin(15)
-        .x_label_area_size(55)
-        .y_label_area_size(85)
+        .x_label_area_size(60)
+        .y_label_area_size(95)
         .build_cartesian_2d(xr.clone(), yr.clone().log_scale())?;
     chart
         .configure_mesh()
-        .x_desc("φ")
-        .y_desc(y_desc)
         .label_style((FONT, 18))
-        .axis_desc_style((FONT, 24))
-        .y_label_formatter(&|v| sci(*v))
+        .y_label_formatter(&|v| ticks.label(*v))
         .x_label_formatter(&|v| format!("{v:.2}"))
         .light_line_style(WHITE)
         .draw()?;
+    axis_titles(area, chart.plotting_area(), ("φ", y_desc), 24.0, (45, 78))?;
     let n = groups.len();
-    for (k, (g, pts)) in groups.iter().enumerate() {
+    for (k, (_, pts)) in groups.iter().enumerate() {
         let col = rate_color(k, n);
-        let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.phi, get(p))).collect();
-        chart
-            .draw_series(LineSeries::new(line.clone(), col.stroke_width(2)))?
-            .label(rate_label(*g))
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
+        let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.phi, get(p).0)).collect();
+        chart.draw_series(LineSeries::new(line.clone(), col.stroke_width(2)))?;
+        chart.draw_series(
+            pts.iter()
+                .filter_map(|p| y_bar((p.phi, get(p).0), get(p).1, yr.start, col)),
+        )?;
         chart.draw_series(
             line.iter()
                 .map(|&(x, y)| Circle::new((x, y), 4, col.filled())),
         )?;
     }
-    let bgp = Bgp2011::new(phi_c);
-    let che = Chevremont2019::new(phi_c);
     let in_range = |v: &(f64, f64)| v.1 > yr.start && v.1 < yr.end;
-    let cc: Vec<_> = model_curve(&che, xr.start, model)
-        .into_iter()
-        .filter(in_range)
-        .collect();
-    chart
-        .draw_series(LineSeries::new(cc, BLACK.stroke_width(3)))?
-        .label(che.label())
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.stroke_width(3)));
+    if models.chevremont {
+        let che = Chevremont2019::new(phi_c);
+        let cc: Vec<_> = model_curve(&che, xr.start, model)
+            .into_iter()
+            .filter(in_range)
+            .collect();
+        chart.draw_series(LineSeries::new(cc, BLACK.stroke_width(3)))?;
+    }
+    let bgp = Bgp2011::new(phi_c);
     let cb: Vec<_> = model_curve(&bgp, xr.start, model)
         .into_iter()
         .filter(in_range)
         .collect();
-    chart
-        .draw_series(DashedLineSeries::new(cb, 10, 6, MODEL_BLUE.stroke_width(3)))?
-        .label(bgp.label())
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], MODEL_BLUE.stroke_width(3)));
-    chart
-        .draw_series(LineSeries::new(
-            vec![(phi_c, yr.start), (phi_c, yr.end)],
-            PHI_C_GREEN.stroke_width(3),
-        ))?
-        .label(format!("φc = {phi_c}"))
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], PHI_C_GREEN.stroke_width(3)));
-    if let Some(pos) = legend {
-        chart
-            .configure_series_labels()
-            .position(pos)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 16))
-            .draw()?;
+    chart.draw_series(DashedLineSeries::new(cb, 10, 6, MODEL_BLUE.stroke_width(3)))?;
+    chart.draw_series(LineSeries::new(
+        vec![(phi_c, yr.start), (phi_c, yr.end)],
+        PHI_C_GREEN.stroke_width(3),
+    ))?;
+    Ok(())
+}
+
+/// The legend strip of Figs. 1 and 2: the rates, the models, the φc line.
+fn rigid_legend<DB: DrawingBackend>(
+    side: &DrawingArea<DB, Shift>,
+    c: &FlowCurves,
+    models: Models,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let mut entries = rate_entries(&by_rate(c));
+    entries.push((
+        Mark::Dashed(MODEL_BLUE),
+        Bgp2011::new(models.phi_c).label().into(),
+    ));
+    if models.chevremont {
+        entries.push((Mark::Line(BLACK), CHEVREMONT_LABEL[0].into()));
+        entries.push((Mark::Blank, CHEVREMONT_LABEL[1].into()));
     }
+    entries.push((
+        Mark::Line(PHI_C_GREEN),
+        format!("φ_{{c}} = {}", models.phi_c),
+    ));
+    legend(side, (6, 60), Some("data ± 1 SEM"), &entries, 16.0)?;
     Ok(())
 }
 
 fn draw_viscosity<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
-    phi_c: f64,
+    models: Models,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
 {
-    let panels = root.split_evenly((1, 2));
+    let (main, side) = with_legend_strip(root);
+    let panels = main.split_evenly((1, 2));
     phi_panel(
         &panels[0],
         c,
-        phi_c,
-        ("(a) shear viscosity", "η_τ"),
-        |p| p.eta_tau,
+        models,
+        ("(a) shear viscosity", "η_{τ} = τ / η_{0}γ̇"),
+        |p| (p.eta_tau, p.eta_tau_sem),
         |m, x| m.eta_tau(x),
-        Some(SeriesLabelPosition::UpperLeft),
     )?;
     phi_panel(
         &panels[1],
         c,
-        phi_c,
-        ("(b) normal viscosity", "η_p"),
-        |p| p.eta_p,
+        models,
+        ("(b) normal viscosity", "η_{p} = p / η_{0}γ̇"),
+        |p| (p.eta_p, p.eta_p_sem),
         |m, x| m.eta_p(x),
-        None,
     )?;
-    Ok(())
+    rigid_legend(&side, c, models)
 }
 
 fn draw_friction<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
-    phi_c: f64,
+    models: Models,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
 {
+    let (main, side) = with_legend_strip(root);
     phi_panel(
-        root,
+        &main,
         c,
-        phi_c,
-        ("friction coefficient", "μ = η_τ/η_p"),
-        |p| p.mu,
+        models,
+        ("friction coefficient", "μ = η_{τ} / η_{p}"),
+        |p| (p.mu, p.mu_sem),
         |m, x| m.mu(x),
-        Some(SeriesLabelPosition::LowerLeft),
-    )
+    )?;
+    rigid_legend(&side, c, models)
 }
 
-/// Fig. 1: η_τ and η_p against φ per γ̇*, with the Boyer 2011 (dashed blue) and Chèvremont
-/// 2019 (solid black) models and the φc line.
-pub fn viscosity(c: &FlowCurves, phi_c: f64, out: &Path) -> Result<Vec<PathBuf>> {
-    Ok(render!(out, (1700, 750), draw_viscosity(c, phi_c))?)
+/// Fig. 1: η_τ and η_p against φ per γ̇* with their SEMs, the Boyer 2011 model (dashed blue)
+/// and the φc line; `chevremont` adds the Chèvremont-type form (solid black, constants
+/// unverified, see `models`).
+pub fn viscosity(
+    c: &FlowCurves,
+    phi_c: f64,
+    chevremont: bool,
+    out: &Path,
+    fig: &FigureOptions,
+) -> Result<Vec<PathBuf>> {
+    let models = Models { phi_c, chevremont };
+    Ok(render!(out, (1900, 750), fig, draw_viscosity(c, models))?)
 }
 
-/// Fig. 2: μ against φ per γ̇*, with the models.
-pub fn friction(c: &FlowCurves, phi_c: f64, out: &Path) -> Result<Vec<PathBuf>> {
-    Ok(render!(out, (1000, 780), draw_friction(c, phi_c))?)
+/// Fig. 2: μ against φ per γ̇* with its SEM, and the models as in [`viscosity`].
+pub fn friction(
+    c: &FlowCurves,
+    phi_c: f64,
+    chevremont: bool,
+    out: &Path,
+    fig: &FigureOptions,
+) -> Result<Vec<PathBuf>> {
+    let models = Models { phi_c, chevremont };
+    Ok(render!(out, (1200, 780), fig, draw_friction(c, models))?)
 }

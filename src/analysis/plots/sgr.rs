@@ -1,6 +1,19 @@
 //! Figs. 6 and 7: the soft granular rheology collapse against J and its predictions.
 
 use super::*;
+use crate::figure::rich_caption;
+
+/// d ln f / d ln p at p (central difference), the sensitivity of a p*-dependent scale.
+fn log_slope(f: impl Fn(f64) -> f64, p: f64) -> f64 {
+    let h = 1e-4;
+    (f(p * (1.0 + h)).ln() - f(p * (1.0 - h)).ln()) / (((1.0 + h) / (1.0 - h)).ln())
+}
+
+/// σ of y = q/s(p*), with σ_q/q = `rel_q` and σ_p*/p* = `rel_p` taken independent:
+/// (σ_y/y)² = rel_q² + (d ln s/d ln p* · rel_p)².
+fn ratio_sem(y: f64, rel_q: f64, slope: f64, rel_p: f64) -> f64 {
+    y.abs() * (rel_q * rel_q + (slope * rel_p).powi(2)).sqrt()
+}
 
 fn draw_sgr_collapse<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -10,19 +23,27 @@ fn draw_sgr_collapse<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let panels = root.split_evenly((1, 2));
+    let (main, side) = with_legend_strip(root);
+    let panels = main.split_evenly((1, 2));
     let groups = by_rate(c);
     let n = groups.len();
     let jr = log_range(c.points.iter().map(|q| q.j));
+    let jt = LogTicks::new(&jr);
     for (panel, (is_phi, caption)) in panels.iter().zip([
-        (true, "(a) φ/φc(p*) = 1 − aφ J^bφ, Eqs. (6), (8)"),
-        (false, "(b) μ/μc(p*) = 1 + aμ J^bμ, Eqs. (7), (9)"),
+        (true, "(a) φ/φ_{c}(p*) = 1 − a_{φ} J^{bφ}, Eqs. (6), (8)"),
+        (false, "(b) μ/μ_{c}(p*) = 1 + a_{μ} J^{bμ}, Eqs. (7), (9)"),
     ]) {
+        // The value and its SEM: φ is set, φc(p*) and μc(p*) carry the error of p*.
         let yv = |q: &FlowPoint| {
+            let rel_p = p_star_sem(q) / q.p_star;
             if is_phi {
-                q.phi / p.phi_c(q.p_star)
+                let y = q.phi / p.phi_c(q.p_star);
+                let slope = log_slope(|x| p.phi_c(x), q.p_star);
+                (y, ratio_sem(y, 0.0, slope, rel_p))
             } else {
-                q.mu / p.mu_c(q.p_star)
+                let y = q.mu / p.mu_c(q.p_star);
+                let slope = log_slope(|x| p.mu_c(x), q.p_star);
+                (y, ratio_sem(y, q.mu_sem / q.mu, slope, rel_p))
             }
         };
         let model = |j: f64| {
@@ -40,88 +61,99 @@ where
         let yr_vals: Vec<f64> = c
             .points
             .iter()
-            .map(yv)
+            .map(|q| yv(q).0)
             .chain(curve.iter().map(|v| v.1))
             .collect();
+        let desc = if is_phi {
+            "φ / φ_{c}(p*)"
+        } else {
+            "μ / μ_{c}(p*)"
+        };
+        let below = rich_caption(panel, caption, 22.0)?;
         macro_rules! draw_points {
-            ($chart:expr) => {
-                for (k, (g, pts)) in groups.iter().enumerate() {
+            ($chart:expr, $floor:expr) => {
+                for (k, (_, pts)) in groups.iter().enumerate() {
                     let col = rate_color(k, n);
-                    $chart
-                        .draw_series(
-                            pts.iter()
-                                .map(|q| Circle::new((q.j, yv(q)), 4, col.filled())),
-                        )?
-                        .label(rate_label(*g))
-                        .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
+                    $chart.draw_series(pts.iter().filter_map(|q| {
+                        let (y, s) = yv(q);
+                        y_bar((q.j, y), s, $floor, col)
+                    }))?;
+                    $chart.draw_series(
+                        pts.iter()
+                            .filter_map(|q| x_bar((q.j, yv(q).0), j_sem(q), jr.start, col)),
+                    )?;
+                    $chart.draw_series(
+                        pts.iter()
+                            .map(|q| Circle::new((q.j, yv(q).0), 4, col.filled())),
+                    )?;
                 }
             };
         }
-        let desc = if is_phi {
-            "φ / φc(p*)"
-        } else {
-            "μ / μc(p*)"
-        };
+        let x_title = "J = η_{0}γ̇/p = 1/η_{p}";
         if is_phi {
             let yr = lin_range(yr_vals.iter().copied());
-            let mut chart = ChartBuilder::on(panel)
-                .caption(caption, (FONT, 24))
+            let mut chart = ChartBuilder::on(&below)
                 .margin(15)
-                .x_label_area_size(55)
-                .y_label_area_size(80)
-                .build_cartesian_2d(jr.clone().log_scale(), yr)?;
+                .x_label_area_size(60)
+                .y_label_area_size(85)
+                .build_cartesian_2d(jr.clone().log_scale(), yr.clone())?;
             chart
                 .configure_mesh()
-                .x_desc("J = 1/η_p")
-                .y_desc(desc)
                 .label_style((FONT, 18))
-                .axis_desc_style((FONT, 22))
-                .x_label_formatter(&|v| sci(*v))
+                .x_label_formatter(&|v| jt.label(*v))
                 .light_line_style(WHITE)
                 .draw()?;
-            draw_points!(chart);
-            chart
-                .draw_series(DashedLineSeries::new(curve, 10, 6, BLACK.stroke_width(3)))?
-                .label("Eq. (6)")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 22, y)], BLACK.stroke_width(3))
-                });
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 15))
-                .draw()?;
+            axis_titles(
+                &below,
+                chart.plotting_area(),
+                (x_title, desc),
+                22.0,
+                (45, 70),
+            )?;
+            draw_points!(chart, f64::NEG_INFINITY);
+            chart.draw_series(DashedLineSeries::new(curve, 10, 6, BLACK.stroke_width(3)))?;
         } else {
             let yr = log_range(yr_vals.iter().copied());
-            let mut chart = ChartBuilder::on(panel)
-                .caption(caption, (FONT, 24))
+            let yt = LogTicks::new(&yr);
+            let mut chart = ChartBuilder::on(&below)
                 .margin(15)
-                .x_label_area_size(55)
-                .y_label_area_size(80)
-                .build_cartesian_2d(jr.clone().log_scale(), yr.log_scale())?;
+                .x_label_area_size(60)
+                .y_label_area_size(85)
+                .build_cartesian_2d(jr.clone().log_scale(), yr.clone().log_scale())?;
             chart
                 .configure_mesh()
-                .x_desc("J = 1/η_p")
-                .y_desc(desc)
                 .label_style((FONT, 18))
-                .axis_desc_style((FONT, 22))
-                .x_label_formatter(&|v| sci(*v))
-                .y_label_formatter(&|v| sci(*v))
+                .x_label_formatter(&|v| jt.label(*v))
+                .y_label_formatter(&|v| yt.label(*v))
                 .light_line_style(WHITE)
                 .draw()?;
-            draw_points!(chart);
+            axis_titles(
+                &below,
+                chart.plotting_area(),
+                (x_title, desc),
+                22.0,
+                (45, 70),
+            )?;
+            draw_points!(chart, yr.start);
             chart.draw_series(LineSeries::new(curve, BLACK.stroke_width(3)))?;
         }
     }
+    let mut entries = rate_entries(&groups);
+    entries.push((Mark::Dashed(BLACK), "Eq. (6)".into()));
+    entries.push((Mark::Line(BLACK), "Eq. (7)".into()));
+    legend(&side, (6, 60), Some("data ± 1 SEM"), &entries, 16.0)?;
     Ok(())
 }
 
-/// Fig. 6: the SGR collapse, φ/φc(p*) and μ/μc(p*) against J, with Eq. (6) (dashed) and
-/// Eq. (7) (solid).
-pub fn sgr_collapse(c: &FlowCurves, p: &SgrParams, out: &Path) -> Result<Vec<PathBuf>> {
-    Ok(render!(out, (1700, 750), draw_sgr_collapse(c, p))?)
+/// Fig. 6: the SGR collapse, φ/φc(p*) and μ/μc(p*) against J with their SEMs (from those of
+/// μ and p*), with Eq. (6) (dashed) and Eq. (7) (solid).
+pub fn sgr_collapse(
+    c: &FlowCurves,
+    p: &SgrParams,
+    out: &Path,
+    fig: &FigureOptions,
+) -> Result<Vec<PathBuf>> {
+    Ok(render!(out, (1900, 750), fig, draw_sgr_collapse(c, p))?)
 }
 
 fn draw_sgr_predictions<DB: DrawingBackend>(
@@ -132,7 +164,8 @@ fn draw_sgr_predictions<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let panels = root.split_evenly((1, 3));
+    let (main, side) = with_legend_strip(root);
+    let panels = main.split_evenly((1, 3));
     let groups = by_rate(c);
     let n = groups.len();
     let xr = lin_range(c.points.iter().map(|q| q.phi));
@@ -148,63 +181,104 @@ where
                 .collect()
         })
         .collect();
-    type Getter = fn(&FlowPoint) -> f64;
+    type Getter = fn(&FlowPoint) -> (f64, f64);
     type PGetter = fn(&crate::analysis::sgr::Prediction) -> f64;
     let specs: [(&str, &str, Getter, PGetter); 3] = [
-        ("(a) normal viscosity", "η_p", |q| q.eta_p, |r| r.eta_p),
-        ("(b) shear viscosity", "η_τ", |q| q.eta_tau, |r| r.eta_tau),
-        ("(c) friction coefficient", "μ", |q| q.mu, |r| r.mu),
+        (
+            "(a) normal viscosity",
+            "η_{p} = p / η_{0}γ̇",
+            |q| (q.eta_p, q.eta_p_sem),
+            |r| r.eta_p,
+        ),
+        (
+            "(b) shear viscosity",
+            "η_{τ} = τ / η_{0}γ̇",
+            |q| (q.eta_tau, q.eta_tau_sem),
+            |r| r.eta_tau,
+        ),
+        (
+            "(c) friction coefficient",
+            "μ = η_{τ} / η_{p}",
+            |q| (q.mu, q.mu_sem),
+            |r| r.mu,
+        ),
     ];
     for (k, (caption, desc, get, pget)) in specs.iter().enumerate() {
-        let yr = log_range(c.points.iter().map(get));
+        let yr = log_range(c.points.iter().map(|q| get(q).0));
+        let yt = LogTicks::new(&yr);
         let mut chart = ChartBuilder::on(&panels[k])
             .caption(*caption, (FONT, 24))
             .margin(15)
-            .x_label_area_size(55)
-            .y_label_area_size(85)
+            .x_label_area_size(60)
+            .y_label_area_size(90)
             .build_cartesian_2d(xr.clone(), yr.clone().log_scale())?;
         chart
             .configure_mesh()
-            .x_desc("φ")
-            .y_desc(*desc)
             .label_style((FONT, 18))
-            .axis_desc_style((FONT, 22))
-            .y_label_formatter(&|v| sci(*v))
+            .y_label_formatter(&|v| yt.label(*v))
             .x_label_formatter(&|v| format!("{v:.2}"))
             .light_line_style(WHITE)
             .draw()?;
-        for (i, (g, pts)) in groups.iter().enumerate() {
+        axis_titles(
+            &panels[k],
+            chart.plotting_area(),
+            ("φ", desc),
+            22.0,
+            (45, 75),
+        )?;
+        for (i, (_, pts)) in groups.iter().enumerate() {
             let col = rate_color(i, n);
             let line: Vec<(f64, f64)> = curves[i]
                 .iter()
                 .map(|r| (r.phi, pget(r)))
                 .filter(|v| v.1 > yr.start && v.1 < yr.end)
                 .collect();
-            chart
-                .draw_series(LineSeries::new(line, col.stroke_width(2)))?
-                .label(rate_label(*g))
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x + 5, y - 5), (x + 15, y + 5)], col.filled())
-                });
+            chart.draw_series(LineSeries::new(line, col.stroke_width(2)))?;
+            chart.draw_series(pts.iter().filter_map(|q| {
+                let (y, s) = get(q);
+                y_bar((q.phi, y), s, yr.start, col)
+            }))?;
             chart.draw_series(pts.iter().map(|q| {
-                let (x, y) = (q.phi, get(q));
-                Rectangle::new([(x - 0.002, y / 1.04), (x + 0.002, y * 1.04)], col.filled())
+                EmptyElement::at((q.phi, get(q).0))
+                    + Rectangle::new([(-4, -4), (4, 4)], col.filled())
             }))?;
         }
-        if k == 0 {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 14))
-                .draw()?;
-        }
     }
+    let mut entries: Vec<(Mark, String)> = rate_entries(&groups)
+        .into_iter()
+        .map(|(m, l)| match m {
+            Mark::DotBar(c) => (Mark::Square(c), l),
+            other => (other, l),
+        })
+        .collect();
+    entries.push((Mark::Blank, String::new()));
+    entries.push((Mark::Blank, "squares: data ± 1 SEM".into()));
+    entries.push((Mark::Blank, "lines: Eq. (10) and".into()));
+    entries.push((Mark::Blank, "η_{τ} = μ η_{p}, same colour".into()));
+    legend(&side, (6, 60), None, &entries, 16.0)?;
     Ok(())
 }
 
-/// Fig. 7: SGR predictions (solid lines, Eq. (10) and η_τ = μ η_p) over the data (squares).
-pub fn sgr_predictions(c: &FlowCurves, p: &SgrParams, out: &Path) -> Result<Vec<PathBuf>> {
-    Ok(render!(out, (2100, 750), draw_sgr_predictions(c, p))?)
+/// Fig. 7: SGR predictions (solid lines, Eq. (10) and η_τ = μ η_p) over the data (squares with
+/// their SEMs).
+pub fn sgr_predictions(
+    c: &FlowCurves,
+    p: &SgrParams,
+    out: &Path,
+    fig: &FigureOptions,
+) -> Result<Vec<PathBuf>> {
+    Ok(render!(out, (2200, 750), fig, draw_sgr_predictions(c, p))?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scale_error_adds_in_quadrature() {
+        // s ∝ p^0.5: d ln s / d ln p = 0.5.
+        assert!((log_slope(|p| p.sqrt(), 3e-4) - 0.5).abs() < 1e-9);
+        // 3 % of q and 0.5 × 8 % of p*: 5 % of y.
+        assert!((ratio_sem(2.0, 0.03, 0.5, 0.08) - 0.1).abs() < 1e-12);
+    }
 }

@@ -273,7 +273,11 @@ pub fn run(
 }
 
 /// Write `max_dist.csv` and `max_dist.png/.svg` into `dir`.
-pub fn write(res: &MaxDistResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn write(
+    res: &MaxDistResult,
+    dir: &Path,
+    fig: &crate::figure::FigureOptions,
+) -> Result<Vec<PathBuf>, Error> {
     let mut header: Vec<String> = [
         "max_dist",
         "detection_factor",
@@ -336,7 +340,12 @@ pub fn write(res: &MaxDistResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     write_csv(&csv, &h, &rows)?;
     let mut files = vec![csv];
     let prefix = dir.join("max_dist");
-    files.extend(crate::figure::render!(&prefix, (1900, 700), draw(res))?);
+    files.extend(crate::figure::render!(
+        &prefix,
+        (1900, 700),
+        fig,
+        draw(res)
+    )?);
     Ok(files)
 }
 

@@ -309,7 +309,11 @@ pub fn run(
 }
 
 /// Write `many_body_work_precision.csv` and `many_body_work_precision.png/.svg` into `dir`.
-pub fn write(res: &ManyBodyResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn write(
+    res: &ManyBodyResult,
+    dir: &Path,
+    fig: &crate::figure::FigureOptions,
+) -> Result<Vec<PathBuf>, Error> {
     let mut header: Vec<String> = [
         "method",
         "resolution",
@@ -400,7 +404,12 @@ pub fn write(res: &ManyBodyResult, dir: &Path) -> Result<Vec<PathBuf>, Error> {
     write_csv(&csv, &h, &rows)?;
     let mut files = vec![csv];
     let prefix = dir.join("many_body_work_precision");
-    files.extend(crate::figure::render!(&prefix, (1900, 1150), draw(res))?);
+    files.extend(crate::figure::render!(
+        &prefix,
+        (1900, 1150),
+        fig,
+        draw(res)
+    )?);
     Ok(files)
 }
 

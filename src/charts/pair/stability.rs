@@ -398,7 +398,11 @@ pub fn boundaries(points: &[MapPoint]) -> Vec<RowBoundary> {
 
 /// Write `stability.csv`, `stability_boundaries.csv` and one figure per speed
 /// (`stability_uehd<speed>.png/.svg`) into `dir`; returns the files written.
-pub fn write(points: &[MapPoint], dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn write(
+    points: &[MapPoint],
+    dir: &Path,
+    fig: &crate::figure::FigureOptions,
+) -> Result<Vec<PathBuf>, Error> {
     let mut files = Vec::new();
     let csv = dir.join("stability.csv");
     let header = [
@@ -482,6 +486,7 @@ pub fn write(points: &[MapPoint], dir: &Path) -> Result<Vec<PathBuf>, Error> {
         files.extend(crate::figure::render!(
             &prefix,
             (2000, 1280),
+            fig,
             draw_maps(&pts, s)
         )?);
     }

@@ -522,6 +522,7 @@ pub fn write(
     points: &[StabilityPoint],
     opts: &EngineStabilityOptions,
     dir: &Path,
+    fig: &crate::figure::FigureOptions,
 ) -> Result<Vec<PathBuf>, Error> {
     let csv = dir.join("engine_stability.csv");
     let rows: Vec<Vec<String>> = points
@@ -641,6 +642,7 @@ pub fn write(
     files.extend(crate::figure::render!(
         &prefix,
         size,
+        fig,
         draw(points, &methods, &stokes, opts)
     )?);
     Ok(files)

@@ -355,6 +355,7 @@ pub fn write(
     motions: &[Motion],
     opts: &WorkPrecisionOptions,
     dir: &Path,
+    fig: &crate::figure::FigureOptions,
 ) -> Result<Vec<PathBuf>, Error> {
     let mut files = Vec::new();
     let csv = dir.join("work_precision.csv");
@@ -441,6 +442,7 @@ pub fn write(
         files.extend(crate::figure::render!(
             &prefix,
             (1900, 820),
+            fig,
             draw_motion(&pts, &motion.title, timed)
         )?);
     }
@@ -451,6 +453,7 @@ pub fn write(
         files.extend(crate::figure::render!(
             &prefix,
             (1900, 1000),
+            fig,
             draw_stiff(&stiff, &names)
         )?);
     }
