@@ -48,4 +48,4 @@ pub(crate) fn num(x: f64) -> String {
     crate::drive::pair::fmt_f64(x)
 }
 
-pub(crate) use crate::figure::{sci, FONT};
+pub(crate) use crate::figure::{sci, LogTicks, FONT};

@@ -236,6 +236,7 @@ where
         .label_style((FONT, 18))
         .x_label_formatter(&|v| xt.label(*v))
         .y_label_formatter(&|v| format!("{v:.2}"))
+        .light_line_style(WHITE)
         .draw()?;
     axis_titles(
         &panels[0],

@@ -29,10 +29,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{prepare_suspension, run_shear, steady, EngineMethod, LawChange, Length, Prepared};
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::config::suspension::Suspension;
 use crate::drive::protocol::{Estimate, SteadyRheology};
 use crate::error::Error;
+use crate::figure::y_bar;
 use crate::law::Resolution;
 
 /// The suspension the chart uses unless told otherwise (250 spheres, φ = 0.58, γ̇* = 10⁻³,
@@ -206,6 +207,20 @@ impl ManyBodyResult {
             self.reference().and_then(|r| r.estimate(key)),
         ) {
             (Some(a), Some(b)) => (a.mean - b.mean).abs(),
+            _ => f64::NAN,
+        }
+    }
+
+    /// The standard error of [`Self::error`]: the two SEMs in quadrature, as if the runs were
+    /// independent (an upper bound: a run continued from the reference's prepared state is
+    /// positively correlated with it); NaN for the reference itself.
+    pub fn error_sem(&self, p: &MbPoint, key: &str) -> f64 {
+        let r = match self.reference() {
+            Some(r) if !std::ptr::eq(r, p) => r,
+            _ => return f64::NAN,
+        };
+        match (p.estimate(key), r.estimate(key)) {
+            (Some(a), Some(b)) => a.sem.hypot(b.sem),
             _ => f64::NAN,
         }
     }
@@ -459,24 +474,6 @@ pub fn summary(res: &ManyBodyResult) -> Vec<String> {
 
 type DrawResult<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 
-/// A label of a logarithmic axis at 1, 2 and 5 times a power of ten, nothing elsewhere (the
-/// axis draws a tick at every integer mantissa).
-pub(crate) fn log_label(v: f64) -> String {
-    if !(v.is_finite() && v > 0.0) {
-        return String::new();
-    }
-    let e = v.log10().floor();
-    let m = v / 10f64.powf(e);
-    if [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .any(|t| (m - t).abs() < 1e-6 * t)
-    {
-        sci(v)
-    } else {
-        String::new()
-    }
-}
-
 /// Colour of the k-th method of a list.
 pub(crate) fn method_color(k: usize) -> RGBColor {
     const C: [RGBColor; 6] = [
@@ -547,6 +544,10 @@ where
     y += 14;
     let reference = res.reference();
     let notes = [
+        "bars: ±1 SEM of the",
+        "difference (the two SEMs",
+        "in quadrature)",
+        "",
         "grey band: SEM of the",
         "reference's mean (the",
         "noise floor: below it the",
@@ -631,14 +632,15 @@ where
         .x_label_area_size(58)
         .y_label_area_size(90)
         .build_cartesian_2d(x_range.clone().log_scale(), y_range.clone().log_scale())?;
+    let (xt, yt) = (LogTicks::new(&x_range), LogTicks::new(&y_range));
     chart
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc("|mean − mean_ref|")
         .label_style((FONT, 19))
         .axis_desc_style((FONT, 20))
-        .x_label_formatter(&|v| log_label(*v))
-        .y_label_formatter(&|v| log_label(*v))
+        .x_label_formatter(&|v| xt.label(*v))
+        .y_label_formatter(&|v| yt.label(*v))
         .light_line_style(WHITE)
         .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;
@@ -668,6 +670,12 @@ where
             .filter(|(x, e)| x.is_finite() && *x > 0.0 && e.is_finite() && *e > 0.0)
             .collect();
         chart.draw_series(LineSeries::new(line.clone(), col.stroke_width(2)))?;
+        chart.draw_series(mine.iter().filter_map(|p| {
+            let pt = (x_of(p), res.error(p, key));
+            let ok = pt.0.is_finite() && pt.0 > 0.0 && pt.1.is_finite() && pt.1 > 0.0;
+            ok.then(|| y_bar(pt, res.error_sem(p, key), y_range.start, col))
+                .flatten()
+        }))?;
         chart.draw_series(
             line.iter()
                 .map(|&pt| EmptyElement::at(pt) + Circle::new((0, 0), 6, col.filled())),

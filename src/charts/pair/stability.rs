@@ -40,7 +40,7 @@ use super::{
     all_methods, compare, run_law, stiff_methods, GapProgram, LawTrace, Method, Motion, Observed,
     THETAS,
 };
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::error::Error;
 use crate::law::{LawEvents, Resolution};
 
@@ -597,6 +597,7 @@ where
         .x_label_area_size(44)
         .y_label_area_size(62)
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+    let (xt, yt) = (LogTicks::new(&(x0..x1)), LogTicks::new(&(y0..y1)));
     chart
         .configure_mesh()
         .disable_mesh()
@@ -606,8 +607,8 @@ where
         .axis_desc_style((FONT, 17))
         .x_labels(4)
         .y_labels(5)
-        .x_label_formatter(&|v| sci(*v))
-        .y_label_formatter(&|v| sci(*v))
+        .x_label_formatter(&|v| xt.label(*v))
+        .y_label_formatter(&|v| yt.label(*v))
         .draw()?;
     let ix = |v: f64| xs.iter().position(|&x| x == v);
     let iy = |v: f64| ys.iter().position(|&y| y == v);

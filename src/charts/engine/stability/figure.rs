@@ -57,11 +57,15 @@ where
     DB::ErrorType: 'static,
 {
     let n = points.first().map_or(opts.n, |_| opts.n);
+    // Two lines: one would be wider than the figure and be clipped.
     let title = format!(
-        "Engine stability: largest dt/t_rot surviving {} steps, N = {n} (bar: to the smallest unstable dt; dashed: t_contact/t_rot)",
+        "Engine stability: largest dt/t_rot surviving {} steps, N = {n}",
         opts.steps
     );
-    let root = root.titled(&title, (FONT, 26))?;
+    let root = root.titled(&title, (FONT, 26))?.titled(
+        "bar: up to the smallest unstable dt; dashed: t_contact/t_rot",
+        (FONT, 20),
+    )?;
     let (w, _) = root.dim_in_pixel();
     let (main, side) = root.split_horizontally(w - 320);
     let panels = main.split_evenly((methods.len().max(1), stokes.len().max(1)));
@@ -84,6 +88,7 @@ where
         .iter()
         .fold((opts.start, opts.start), |(a, b), &y| (a.min(y), b.max(y)));
     let y_range = yl / 1.6..yh * 1.6;
+    let yt = LogTicks::new(&y_range);
     let (pl, ph) = (phis[0], phis[phis.len() - 1]);
     let pad = ((ph - pl) * 0.12).max(0.02);
     let x_range = pl - pad..ph + pad;
@@ -104,7 +109,7 @@ where
                 .axis_desc_style((FONT, 20))
                 .x_labels(phis.len().max(2) + 1)
                 .x_label_formatter(&|v| format!("{v:.2}"))
-                .y_label_formatter(&|v| log_label(*v))
+                .y_label_formatter(&|v| yt.label(*v))
                 .light_line_style(WHITE)
                 .bold_line_style(RGBColor(225, 225, 225))
                 .draw()?;

@@ -51,11 +51,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use super::work_precision::{log_label, method_color};
+use super::work_precision::method_color;
 use super::{
     prepare_packed, run_shear, EngineMethod, Integrator, LawChange, Length, PackedSpec, Prepared,
 };
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::config::suspension::Suspension;
 use crate::error::Error;
 use crate::law::Resolution;

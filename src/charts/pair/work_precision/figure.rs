@@ -105,14 +105,15 @@ where
         .x_label_area_size(58)
         .y_label_area_size(86)
         .build_cartesian_2d(x_range.clone().log_scale(), y_range.clone().log_scale())?;
+    let (xt, yt) = (LogTicks::new(&x_range), LogTicks::new(&y_range));
     chart
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc("error (relative to the largest reference value)")
         .label_style((FONT, 18))
         .axis_desc_style((FONT, 20))
-        .x_label_formatter(&|v| sci(*v))
-        .y_label_formatter(&|v| sci(*v))
+        .x_label_formatter(&|v| xt.label(*v))
+        .y_label_formatter(&|v| yt.label(*v))
         .light_line_style(WHITE)
         .bold_line_style(RGBColor(225, 225, 225))
         .draw()?;

@@ -33,7 +33,7 @@ use super::{
     all_methods, compare, paper_pair, run_law, stiff_methods, t_visc, Errors, GapProgram, Method,
     Motion, Observed, THETAS,
 };
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::error::Error;
 use crate::law::{LawEvents, Resolution};
 
