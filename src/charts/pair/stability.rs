@@ -40,7 +40,7 @@ use super::{
     all_methods, compare, run_law, stiff_methods, GapProgram, LawTrace, Method, Motion, Observed,
     THETAS,
 };
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::error::Error;
 use crate::law::{LawEvents, Resolution};
 
@@ -398,7 +398,11 @@ pub fn boundaries(points: &[MapPoint]) -> Vec<RowBoundary> {
 
 /// Write `stability.csv`, `stability_boundaries.csv` and one figure per speed
 /// (`stability_uehd<speed>.png/.svg`) into `dir`; returns the files written.
-pub fn write(points: &[MapPoint], dir: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn write(
+    points: &[MapPoint],
+    dir: &Path,
+    fig: &crate::figure::FigureOptions,
+) -> Result<Vec<PathBuf>, Error> {
     let mut files = Vec::new();
     let csv = dir.join("stability.csv");
     let header = [
@@ -482,6 +486,7 @@ pub fn write(points: &[MapPoint], dir: &Path) -> Result<Vec<PathBuf>, Error> {
         files.extend(crate::figure::render!(
             &prefix,
             (2000, 1280),
+            fig,
             draw_maps(&pts, s)
         )?);
     }
@@ -592,6 +597,7 @@ where
         .x_label_area_size(44)
         .y_label_area_size(62)
         .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+    let (xt, yt) = (LogTicks::new(&(x0..x1)), LogTicks::new(&(y0..y1)));
     chart
         .configure_mesh()
         .disable_mesh()
@@ -601,8 +607,8 @@ where
         .axis_desc_style((FONT, 17))
         .x_labels(4)
         .y_labels(5)
-        .x_label_formatter(&|v| sci(*v))
-        .y_label_formatter(&|v| sci(*v))
+        .x_label_formatter(&|v| xt.label(*v))
+        .y_label_formatter(&|v| yt.label(*v))
         .draw()?;
     let ix = |v: f64| xs.iter().position(|&x| x == v);
     let iy = |v: f64| ys.iter().position(|&y| y == v);

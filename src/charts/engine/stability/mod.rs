@@ -51,11 +51,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
-use super::work_precision::{log_label, method_color};
+use super::work_precision::method_color;
 use super::{
     prepare_packed, run_shear, EngineMethod, Integrator, LawChange, Length, PackedSpec, Prepared,
 };
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::config::suspension::Suspension;
 use crate::error::Error;
 use crate::law::Resolution;
@@ -522,6 +522,7 @@ pub fn write(
     points: &[StabilityPoint],
     opts: &EngineStabilityOptions,
     dir: &Path,
+    fig: &crate::figure::FigureOptions,
 ) -> Result<Vec<PathBuf>, Error> {
     let csv = dir.join("engine_stability.csv");
     let rows: Vec<Vec<String>> = points
@@ -641,6 +642,7 @@ pub fn write(
     files.extend(crate::figure::render!(
         &prefix,
         size,
+        fig,
         draw(points, &methods, &stokes, opts)
     )?);
     Ok(files)
