@@ -633,3 +633,15 @@ fn warn_about(suspension: &std::path::Path) -> Result<(), Error> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// clap's own consistency checks of every command (no two options share a short name,
+    /// groups name existing arguments, ...), which release builds skip at run time.
+    #[test]
+    fn command_line_is_consistent() {
+        super::Cli::command().debug_assert();
+    }
+}

@@ -87,7 +87,7 @@ pub enum FitCommand {
         #[arg(long)]
         window: Option<usize>,
         /// Write the map as CSV here.
-        #[arg(long)]
+        #[arg(short, long)]
         out: Option<PathBuf>,
         /// Print one JSON object.
         #[arg(long)]
@@ -142,7 +142,7 @@ pub enum PlotCommand {
         /// flowcurves.csv
         file: PathBuf,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Jamming point of the models and of the vertical line.
         #[arg(long, default_value_t = PHI_C_FIGURES)]
@@ -157,7 +157,7 @@ pub enum PlotCommand {
         /// flowcurves.csv
         file: PathBuf,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Jamming point of the models and of the vertical line.
         #[arg(long, default_value_t = PHI_C_FIGURES)]
@@ -172,7 +172,7 @@ pub enum PlotCommand {
         /// flowcurves.csv
         file: PathBuf,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Exponents from this `rheodem fit scaling --json` output (default: fit this file).
         #[arg(long)]
@@ -190,7 +190,7 @@ pub enum PlotCommand {
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Rates per local cubic fit (default: the whole flow curve).
         #[arg(long)]
@@ -204,7 +204,7 @@ pub enum PlotCommand {
         /// flowcurves.csv
         file: PathBuf,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Parameters from this `rheodem fit sgr --json` output (default: fit this file).
         #[arg(long)]
@@ -218,7 +218,7 @@ pub enum PlotCommand {
         /// flowcurves.csv
         file: PathBuf,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Parameters from this `rheodem fit sgr --json` output (default: fit this file).
         #[arg(long)]
@@ -232,7 +232,7 @@ pub enum PlotCommand {
         /// flowcurves.csv
         file: PathBuf,
         /// Output path without extension.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// The range of the data used.
         #[command(flatten)]

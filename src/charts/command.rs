@@ -37,7 +37,7 @@ pub enum ChartCommand {
     /// OUT/many_body_work_precision.csv and .png/.svg.
     WorkPrecision {
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Pair level: up to 2^12 steps instead of 2^16, untimed. Many-body: a short preparation
         /// and window and 4 time steps (under a minute).
@@ -70,7 +70,7 @@ pub enum ChartCommand {
     /// one figure per speed (PNG and SVG).
     Stability {
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Two points per decade instead of 4.
         #[arg(long)]
@@ -84,7 +84,7 @@ pub enum ChartCommand {
     /// OUT/engine_stability.csv, OUT/engine_stability_trials.csv, OUT/engine_stability.png/.svg.
     EngineStability {
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Two points per method (phi 0.55, gdot* 1e-3, St 7e-3 and 7e-2), 600 steps, 2
         /// bisections.
@@ -116,7 +116,7 @@ pub enum ChartCommand {
     /// per step) for a small dense sheared suspension: OUT/max_dist.csv, OUT/max_dist.png/.svg.
     MaxDist {
         /// Output directory.
-        #[arg(long)]
+        #[arg(short, long)]
         out: PathBuf,
         /// Three ranges (0.25, 1, 2), 250 spheres, a short preparation and window (under a
         /// minute).
