@@ -58,6 +58,7 @@ where
         .configure_mesh()
         .label_style((FONT, 18))
         .y_label_formatter(&|v| ticks.label(*v))
+        .x_label_formatter(&|v| linear_label(*v))
         .light_line_style(WHITE)
         .draw()?;
     axis_titles(
@@ -308,4 +309,27 @@ pub fn scan(rows: &[ScanRow], out: &Path, fig: &FigureOptions) -> Result<Vec<Pat
         return Err(AnalysisError::Degenerate("scan plot: no rows".into()));
     }
     Ok(render!(out, (1800, 700), fig, draw_scan(rows))?)
+}
+
+/// A linear axis's tick label: up to four decimals, trailing zeros dropped, a true minus sign,
+/// and a zero that rounding left negative printed as 0.
+fn linear_label(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    match s {
+        "-0" | "" => "0".into(),
+        s => s.replace('-', "−"),
+    }
+}
+
+#[cfg(test)]
+mod linear_label_tests {
+    #[test]
+    fn no_negative_zero() {
+        assert_eq!(super::linear_label(-1e-17), "0");
+        assert_eq!(super::linear_label(-0.2), "−0.2");
+        assert_eq!(super::linear_label(0.4), "0.4");
+        assert_eq!(super::linear_label(0.05), "0.05");
+        assert_eq!(super::linear_label(2.0), "2");
+    }
 }

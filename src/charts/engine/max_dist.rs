@@ -21,7 +21,7 @@ use plotters::prelude::*;
 
 use super::work_precision::{method_color, QUANTITIES};
 use super::{prepare_suspension, run_shear, steady, EngineMethod, LawChange, Length};
-use crate::charts::{num, sci, write_csv, FONT};
+use crate::charts::{num, write_csv, FONT};
 use crate::config::suspension::Suspension;
 use crate::drive::protocol::{Estimate, SteadyRheology};
 use crate::error::Error;
@@ -394,13 +394,13 @@ where
     DB::ErrorType: 'static,
 {
     let title = format!(
-        "Lubrication range max_dist: N = {}, φ = {:.3}, gdot* = {}, dt = {:.2} t_rot, resolution 0, θ = 0.55",
+        "Lubrication range: N = {}, φ = {:.3}, γ̇* = {}, dt = {:.2} t_{{rot}}, resolution 0, θ = 0.55",
         res.n,
         res.phi,
-        sci(res.gdot),
+        crate::figure::sci_sup(res.gdot),
         res.dt_over_t_rot
     );
-    let root = root.titled(&title, (FONT, 28))?;
+    let root = crate::figure::rich_caption(root, &title, 28.0)?;
     let panels = root.split_evenly((1, 3));
     let pts: Vec<&MaxDistPoint> = res.points.iter().collect();
     let ms: Vec<f64> = pts.iter().map(|p| p.max_dist).collect();
@@ -476,7 +476,7 @@ where
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperLeft)
         .label_font((FONT, 18))
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(180, 180, 180))

@@ -42,8 +42,8 @@ pub const DEFAULT_SUSPENSION: &str = include_str!("../../../examples/charts/dens
 
 /// The quantities compared, with their names in CSV files and figures.
 pub const QUANTITIES: [(&str, &str); 3] = [
-    ("eta_tau", "shear viscosity η_τ"),
-    ("eta_p", "pressure viscosity η_p"),
+    ("eta_tau", "shear viscosity"),
+    ("eta_p", "pressure viscosity"),
     ("mu", "friction μ = τ/p"),
 ];
 
@@ -493,13 +493,13 @@ where
 {
     let prep = &res.prepared;
     let title = format!(
-        "Many-body work-precision: N = {}, φ = {:.3}, gdot* = {}, St = {}: steady means against the reference run",
+        "Many-body work-precision: N = {}, φ = {:.3}, γ̇* = {}, St = {}: steady means against the reference run",
         prep.n,
         prep.phi,
-        sci(prep.gdot),
-        sci(prep.density * prep.gdot),
+        crate::figure::sci_sup(prep.gdot),
+        crate::figure::sci_sup(prep.density * prep.gdot),
     );
-    let root = root.titled(&title, (FONT, 28))?;
+    let root = crate::figure::rich_caption(root, &title, 28.0)?;
     let (w, _) = root.dim_in_pixel();
     let (main, side) = root.split_horizontally(w - 300);
     let panels = main.split_evenly((2, 3));
