@@ -96,7 +96,10 @@ where
         for (c, &st) in stokes.iter().enumerate() {
             let area = &panels[r * stokes.len() + c];
             let mut chart = ChartBuilder::on(area)
-                .caption(format!("{}, St = {}", m.label(), sci(st)), (FONT, 22))
+                .caption(
+                    format!("{}, St = {}", m.label(), crate::figure::sci_sup(st)),
+                    (FONT, 22),
+                )
                 .margin(14)
                 .x_label_area_size(52)
                 .y_label_area_size(80)
@@ -170,7 +173,14 @@ where
         }
     }
     let mut y = 30;
-    side.draw(&Text::new("colour: gdot*", (10, y), (FONT, 20)))?;
+    crate::figure::draw_rich(
+        &side,
+        "colour: γ̇*",
+        (10, y + 10),
+        20.0,
+        (false, false),
+        BLACK,
+    )?;
     y += 32;
     for (k, &g) in gdots.iter().enumerate() {
         let c = method_color(k);
@@ -178,11 +188,14 @@ where
             vec![(10, y + 9), (50, y + 9)],
             c.stroke_width(3),
         ))?;
-        side.draw(&Text::new(
-            format!("gdot* = {}", sci(g)),
-            (58, y),
-            (FONT, 18),
-        ))?;
+        crate::figure::draw_rich(
+            &side,
+            &format!("γ̇* = {}", crate::figure::sci_sup(g)),
+            (58, y + 9),
+            18.0,
+            (false, false),
+            BLACK,
+        )?;
         y += 30;
     }
     y += 16;
