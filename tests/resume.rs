@@ -130,34 +130,45 @@ fn coupled_integrator_interrupted_then_resumed_equals_uninterrupted() {
     assert!(run(&out)["coupled"]["dt_max_used"].as_f64().unwrap() > 0.0);
 }
 
+/// `rheodem [global] run POINT --out OUT` with checkpoints every 0.12 s, killed with SIGKILL
+/// `linger_ms` after `OUT/checkpoint` appeared; asserts it had not finished.
+fn kill_after_checkpoint(
+    point: &Path,
+    out: &Path,
+    global: &[&str],
+    checkpoint: &str,
+    linger_ms: u64,
+) {
+    let mut child = Command::new(bin())
+        .args(global)
+        .arg("run")
+        .arg(point)
+        .arg("--out")
+        .arg(out)
+        .args(["--quiet", "--checkpoint-minutes", "0.002"])
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !out.join(checkpoint).exists() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "no checkpoint appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(linger_ms));
+    child.kill().unwrap(); // SIGKILL
+    assert!(!child.wait().unwrap().success(), "killed before finishing");
+    assert!(!out.join("summary.json").exists());
+}
+
 #[test]
 fn killed_with_sigkill_then_resumed_equals_uninterrupted() {
     let dir = tempfile::tempdir().unwrap();
     let whole = uninterrupted_point(dir.path(), LONG_POINT);
     let point = write_point_text(dir.path(), LONG_POINT);
     let out = dir.path().join("killed");
-    let mut child = Command::new(bin())
-        .arg("run")
-        .arg(&point)
-        .arg("--out")
-        .arg(&out)
-        .args(["--quiet", "--checkpoint-minutes", "0.002"])
-        .spawn()
-        .unwrap();
-    // Wait for a checkpoint, let the run go on past it, then kill -9.
-    let t0 = Instant::now();
-    while !out.join("checkpoint.bin").exists() {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(50));
-    child.kill().unwrap(); // SIGKILL
-    let status = child.wait().unwrap();
-    assert!(!status.success(), "the run was killed before finishing");
-    assert!(!out.join("summary.json").exists());
+    kill_after_checkpoint(&point, &out, &[], "checkpoint.bin", 50);
     let st = Command::new(bin())
         .arg("run")
         .arg(&point)
@@ -215,26 +226,7 @@ fn killed_replicas_resume_to_the_same_summary() {
     let whole = uninterrupted_point(dir.path(), &text);
     let point = write_point_text(dir.path(), &text);
     let out = dir.path().join("killed");
-    let mut child = Command::new(bin())
-        .args(["-j", "2", "run"])
-        .arg(&point)
-        .arg("--out")
-        .arg(&out)
-        .args(["--quiet", "--checkpoint-minutes", "0.002"])
-        .spawn()
-        .unwrap();
-    let t0 = Instant::now();
-    while !out.join("replica_0/checkpoint.bin").exists() {
-        assert!(
-            t0.elapsed() < Duration::from_secs(60),
-            "no checkpoint appeared"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(Duration::from_millis(30));
-    child.kill().unwrap();
-    assert!(!child.wait().unwrap().success(), "killed before finishing");
-    assert!(!out.join("summary.json").exists());
+    kill_after_checkpoint(&point, &out, &["-j", "2"], "replica_0/checkpoint.bin", 30);
     // Without --resume the directory is refused: it holds an unfinished replica.
     let o = Command::new(bin())
         .arg("run")
