@@ -15,6 +15,13 @@ start=$(date +%s)
 cargo fmt --all -- --check
 cargo build --release --locked
 cargo clippy --release --locked --all-targets -- -D warnings
+# A real VTK reader for tests/vtk.rs: meshio from PyPI, in a virtual environment of its own.
+vtk_env="$PWD/target/vtk-reader"
+if ! "$vtk_env/bin/python" -c "import meshio" 2>/dev/null; then
+  python3 -m venv "$vtk_env"
+  "$vtk_env/bin/pip" install -q meshio
+fi
+export RHEODEM_PYTHON="$vtk_env/bin/python"
 cargo test --release --locked
 # The API documentation builds without a warning (a unit in brackets reads as a broken link).
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -q

@@ -36,6 +36,7 @@ fn scene(h: Mat3, spheres: Vec<Sphere>, vel_grad: Mat3, material: Material, dt: 
             steps: 0,
             record_every: 1,
             trajectory_every: 0,
+            vtk_every: 0,
             integrator: Integrator::Coupled,
             interactions_until: 0,
             coupled: CoupledSettings::defaults(dt),

@@ -55,6 +55,7 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
             steps: 0,
             record_every: 1,
             trajectory_every: 0,
+            vtk_every: 0,
             integrator: Default::default(),
             interactions_until: 0,
             coupled: Default::default(),

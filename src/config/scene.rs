@@ -57,6 +57,8 @@ pub struct RunSpec {
     pub record_every: u64,
     /// A trajectory frame every this many steps (0: none).
     pub trajectory_every: u64,
+    /// VTK files for ParaView every this many steps (0: none; `vtk/`, [`crate::drive::vtk`]).
+    pub vtk_every: u64,
     /// `interactions.csv` lists the interaction set at the end of every step below this
     /// (0: no file).
     pub interactions_until: u64,
@@ -283,6 +285,7 @@ impl Scene {
             "steps",
             "record_every",
             "trajectory_every",
+            "vtk_every",
             "integrator",
             "interactions_until",
         ])?;
@@ -342,6 +345,7 @@ impl Scene {
         })?;
         let record_every = positive_int(&mut t, "record_every", 1, 1)?;
         let trajectory_every = positive_int(&mut t, "trajectory_every", 0, 0)?;
+        let vtk_every = positive_int(&mut t, "vtk_every", 0, 0)?;
         let interactions_until = positive_int(&mut t, "interactions_until", 0, 0)?;
         let integrator = match t.str_opt("integrator")? {
             None => Integrator::Leapfrog,
@@ -428,6 +432,7 @@ impl Scene {
                     steps,
                     record_every,
                     trajectory_every,
+                    vtk_every,
                     integrator,
                     interactions_until,
                     coupled,

@@ -487,6 +487,7 @@ impl Suspension {
                 steps: shear_steps + compression_cap,
                 record_every,
                 trajectory_every: 0,
+                vtk_every: 0,
                 integrator: self.integrator,
                 interactions_until: 0,
                 coupled,

@@ -12,3 +12,4 @@ pub mod run;
 pub mod stepping;
 pub mod summary;
 pub mod sweep;
+pub mod vtk;

@@ -454,6 +454,14 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         .controller
         .as_ref()
         .map_or(budget, |c| c.expected_steps(&sim).min(budget));
+    let mut vtk = match scene.run.vtk_every {
+        0 => None,
+        every => Some(crate::drive::vtk::VtkLog::new(
+            &out.join("vtk"),
+            every,
+            sim.iter,
+        )?),
+    };
     let mut progress = Progress {
         bar: progress_bar(opts, expected, sim.iter),
         record_every: scene.run.record_every,
@@ -468,6 +476,9 @@ pub fn run_scene_with(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Ru
         }
         if let Some(i) = inter.as_mut() {
             observers.push(i);
+        }
+        if let Some(v) = vtk.as_mut() {
+            observers.push(v);
         }
         observers.push(&mut progress);
         let checkpoints = Checkpointing {

@@ -166,6 +166,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
             steps,
             record_every: steps.max(1),
             trajectory_every: 0,
+            vtk_every: 0,
             interactions_until: 0,
             integrator: s.integrator,
             coupled: crate::engine::coupled::CoupledSettings::defaults(dt),
