@@ -12,8 +12,10 @@
 //! * `spheres.pvd`, `interactions.pvd`, `cell.pvd`: the time series ParaView opens, rewritten
 //!   at every frame from `frames.csv` (`step,time`).
 //!
-//! The files are VTK's XML formats in ASCII, written here (a few lines of XML; the Rust VTK
-//! crate `vtkio` has not had a release since 2021). Each file carries its time as the field
+//! The files are VTK's XML formats in ASCII, written here: a few lines of XML, where the Rust
+//! VTK crate `vtkio` has had no stable release since 0.6.3 in 2021 (a 0.7 release candidate
+//! since 2024) and would bring nom, quick-xml and serde models for what is a fixed layout.
+//! Each file carries its time as the field
 //! `TIME`. A resumed run rewrites the frames after its checkpoint with the same numbers (a
 //! resume is bit for bit) and keeps the earlier ones.
 
