@@ -180,3 +180,59 @@ fn bench_coupled_runs_the_three_integrators_and_writes_its_table() {
     );
     assert!(col(coupled, 5) >= 10.0 / 5e-4 * 0.999, "{coupled:?}");
 }
+
+/// `rheodem bench coupled --prepared DIR` writes each point's prepared state once and reuses
+/// it: the second invocation does not prepare again, and starts from the same bits (the
+/// coupled integrator takes exactly the same steps).
+#[test]
+fn bench_coupled_reuses_its_prepared_states() {
+    let out = tempfile::tempdir().unwrap();
+    let prepared = out.path().join("prepared");
+    let run = |name: &str| {
+        let dir = out.path().join(name);
+        let o = Command::cargo_bin("rheodem")
+            .expect("binary built")
+            .args([
+                "bench",
+                "coupled",
+                "--n",
+                "40",
+                "--phi",
+                "0.5",
+                "--gdot",
+                "1e-5",
+                "--fixed-steps",
+                "5",
+                "--warmup-strain",
+                "0.002",
+                "--coupled-strain",
+                "0.005",
+                "--prepared",
+            ])
+            .arg(&prepared)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (_, rows) = read_csv(&dir.join("coupled.csv"));
+        rows
+    };
+    let first = run("first");
+    let states: Vec<_> = std::fs::read_dir(&prepared)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(states.len(), 1, "one point, one state: {states:?}");
+    let checkpoint = states[0].join("checkpoint.bin");
+    let written = std::fs::metadata(&checkpoint).unwrap().modified().unwrap();
+    let second = run("second");
+    assert_eq!(
+        std::fs::metadata(&checkpoint).unwrap().modified().unwrap(),
+        written,
+        "reused, not rewritten"
+    );
+    // Same state, same adaptive steps (columns: dt range and strain-10 step count).
+    assert_eq!(first[2][2], "coupled");
+    assert_eq!(first[2][3..6], second[2][3..6]);
+}

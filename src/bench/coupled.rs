@@ -22,6 +22,10 @@
 //! implicit integrator's over the coupled one's, measured in the same invocation. The
 //! compression (about ln((φ − φ_init)/tolerance)/gain ≈ 10⁴ steps for every method) is left out
 //! of the counts, and said so.
+//!
+//! With `--prepared DIR` each point's prepared state is written to DIR as a checkpoint (named
+//! after n, φ, γ̇*, St and the seed) and read back by later invocations instead of being
+//! prepared again, so that the integrators' settings can be compared on the same states.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -30,6 +34,9 @@ use clap::Args;
 
 use crate::charts::engine::prepare_suspension_with;
 use crate::config::suspension::Suspension;
+use crate::config::suspension::TimeScales;
+use crate::drive::checkpoint::Checkpoint;
+use crate::drive::stepping::Updaters;
 use crate::engine::coupled::CoupledSettings;
 use crate::engine::integrator::Integrator;
 use crate::engine::simulation::{Simulation, Snapshot};
@@ -74,9 +81,53 @@ pub struct CoupledArgs {
     /// The coupled integrator's cg_tol (default: its own).
     #[arg(long)]
     pub cg_tol: Option<f64>,
+    /// Keep the prepared sheared states in this folder (one checkpoint per point, named after
+    /// n, φ, γ̇*, St and seed) and reuse them when the bench is run again: the preparation
+    /// takes most of a point's time.
+    #[arg(long)]
+    pub prepared: Option<PathBuf>,
     /// Output directory (OUT/coupled.csv).
     #[arg(short, long, default_value = "out/bench_coupled")]
     pub out: PathBuf,
+}
+
+/// The prepared state of `susp` (strain 0.05 past the compression), from `cache` when it holds
+/// one for this point, else prepared (and written there when a cache is given).
+fn prepared_state(
+    susp: &Suspension,
+    a: &CoupledArgs,
+    phi: f64,
+    gdot: f64,
+) -> Result<(Snapshot, TimeScales), Error> {
+    let scales = susp
+        .derive()
+        .map_err(|source| Error::Config {
+            path: "bench coupled point".into(),
+            source,
+        })?
+        .scales;
+    let dir = a.prepared.as_ref().map(|root| {
+        root.join(format!(
+            "n{}_phi{phi}_gdot{gdot:e}_st{:e}_seed{}",
+            a.n, a.stokes, a.seed
+        ))
+    });
+    if let Some(dir) = dir.as_ref().filter(|d| d.join("checkpoint.bin").exists()) {
+        return Ok((Checkpoint::read(dir)?.sim, scales));
+    }
+    let prep = prepare_suspension_with(susp, 0.05, false)?;
+    if let Some(dir) = &dir {
+        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+            path: dir.display().to_string(),
+            source,
+        })?;
+        let none = Updaters {
+            stepper: None,
+            controller: None,
+        };
+        Checkpoint::new(prep.snapshot.clone(), none, 0).write(dir)?;
+    }
+    Ok((prep.snapshot, scales))
 }
 
 /// One method at one point.
@@ -236,8 +287,7 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
                 source,
             })?;
             // The preparation on every thread the run has; the timed runs on one.
-            let prep = prepare_suspension_with(&susp, 0.05, false)?;
-            let (snapshot, s) = (prep.snapshot, prep.scales);
+            let (snapshot, s) = prepared_state(&susp, a, phi, gdot)?;
             let dt_leap = 0.15 * s.binding().0;
             let dt_impl = 0.15 * s.t_contact;
             let one = rayon::ThreadPoolBuilder::new()
