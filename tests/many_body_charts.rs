@@ -133,6 +133,57 @@ fn engine_stability_quick(out: &Path) {
         .success();
 }
 
+/// The coupled integrator runs in the many-body chart with its adaptive dt, one run per
+/// tolerance scale, each at its mean dt; a looser tolerance takes larger steps.
+#[test]
+fn many_body_work_precision_runs_the_coupled_integrator_per_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("wp");
+    rheodem()
+        .args([
+            "chart",
+            "work-precision",
+            "--many-body",
+            "--quick",
+            "--methods",
+            "res0_theta0.55_leapfrog,res0_theta0.55_coupled",
+            "--dts",
+            "0.1",
+            "--coupled-tolerances",
+            "4,1",
+            "--format",
+            "png",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let rs = rows(&out.join("many_body_work_precision.csv"));
+    assert_eq!(rs.len(), 3, "one leapfrog run, two coupled ones");
+    assert_eq!(rs[0]["integrator"], "leapfrog");
+    assert_eq!(rs[0]["coupled_tolerance"], "");
+    let tol: Vec<f64> = rs[1..].iter().map(|r| f(r, "coupled_tolerance")).collect();
+    assert_eq!(tol, [1.0, 4.0], "sorted");
+    for r in &rs[1..] {
+        assert_eq!(r["integrator"], "coupled");
+        assert_eq!(r["status"], "ok", "{r:?}");
+        // The mean dt is the run's: steps per strain as counted.
+        let counted = f(r, "steps") / f(r, "strain");
+        assert!((f(r, "steps_per_strain") / counted - 1.0).abs() < 1e-9);
+        // Its own wall time per strain is its cost.
+        assert!((f(r, "cost_s_per_strain") / f(r, "wall_s_per_strain") - 1.0).abs() < 1e-9);
+    }
+    // Larger bounds, larger mean steps (the flow bound, 5e-4 of strain per step at the
+    // default, is 0.24 t_rot here), beyond the leapfrog's 0.1 t_rot.
+    assert!(f(&rs[2], "dt") > 1.5 * f(&rs[1], "dt"), "{rs:?}");
+    assert!(f(&rs[1], "dt") > 2.0 * f(&rs[0], "dt"), "{rs:?}");
+    // At its default bounds it agrees with the leapfrog within a few SEMs.
+    for q in ["eta_tau", "eta_p", "mu"] {
+        let e = f(&rs[1], &format!("{q}_error_over_ref_sem"));
+        assert!(e.is_finite() && e < 3.0, "{q}: {e} SEM");
+    }
+}
+
 #[test]
 fn engine_stability_quick_brackets_the_limit_and_names_the_constraint() {
     let dir = tempfile::tempdir().unwrap();
@@ -282,6 +333,13 @@ fn bad_chart_options_fail_with_exit_code_2() {
             "res9_theta0.5",
         ],
         vec!["chart", "work-precision", "--many-body", "--dts", "0,0.1"],
+        vec![
+            "chart",
+            "work-precision",
+            "--many-body",
+            "--coupled-tolerances",
+            "1,-2",
+        ],
         vec!["chart", "engine-stability", "--phis", "0.9"],
         vec!["chart", "max-dist", "--max-dists", "0,1"],
     ] {

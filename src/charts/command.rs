@@ -64,6 +64,11 @@ pub enum ChartCommand {
         /// Many-body: strain sampled by each run (default 2.5; --quick 0.5).
         #[arg(long, requires = "many_body")]
         window: Option<f64>,
+        /// Many-body: the coupled integrator's runs, each with its adaptive dt at s times its
+        /// default accuracy bounds (strain_per_step, gap_change), comma-separated (default
+        /// 0.25,0.5,1,2,4,8; --quick 1,4); coupled methods do not take the dt sweep.
+        #[arg(long, value_delimiter = ',', requires = "many_body")]
+        coupled_tolerances: Vec<f64>,
     },
     /// Maps of accurate / inaccurate / capped / failed over (dt/tau(u0), u0/a) per method, for an
     /// approach into contact at each speed: OUT/stability.csv, OUT/stability_boundaries.csv and
@@ -165,6 +170,7 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
             methods,
             dts,
             window,
+            coupled_tolerances,
             ..
         } => {
             let mut opts = if quick {
@@ -188,6 +194,20 @@ pub fn run_chart(args: ChartArgs) -> Result<(), Error> {
                     return Err(option(format!("--window {w}: must be a positive strain")));
                 }
                 opts.window = w;
+            }
+            if !coupled_tolerances.is_empty() {
+                if coupled_tolerances
+                    .iter()
+                    .any(|s| !(s.is_finite() && *s > 0.0))
+                {
+                    return Err(option(format!(
+                        "--coupled-tolerances {coupled_tolerances:?}: every scale must be a positive number"
+                    )));
+                }
+                let mut s = coupled_tolerances;
+                s.sort_by(f64::total_cmp);
+                s.dedup();
+                opts.coupled_tolerances = s;
             }
             let susp = many_body::suspension(suspension.as_deref())?;
             let res = many_body::run(&susp, &opts, &|line| eprintln!("{line}"))?;

@@ -55,7 +55,7 @@ pub mod stability;
 pub mod work_precision;
 
 pub use prepare::{prepare_packed, prepare_suspension, prepare_suspension_with, PackedSpec};
-pub use shear::{continued, run_shear, steady, LawChange, Length, RunOutcome};
+pub use shear::{continued, run_continued, run_shear, steady, LawChange, Length, RunOutcome};
 
 /// A fluctuating velocity above this many γ̇ ℓ (ℓ the cell's smallest width) is a blow-up: a
 /// sheared suspension's fluctuations are of order γ̇ a, ℓ is ~20 a here.

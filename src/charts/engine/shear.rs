@@ -113,7 +113,12 @@ pub fn run_shear(
     change: &LawChange,
     length: Length,
 ) -> RunOutcome {
-    let mut sim = continued(prep, method, dt, change);
+    run_continued(prep, continued(prep, method, dt, change), length)
+}
+
+/// Run `sim`, a state [`continued`] from `prep` (its settings possibly changed since), under
+/// `prep`'s simple shear for `length`.
+pub fn run_continued(prep: &Prepared, mut sim: Simulation, length: Length) -> RunOutcome {
     let gdot = prep.gdot;
     let n = prep.n as f64;
     let ke0 = fluctuating_kinetic_energy(&sim);

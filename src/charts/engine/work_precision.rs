@@ -11,6 +11,11 @@
 //! η_τ = τ/(η₀γ̇), η_p = p/(η₀γ̇) and μ = τ/p over the window and its SEM come from
 //! [`crate::stats::autocorrelation_estimate`] (as `summary.json`).
 //!
+//! The coupled integrator (a method `…_coupled`) is run as it is meant to be, with its adaptive
+//! dt, once per value s of `coupled_tolerances`: its two accuracy bounds (strain_per_step and
+//! gap_change, [`CoupledSettings`]) at s times their defaults, from dt = 0.15 t_contact. Its
+//! point is drawn at its mean dt (time over steps) and its own wall time per unit strain.
+//!
 //! ## Error and cost
 //! The reference is the first method of the list at the smallest dt of the sweep. The error of a
 //! run is |mean − mean_ref| of each quantity. Runs that start from the same state and follow the
@@ -32,6 +37,8 @@ use super::{prepare_suspension, run_shear, steady, EngineMethod, LawChange, Leng
 use crate::charts::{num, sci, write_csv, LogTicks, FONT};
 use crate::config::suspension::Suspension;
 use crate::drive::protocol::{Estimate, SteadyRheology};
+use crate::engine::coupled::CoupledSettings;
+use crate::engine::integrator::Integrator;
 use crate::error::Error;
 use crate::figure::y_bar;
 use crate::law::Resolution;
@@ -62,6 +69,9 @@ pub struct ManyBodyOptions {
     pub window: f64,
     /// Samples per unit strain.
     pub samples_per_strain: f64,
+    /// The coupled integrator's sweep: each value s runs it with its adaptive dt at s times
+    /// its default accuracy bounds (strain_per_step and gap_change), instead of the dt sweep.
+    pub coupled_tolerances: Vec<f64>,
 }
 
 /// The default methods: resolution 0 with θ = 0.5 (the reference, second order in the gap
@@ -86,6 +96,7 @@ impl Default for ManyBodyOptions {
             settle: 0.25,
             window: 2.5,
             samples_per_strain: 200.0,
+            coupled_tolerances: vec![0.25, 0.5, 1.0, 2.0, 4.0, 8.0],
         }
     }
 }
@@ -99,6 +110,7 @@ impl ManyBodyOptions {
             prepare_strain: 0.3,
             settle: 0.1,
             window: 0.5,
+            coupled_tolerances: vec![1.0, 4.0],
             ..Self::default()
         }
     }
@@ -109,9 +121,12 @@ impl ManyBodyOptions {
 pub struct MbPoint {
     /// The method.
     pub method: EngineMethod,
-    /// dt/t_rot.
+    /// dt/t_rot (for an adaptive dt, its mean: the run's time over its steps).
     pub x: f64,
-    /// Time step.
+    /// The coupled integrator's tolerance scale s (its accuracy bounds × s, dt adaptive);
+    /// `None` for a fixed dt.
+    pub tolerance: Option<f64>,
+    /// Time step (for an adaptive dt, its mean).
     pub dt: f64,
     /// dt/t_contact.
     pub dt_over_t_contact: f64,
@@ -121,7 +136,7 @@ pub struct MbPoint {
     pub strain: f64,
     /// Wall time \[s\].
     pub wall_s: f64,
-    /// Steps per unit strain, 1/(γ̇ dt).
+    /// Steps per unit strain, 1/(γ̇ dt) (for an adaptive dt, measured: steps over strain).
     pub steps_per_strain: f64,
     /// Why (and at which step) it blew up.
     pub blew_up: Option<(u64, String)>,
@@ -134,6 +149,14 @@ pub struct MbPoint {
 }
 
 impl MbPoint {
+    /// Its time step in words: `dt/t_rot = 0.15`, or `tolerance ×2 (mean dt/t_rot = 3.1)`.
+    pub fn step_label(&self) -> String {
+        match self.tolerance {
+            None => format!("dt/t_rot = {:<5}", self.x),
+            Some(s) => format!("tolerance ×{s} (mean dt/t_rot = {:.3})", self.x),
+        }
+    }
+
     /// Wall time per unit strain: wall time per step × steps per unit strain.
     pub fn wall_per_strain(&self) -> f64 {
         if self.steps == 0 {
@@ -190,8 +213,13 @@ impl ManyBodyResult {
         }
     }
 
-    /// The cost drawn: the method's wall time per step × the run's steps per unit strain \[s\].
+    /// The cost drawn: the method's wall time per step × the run's steps per unit strain \[s\];
+    /// for an adaptive dt, whose cost per step depends on its tolerance (Newton iterations),
+    /// the run's own wall time per unit strain.
     pub fn cost_per_strain(&self, p: &MbPoint) -> f64 {
+        if p.tolerance.is_some() {
+            return p.wall_per_strain();
+        }
         self.wall_per_step(&p.method) * p.steps_per_strain
     }
 
@@ -266,9 +294,32 @@ pub fn run(
     };
     let mut points = Vec::new();
     for m in &opts.methods {
-        for &x in &xs {
-            let dt = x * prepared.scales.t_rot;
-            let o = run_shear(&prepared, m, dt, &LawChange::default(), length);
+        // A fixed dt per run, or the coupled integrator's adaptive dt per tolerance.
+        let runs: Vec<(f64, Option<f64>)> = if m.integrator == Integrator::Coupled {
+            opts.coupled_tolerances
+                .iter()
+                .map(|&s| (0.0, Some(s)))
+                .collect()
+        } else {
+            xs.iter().map(|&x| (x, None)).collect()
+        };
+        for (x, tolerance) in runs {
+            let (o, dt, x) = match tolerance {
+                None => {
+                    let dt = x * prepared.scales.t_rot;
+                    let o = run_shear(&prepared, m, dt, &LawChange::default(), length);
+                    (o, dt, x)
+                }
+                Some(s) => {
+                    let o = run_adaptive(&prepared, m, s, length);
+                    let dt = if o.steps > 0 {
+                        o.strain / (prepared.gdot * o.steps as f64)
+                    } else {
+                        f64::NAN
+                    };
+                    (o, dt, dt / prepared.scales.t_rot)
+                }
+            };
             let steady = if o.blew_up.is_none() {
                 let window: Vec<_> = o
                     .samples
@@ -283,6 +334,7 @@ pub fn run(
             let p = MbPoint {
                 method: *m,
                 x,
+                tolerance,
                 dt,
                 dt_over_t_contact: dt / prepared.scales.t_contact,
                 steps: o.steps,
@@ -295,9 +347,9 @@ pub fn run(
                 steady,
             };
             progress(&format!(
-                "{:28} dt/t_rot = {:<5} {}",
+                "{:28} {} {}",
                 m.label(),
-                x,
+                p.step_label(),
                 match (&p.blew_up, &p.steady) {
                     (Some((s, why)), _) => format!("blew up at step {s}: {why}"),
                     (None, Some(s)) => format!(
@@ -323,6 +375,26 @@ pub fn run(
     })
 }
 
+/// Continue `prep` with the coupled `method` at its adaptive dt, its accuracy bounds
+/// (strain_per_step, gap_change) `tolerance` times its defaults, from dt = 0.15 t_contact.
+fn run_adaptive(
+    prep: &Prepared,
+    method: &EngineMethod,
+    tolerance: f64,
+    length: Length,
+) -> super::RunOutcome {
+    let dt0 = 0.15 * prep.scales.t_contact;
+    let mut sim = super::continued(prep, method, dt0, &LawChange::default());
+    let defaults = CoupledSettings::defaults(dt0);
+    sim.coupled = CoupledSettings {
+        strain_per_step: defaults.strain_per_step * tolerance,
+        gap_change: defaults.gap_change * tolerance,
+        ..defaults
+    };
+    sim.coupled_stats = Default::default();
+    super::run_continued(prep, sim, length)
+}
+
 /// Write `many_body_work_precision.csv` and `many_body_work_precision.png/.svg` into `dir`.
 pub fn write(
     res: &ManyBodyResult,
@@ -337,6 +409,7 @@ pub fn write(
         "dt",
         "dt_over_t_rot",
         "dt_over_t_contact",
+        "coupled_tolerance",
         "steps",
         "strain",
         "wall_s",
@@ -372,6 +445,7 @@ pub fn write(
                 num(p.dt),
                 num(p.x),
                 num(p.dt_over_t_contact),
+                p.tolerance.map_or(String::new(), num),
                 p.steps.to_string(),
                 num(p.strain),
                 num(p.wall_s),
@@ -463,9 +537,9 @@ pub fn summary(res: &ManyBodyResult) -> Vec<String> {
                 .join(", ")
         };
         lines.push(format!(
-            "{:28} dt/t_rot = {:<5} {:7.1} s/strain  {body}",
+            "{:28} {} {:7.1} s/strain  {body}",
             p.method.label(),
-            p.x,
+            p.step_label(),
             res.cost_per_strain(p)
         ));
     }
@@ -561,14 +635,25 @@ where
         "method): the run blew up",
         "",
     ];
-    for line in notes {
+    let tolerances: Vec<f64> = res.points.iter().filter_map(|p| p.tolerance).collect();
+    let adaptive = match (tolerances.first(), tolerances.last()) {
+        (Some(lo), Some(hi)) => vec![
+            "coupled: adaptive dt,".to_string(),
+            format!("tolerance ×{lo} to ×{hi} of"),
+            "its default bounds, each".into(),
+            "point at its mean dt".into(),
+            String::new(),
+        ],
+        _ => Vec::new(),
+    };
+    for line in notes.iter().map(|l| l.to_string()).chain(adaptive) {
         side.draw(&Text::new(line, (10, y), (FONT, 18)))?;
         y += 22;
     }
     if let Some(r) = reference {
         let lines = [
             format!("reference: {}", r.method.label()),
-            format!("at dt/t_rot = {}", r.x),
+            format!("at {}", r.step_label().trim_end()),
             format!("window: strain {:.2}", window_of(r)),
             format!("after {:.2} of settling", r.strain - window_of(r)),
         ];
