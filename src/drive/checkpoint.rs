@@ -18,8 +18,9 @@ use crate::error::Error;
 /// engine counters gained `batched`; 3: the interaction record laid out with its observer-only
 /// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters; 5: the normal force
 /// among the observer-only outputs; 6: those outputs in an array of their own beside the
-/// records).
-const CHECKPOINT_FORMAT: u32 = 7;
+/// records; 7: the coupled integrator's settings and counters; 8: the bodies' blocked degrees
+/// of freedom and the integrator's gravity).
+const CHECKPOINT_FORMAT: u32 = 8;
 
 /// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {

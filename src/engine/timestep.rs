@@ -146,7 +146,8 @@ impl StiffnessTimeStepper {
             }
         };
         for b in 0..n {
-            if k[b] == Vec3::zeros() {
+            // A fixed body sets no limit (YADE asks only its dynamic bodies).
+            if k[b] == Vec3::zeros() || sim.particles.blocked_dofs(b).is_fixed() {
                 continue;
             }
             let (m, inertia) = (sim.particles.mass[b], sim.particles.inertia[b]);

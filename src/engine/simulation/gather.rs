@@ -29,8 +29,8 @@ impl Simulation {
     /// interactions' merged, so that the bits do not depend on when the storage was last
     /// compacted — or takes the sums the pair loop made in that order (one thread, leapfrog),
     /// then the integrator moves it
-    /// ([`crate::engine::integrator::BodyUpdate::advance`]; a pending velocity gradient takes effect
-    /// first). For the implicit integrator the body's self-coupling block
+    /// ([`crate::engine::integrator::BodyUpdate::advance`], or `advance_blocked` for a body with
+    /// blocked degrees of freedom; a pending velocity gradient takes effect first). For the implicit integrator the body's self-coupling block
     /// ([`crate::engine::self_coupling`]) is summed in the same pass and order. A body's sums read only
     /// the pairs' forces, never another body's motion, so the two stages can share the pass.
     pub(super) fn gather_and_integrate(&mut self, dt: f64) {
@@ -51,7 +51,9 @@ impl Simulation {
             ang_vel,
             force,
             torque,
+            blocked,
         } = &mut self.particles;
+        let blocked = &*blocked;
         // For the implicit integrator, each pair's viscous coefficients first, in storage
         // order; they are summed per body in the same pass and order as the forces.
         let implicit = self.integrator == Integrator::Implicit;
@@ -149,7 +151,14 @@ impl Simulation {
                 };
                 (*f, *t) = (fs, ts);
                 let body = (mass[b], inertia[b]);
-                update.advance(body, (fs, ts), self_block, x, v, w);
+                // `blocked` is empty unless some body has a blocked degree of freedom.
+                match blocked.get(b) {
+                    Some(&dofs) if !dofs.is_free() => {
+                        debug_assert!(self_block.is_none(), "blocked DOFs are leapfrog only");
+                        update.advance_blocked(dofs, body, (fs, ts), x, v, w);
+                    }
+                    _ => update.advance(body, (fs, ts), self_block, x, v, w),
+                }
             }
         });
         self.newton.finish(&self.cell);
