@@ -40,6 +40,7 @@ fn scene(h: Mat3, spheres: Vec<Sphere>, vel_grad: Mat3, material: Material, dt: 
             integrator: Integrator::Coupled,
             interactions_until: 0,
             coupled: CoupledSettings::defaults(dt),
+            gravity: Vec3::zeros(),
         },
         protocol: None,
     }
@@ -78,6 +79,7 @@ fn a_squeeze_film_stops_at_the_gap_of_the_lubrication_ode() {
         radius: 1.0,
         vel: Vec3::new(vx, 0.0, 0.0),
         ang_vel: Vec3::zeros(),
+        blocked: Default::default(),
     };
     let spheres = vec![
         sphere(9.0 - u0 / 2.0, -v0 / 2.0),

@@ -59,6 +59,7 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
             integrator: Default::default(),
             interactions_until: 0,
             coupled: Default::default(),
+            gravity: Vec3::zeros(),
         },
         protocol: None,
     }

@@ -12,6 +12,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::config::particle_file::SphereRow;
+use crate::engine::particles::BlockedDofs;
 use crate::error::ConfigError;
 use crate::vec3::{Mat3, Vec3};
 use std::f64::consts::PI;
@@ -135,6 +136,7 @@ pub fn random_cloud(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigEr
             radius: radii[k],
             vel: Vec3::zeros(),
             ang_vel: Vec3::zeros(),
+            blocked: BlockedDofs::FREE,
         })
         .collect();
     sort_spatially(side, &mut spheres);
@@ -211,6 +213,7 @@ pub fn dense_packing(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigE
                     radius: radii[k],
                     vel: Vec3::zeros(),
                     ang_vel: Vec3::zeros(),
+                    blocked: BlockedDofs::FREE,
                 })
                 .collect();
             sort_spatially(side, &mut spheres);

@@ -1,8 +1,9 @@
-//! The particle file of a scene: one sphere a row, `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`
-//! (docs/scene-format.md).
+//! The particle file of a scene: one sphere a row, `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`,
+//! optionally with a `blocked` column (docs/scene-format.md).
 
 use std::path::Path;
 
+use crate::engine::particles::BlockedDofs;
 use crate::error::{ConfigError, Error};
 use crate::vec3::Vec3;
 
@@ -17,11 +18,15 @@ pub struct SphereRow {
     pub vel: Vec3,
     /// Initial angular velocity [rad/s].
     pub ang_vel: Vec3,
+    /// Blocked degrees of freedom (YADE `state.blockedDOFs`; none by default).
+    pub blocked: BlockedDofs,
 }
 
-/// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`; ids must be 0, 1, 2, … in order.
+/// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz][,blocked]`; ids must be 0, 1, 2, … in order;
+/// `blocked` holds YADE's spelling of blocked degrees of freedom (`xyzXYZ`, `xz`, empty).
 pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
-    let table = super::table::read_table(path)?;
+    let (table, texts) = super::table::read_table_with_text(path, &["blocked"])?;
+    let blocked = &texts[0];
     let p = path.display().to_string();
     let col = |name: &str| table.header.iter().position(|h| h == name);
     let bad = |message: String| Error::Config {
@@ -39,7 +44,7 @@ pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
         .collect();
     for h in &table.header {
         if ![
-            "id", "x", "y", "z", "radius", "vx", "vy", "vz", "wx", "wy", "wz",
+            "id", "x", "y", "z", "radius", "vx", "vy", "vz", "wx", "wy", "wz", "blocked",
         ]
         .contains(&h.as_str())
         {
@@ -74,11 +79,17 @@ pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
                 return Err(bad(format!("line {line}: {n} = {x} must be finite")));
             }
         }
+        let blocked = match blocked.get(k) {
+            Some(s) => BlockedDofs::parse(s)
+                .map_err(|e| bad(format!("line {line}: blocked = {s:?}: {e}")))?,
+            None => BlockedDofs::FREE,
+        };
         out.push(SphereRow {
             pos,
             radius,
             vel,
             ang_vel,
+            blocked,
         });
     }
     Ok(out)

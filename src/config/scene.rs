@@ -15,7 +15,7 @@ use crate::engine::simulation::{Setup, Simulation};
 use crate::engine::timestep::pwave_time_step;
 use crate::error::{ConfigError, Error};
 use crate::law::{FluidParams, LubricationLaw, Material, Resolution};
-use crate::vec3::{det, Mat3};
+use crate::vec3::{det, Mat3, Vec3};
 
 /// The `[cell]` table.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +68,8 @@ pub struct RunSpec {
     /// The coupled integrator's settings (`[coupled]`, resolved with the first dt; the
     /// defaults for other integrators, which do not read them).
     pub coupled: CoupledSettings,
+    /// Gravitational acceleration (YADE `NewtonIntegrator.gravity`; default 0) [m/s²].
+    pub gravity: Vec3,
 }
 
 /// The resolved protocol (`[protocol]` of a derived scene).
@@ -137,8 +139,9 @@ impl Scene {
     /// The spheres as the engine holds them (struct-of-arrays, masses from the density).
     pub fn particles(&self) -> Particles {
         let mut particles = Particles::default();
-        for s in &self.spheres {
+        for (k, s) in self.spheres.iter().enumerate() {
             particles.push(s.pos, s.radius, self.material.density, s.vel, s.ang_vel);
+            particles.set_blocked(k, s.blocked);
         }
         particles
     }
@@ -153,7 +156,7 @@ impl Scene {
             material: self.material,
             detection_factor: self.detection_factor,
             flip: self.cell.flip,
-            newton: Newton::new(self.cell.homo_deform),
+            newton: Newton::new(self.cell.homo_deform).with_gravity(self.run.gravity),
             integrator: self.run.integrator,
             coupled: self.run.coupled,
             dt,
@@ -288,6 +291,7 @@ impl Scene {
             "vtk_every",
             "integrator",
             "interactions_until",
+            "gravity",
         ])?;
         let dt = t.f64_opt("dt")?;
         let stepper = t.table_opt("timestepper")?;
@@ -357,6 +361,7 @@ impl Scene {
                 )
             })?,
         };
+        let gravity = t.vec3_opt("gravity")?.map_or_else(Vec3::zeros, Vec3::from);
         t.finish()?;
         let coupled_keys = match r.table_opt("coupled")? {
             Some(c) => CoupledKeys::read(c)?,
@@ -436,6 +441,7 @@ impl Scene {
                     integrator,
                     interactions_until,
                     coupled,
+                    gravity,
                 },
                 protocol,
             },
@@ -444,7 +450,8 @@ impl Scene {
     }
 
     /// Checks that need the spheres: at least one, the cell larger than the interaction range,
-    /// and (resolution 0) no overlapping surfaces at the start.
+    /// (resolution 0) no overlapping surfaces at the start, and blocked degrees of freedom only
+    /// with the leapfrog.
     pub fn validate_spheres(&self) -> Result<(), ConfigError> {
         if self.spheres.is_empty() {
             return Err(ConfigError::new(
@@ -452,6 +459,21 @@ impl Scene {
                 self.particle_file.display().to_string(),
                 "has no spheres",
             ));
+        }
+        if self.run.integrator != Integrator::Leapfrog {
+            if let Some(k) = self.spheres.iter().position(|s| !s.blocked.is_free()) {
+                return Err(ConfigError::new(
+                    "particles.file",
+                    self.particle_file.display().to_string(),
+                    format!(
+                        "line {}: blocked = {:?} with run.integrator = {:?}: blocked degrees of \
+                         freedom are integrated by the leapfrog only (integrator = \"leapfrog\")",
+                        k + 2,
+                        self.spheres[k].blocked.name(),
+                        self.run.integrator.name()
+                    ),
+                ));
+            }
         }
         let rmax = self.spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
         let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);

@@ -13,7 +13,7 @@ use crate::config::particle_file::SphereRow;
 use crate::engine::integrator::Integrator;
 use crate::error::{ConfigError, Error};
 use crate::law::{FluidParams, LubricationLaw, Material};
-use crate::vec3::Mat3;
+use crate::vec3::{Mat3, Vec3};
 
 /// The `[suspension]` table.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -491,6 +491,7 @@ impl Suspension {
                 integrator: self.integrator,
                 interactions_until: 0,
                 coupled,
+                gravity: Vec3::zeros(),
             },
             protocol: Some(self.protocol.clone()),
         };

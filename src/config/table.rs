@@ -23,6 +23,16 @@ impl Table {
 
 /// Read a CSV of numbers (`nan`, `inf` accepted).
 pub fn read_table(path: &Path) -> Result<Table, Error> {
+    read_table_with_text(path, &[]).map(|(t, _)| t)
+}
+
+/// Read a CSV of numbers in which the columns named in `text` (when present) hold text: their
+/// cells come back as strings, one `Vec` per name of `text` (empty when the file has no such
+/// column), and as NaN in the numeric rows.
+pub fn read_table_with_text(
+    path: &Path,
+    text: &[&str],
+) -> Result<(Table, Vec<Vec<String>>), Error> {
     let p = path.display().to_string();
     let csv_err = |message: String| Error::Csv {
         path: p.clone(),
@@ -43,6 +53,12 @@ pub fn read_table(path: &Path) -> Result<Table, Error> {
         .iter()
         .map(|s| s.trim().to_string())
         .collect();
+    // For each column, which of `text` it is (if any).
+    let text_slot: Vec<Option<usize>> = header
+        .iter()
+        .map(|h| text.iter().position(|t| t == h))
+        .collect();
+    let mut texts = vec![Vec::new(); text.len()];
     let mut rows = Vec::new();
     for (i, rec) in rdr.records().enumerate() {
         let rec = rec.map_err(|e| csv_err(e.to_string()))?;
@@ -50,6 +66,10 @@ pub fn read_table(path: &Path) -> Result<Table, Error> {
             .iter()
             .enumerate()
             .map(|(j, f)| {
+                if let Some(&Some(slot)) = text_slot.get(j) {
+                    texts[slot].push(f.trim().to_string());
+                    return Ok(f64::NAN);
+                }
                 f.trim().parse::<f64>().map_err(|_| {
                     csv_err(format!(
                         "row {} column {}: {:?} is not a number",
@@ -62,5 +82,5 @@ pub fn read_table(path: &Path) -> Result<Table, Error> {
             .collect::<Result<Vec<_>, _>>()?;
         rows.push(vals);
     }
-    Ok(Table { header, rows })
+    Ok((Table { header, rows }, texts))
 }

@@ -170,6 +170,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
             interactions_until: 0,
             integrator: s.integrator,
             coupled: crate::engine::coupled::CoupledSettings::defaults(dt),
+            gravity: crate::vec3::Vec3::zeros(),
         },
         protocol: None,
     };
