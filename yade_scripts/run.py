@@ -11,7 +11,8 @@
 # Engines, in order (docs/scene-format.md):
 #   ForceResetter, InsertionSortCollider([Bo1_Sphere_Aabb]), InteractionLoop(Ig2_Sphere_Sphere_ScGeom,
 #   Ip2_FrictMat_FrictMat_LubricationPhys, Law2_ScGeom_ImplicitLubricationPhys),
-#   NewtonIntegrator(damping=0, gravity=0), [GlobalStiffnessTimeStepper], recorder, [trajectory].
+#   NewtonIntegrator(damping=0, gravity=run.gravity), [GlobalStiffnessTimeStepper], recorder, [trajectory].
+# A `blocked` column of the particle file sets each body's state.blockedDOFs ("xyzXYZ": fixed).
 # Only when [run.timestepper] is given, a one-line PyRunner sits between the NewtonIntegrator and
 # the timestepper: the timestepper overwrites O.dt at the end of the step with the NEXT step's dt,
 # so the dt column ("the step's dt") has to be read before it runs.  It changes no state.
@@ -174,10 +175,12 @@ LAW_KEYS = [
     "roll",
 ]
 PARTICLE_KEYS = ["file"]
-RUN_KEYS = ["dt", "steps", "record_every", "trajectory_every", "timestepper", "integrator", "interactions_until"]
+RUN_KEYS = ["dt", "steps", "record_every", "trajectory_every", "timestepper", "integrator", "interactions_until", "gravity"]
 TIMESTEPPER_KEYS = ["safety", "visc_el", "every"]
 BASE_COLUMNS = ["id", "x", "y", "z", "radius"]
 VEL_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]
+BLOCKED_COLUMN = "blocked"
+DOF_LETTERS = "xyzXYZ"
 
 
 def read_scene(path):
@@ -282,8 +285,24 @@ def read_scene(path):
         }
         if not r["timestepper"]["safety"] > 0:
             die(f"'run.timestepper.safety' must be > 0, got {r['timestepper']['safety']!r}")
+    g = run_t.get("gravity", [0.0, 0.0, 0.0])
+    ok = isinstance(g, list) and len(g) == 3
+    ok = ok and all((not isinstance(x, bool)) and isinstance(x, (int, float)) and math.isfinite(float(x)) for x in g)
+    if not ok:
+        die(f"'run.gravity' must be an array of 3 finite numbers, got {g!r}")
+    r["gravity"] = [float(x) for x in g]
     s["run"] = r
     return raw, s
+
+
+def blocked_dofs(text, where):
+    """YADE's spelling of blocked degrees of freedom, checked: letters of xyzXYZ, each once."""
+    for c in text:
+        if c not in DOF_LETTERS:
+            die(f"{where}: blocked = {text!r}: {c!r} is not one of x, y, z (translations) or X, Y, Z (rotations)")
+        if text.count(c) > 1:
+            die(f"{where}: blocked = {text!r}: {c!r} is given twice")
+    return text
 
 
 def read_particles(path):
@@ -296,8 +315,13 @@ def read_particles(path):
     if not rows:
         die(f"{path}: empty particle file")
     header = [c.strip() for c in rows[0]]
-    if header not in (BASE_COLUMNS, BASE_COLUMNS + VEL_COLUMNS):
-        die(f"{path}: header must be '{','.join(BASE_COLUMNS)}' optionally followed by '{','.join(VEL_COLUMNS)}', got '{','.join(header)}'")
+    has_blocked = bool(header) and header[-1] == BLOCKED_COLUMN
+    numeric = header[:-1] if has_blocked else header
+    if numeric not in (BASE_COLUMNS, BASE_COLUMNS + VEL_COLUMNS):
+        die(
+            f"{path}: header must be '{','.join(BASE_COLUMNS)}' optionally followed by '{','.join(VEL_COLUMNS)}'"
+            f" and then by '{BLOCKED_COLUMN}', got '{','.join(header)}'"
+        )
     out = []
     for n, row in enumerate(rows[1:]):
         line = n + 2
@@ -305,7 +329,7 @@ def read_particles(path):
             die(f"{path}:{line}: expected {len(header)} columns, got {len(row)}")
         try:
             pid = int(row[0])
-            vals = [float(x) for x in row[1:]]
+            vals = [float(x) for x in row[1 : len(numeric)]]
         except ValueError as e:
             die(f"{path}:{line}: {e}")
         if pid != n:
@@ -318,6 +342,8 @@ def read_particles(path):
         if len(vals) > 4:
             p["vel"] = vals[4:7]
             p["ang_vel"] = vals[7:10]
+        if has_blocked:
+            p["blocked"] = blocked_dofs(row[-1].strip(), f"{path}:{line}")
         out.append(p)
     if not out:
         die(f"{path}: no particles")
@@ -356,6 +382,10 @@ for k, p in enumerate(particles):
     if "vel" in p:
         b.state.vel = Vector3(*p["vel"])
         b.state.angVel = Vector3(*p["ang_vel"])
+    if p.get("blocked"):
+        # After the velocities, which it keeps (Body.dynamic = False would zero them).
+        b.state.blockedDOFs = p["blocked"]
+        assert b.state.blockedDOFs == "".join(c for c in DOF_LETTERS if c in p["blocked"])
 
 O.periodic = True
 O.cell.hSize = mat3(C["h"])
@@ -488,7 +518,7 @@ engines = [
         [Ip2_FrictMat_FrictMat_LubricationPhys(eta=L["eta"], eps=L["eps"], keps=L["keps"])],
         [law],
     ),
-    NewtonIntegrator(damping=0.0, gravity=(0, 0, 0)),
+    NewtonIntegrator(damping=0.0, gravity=tuple(R["gravity"])),
 ]
 if "timestepper" in R:
     T = R["timestepper"]
