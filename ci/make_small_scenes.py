@@ -255,6 +255,16 @@ def write_scene(out, sc, pos, radii, vel=None):
     ]
     if sc["vel_grad"][0][1] != 0.0:
         lines.append(f"# Stokes number St = rho*gamma_dot*a^2/eta = {sc['density'] * sc['vel_grad'][0][1]:.3g}.")
+    blocked = sc.get("blocked", {})
+    if sc.get("gravity"):
+        g = np.array(sc["gravity"], dtype=float)
+        fall = 0.5 * float(np.linalg.norm(g)) * (dt * steps) ** 2
+        lines.append(f"# Gravity {sc['gravity']}: free fall over the run 0.5 |g| t^2 = {fall:.3g} a.")
+    if blocked:
+        kinds = {}
+        for i, dofs in sorted(blocked.items()):
+            kinds.setdefault(dofs, []).append(i)
+        lines.append("# Blocked DOFs (state.blockedDOFs): " + "; ".join(f"{k!r}: bodies {v}" for k, v in kinds.items()) + ".")
     text = "\n".join(lines) + "\n\n"
     text += "[cell]\n"
     text += f"h = {fmt_matrix(sc['h'])}\n"
@@ -270,7 +280,9 @@ def write_scene(out, sc, pos, radii, vel=None):
     text += "\n[particles]\nfile = \"initial.csv\"\n\n[run]\n"
     if "timestepper" not in sc:
         text += f"dt = {fmt(dt)}\n"
-    text += f"steps = {steps}\ninteractions_until = {INTERACTIONS_UNTIL}\nrecord_every = 1\ntrajectory_every = {sc['trajectory_every']}\n"
+    text += f"steps = {steps}\ninteractions_until = {sc.get('interactions_until', INTERACTIONS_UNTIL)}\nrecord_every = 1\ntrajectory_every = {sc['trajectory_every']}\n"
+    if sc.get("gravity"):
+        text += f"gravity = [{', '.join(fmt(x) for x in sc['gravity'])}]\n"
     if "timestepper" in sc:
         text += "\n[run.timestepper]\n"
         for k, v in sc["timestepper"].items():
@@ -278,12 +290,14 @@ def write_scene(out, sc, pos, radii, vel=None):
     with open(os.path.join(d, "scene.toml"), "w") as fh:
         fh.write(text)
     with open(os.path.join(d, "initial.csv"), "w") as fh:
-        cols = "id,x,y,z,radius" + (",vx,vy,vz,wx,wy,wz" if vel is not None else "")
+        cols = "id,x,y,z,radius" + (",vx,vy,vz,wx,wy,wz" if vel is not None else "") + (",blocked" if blocked else "")
         fh.write(cols + "\n")
         for i in range(len(radii)):
             row = [str(i)] + [fmt(x) for x in pos[i]] + [fmt(radii[i])]
             if vel is not None:
                 row += [fmt(x) for x in vel[i]]
+            if blocked:
+                row.append(blocked.get(i, ""))
             fh.write(",".join(row) + "\n")
     return {"name": sc["name"], "n": len(radii), "phi": phi, "dt": dt, "steps": steps, "min_gap": float(gaps.min()) if len(gaps) else None}
 
@@ -425,9 +439,24 @@ def build_random(name, n, phi, f, max_dist, gdot, comp, steps, frames, about, de
         "trajectory_every": steps // frames,
         "seed_name": seed_name,
     }
+    rule = extra.pop("blocked_rule", None)
     sc.update(extra)
     pos = pack(radii, np.array(sc["h"]), rng)
+    if rule is not None:
+        sc["blocked"] = rule(pos, radii, np.array(sc["h"]))
     return sc, pos, radii, None
+
+
+def fix_lowest(count):
+    """A blocked_rule: fix (blockedDOFs 'xyzXYZ') the `count` spheres nearest the bottom of the
+    cell (smallest fractional y): a sparse fixed layer for the others to settle on."""
+
+    def rule(pos, radii, h):
+        s = pos @ np.linalg.inv(h).T
+        y = s[:, 1] - np.floor(s[:, 1])
+        return {int(i): "xyzXYZ" for i in np.argsort(y, kind="stable")[:count]}
+
+    return rule
 
 
 def scenes():
@@ -499,6 +528,47 @@ happens within 2000 steps.""",
         )
 
     out.append(("chain3_shear", chain))
+
+    # --- gravity on spheres that never meet another, beside one interacting pair
+    def gravity_isolated():
+        radii = np.array([1.0, 1.0, 1.0, 0.9, 1.1])
+        pos = np.array(
+            [
+                [4.0, 4.0, 4.0],
+                [4.0 + 2.06 / math.sqrt(2.0), 4.0 - 2.06 / math.sqrt(2.0), 4.0],
+                [14.0, 14.0, 4.0],
+                [4.0, 14.0, 14.0],
+                [14.0, 5.0, 14.0],
+            ]
+        )
+        return (
+            {
+                "name": "gravity5_isolated",
+                "about": """\
+Five spheres under an oblique gravity (2e-3, -1e-3, 1e-3) in a sheared and compressed cell
+(shear 1e-3, compression 5e-4): a pair (0, 1; gap 0.06 a along the compressional axis) that
+interacts through the run, and three spheres 10 a from everything that never interact:
+body 2 free, body 3 with blockedDOFs 'xz' (gravity moves it along y only, so it drifts ~1 a
+from the others), body 4 with 'XYZ'. The isolated bodies move only by gravity and the cell,
+and interactions.csv covers the whole run (interactions_until = steps), so their trajectories
+are held to YADE's bit for bit: the order in which gravity, the convective term and dt enter
+the velocity (tests/small_references.rs, check 5).""",
+                "h": cubic(20.0),
+                "vel_grad": shear(1e-3, 5e-4),
+                "density": 5.0,
+                "law": law(1.1, 1.0),
+                "steps": 2000,
+                "trajectory_every": 50,
+                "interactions_until": 2000,
+                "gravity": [2e-3, -1e-3, 1e-3],
+                "blocked": {3: "xz", 4: "XYZ"},
+            },
+            pos,
+            radii,
+            None,
+        )
+
+    out.append(("gravity5_isolated", gravity_isolated))
 
     # --- random suspensions
     out.append(
@@ -743,6 +813,76 @@ contacts loaded. Detection factor 1.1, MaxDist 1.""",
                 law=dict(law(1.1, 1.0), roll=True, twist=True),
                 min_gap=1.2e-3,
             ),
+        )
+    )
+    # --- gravity and blocked degrees of freedom (NewtonIntegrator.gravity, State.blockedDOFs)
+    out.append(
+        random_scene(
+            "r64_phi030_sediment",
+            64,
+            0.30,
+            1.5,
+            1.5,
+            0.0,
+            0.0,
+            1000,
+            40,
+            """\
+Sixty-four random polydisperse spheres at phi = 0.30 settling under gravity (g = 5e-3 along
+-y, NewtonIntegrator.gravity) onto a sparse layer of the 8 spheres nearest the bottom of the
+cell, fixed (blockedDOFs 'xyzXYZ'); no deformation of the cell. Without fixed spheres the
+whole suspension would fall as one body (only pair forces act, no drag from the fluid): here
+the falling spheres approach the fixed ones and each other through the periodic y boundary,
+and lubrication slows them. Detection factor 1.5, MaxDist 1.5.""",
+            gravity=[0.0, -5e-3, 0.0],
+            blocked_rule=fix_lowest(8),
+        )
+    )
+    out.append(
+        random_scene(
+            "r64_phi055_shear_blocked",
+            64,
+            0.55,
+            1.2,
+            1.0,
+            1e-3,
+            5e-4,
+            1000,
+            40,
+            """\
+Sixty-four random polydisperse spheres at phi = 0.55 under shear 1e-3 and isotropic
+compression 5e-4 with blocked degrees of freedom: bodies 0-3 fixed ('xyzXYZ': they move only
+with the cell's homothetic and convective terms), 4-7 'xz' (free along y only), 8-11 'XYZ'
+(no rotation from torques), 12-13 'y', 14-15 'xyz' (spin only). The compression makes the
+convective term L_prev v nonzero on every component. Detection factor 1.2, MaxDist 1.""",
+            blocked={
+                **{i: "xyzXYZ" for i in range(0, 4)},
+                **{i: "xz" for i in range(4, 8)},
+                **{i: "XYZ" for i in range(8, 12)},
+                **{i: "y" for i in range(12, 14)},
+                **{i: "xyz" for i in range(14, 16)},
+            },
+        )
+    )
+    out.append(
+        random_scene(
+            "r16_phi020_gravity_shear",
+            16,
+            0.20,
+            1.1,
+            1.0,
+            1e-3,
+            5e-4,
+            2000,
+            40,
+            """\
+The 16 spheres of r16_phi020_shear_compress (shear 1e-3 + compression 5e-4) with an oblique
+gravity (1e-3, -3e-3, 5e-4) and blocked degrees of freedom: body 0 fixed ('xyzXYZ'), bodies 1
+and 2 'xz' (gravity acts only along y on them), body 3 'Y'. Gravity enters the velocity with
+the force and the convective term: v += dt ((F/m + g) + L_prev v).""",
+            seed_name="r16_phi020_shear_compress",
+            gravity=[1e-3, -3e-3, 5e-4],
+            blocked={0: "xyzXYZ", 1: "xz", 2: "xz", 3: "Y"},
         )
     )
     return out

@@ -20,6 +20,13 @@
 //!    bodies, stays within 10 × YADE's own divergence (the twin's, its running maximum up to
 //!    that row, since a single row can cross by chance), or within a floor below anything the
 //!    twin shows: 1e-14 a for positions, 1e-15 of the quantity's largest magnitude otherwise.
+//! 5. **What only gravity and the cell move, bit for bit, every frame**: a fixed body
+//!    (blockedDOFs `xyzXYZ`) whole; the spin about a blocked rotation axis; position and
+//!    velocity along a blocked translation whose row of the velocity gradient involves only
+//!    blocked translations (the convective term L v reads nothing a force changed); and, when
+//!    `interactions.csv` covers the whole run, every body that never interacts. No force
+//!    reaches these, so the two engines must do the same arithmetic (gravity, the convective
+//!    and homothetic terms, dt) in the same order.
 //!
 //! `RHEODEM_SMALL_REFERENCE_DIR=DIR` reads the YADE outputs from `DIR/NAME/yade/` and the
 //! divergence files from `DIR/NAME/` instead (CI regenerates the smallest scenes live).
@@ -352,6 +359,90 @@ fn check_interactions(yade: &Path, ours: &Path) -> Result<String, String> {
     ))
 }
 
+/// Check 5: the trajectory values no force reaches (fixed bodies, blocked components, bodies
+/// that never interact), bit for bit. `None` when the scene has none.
+fn check_force_free(
+    scene: &Scene,
+    yade: &Table,
+    ours: &Table,
+    yade_interactions: &Path,
+) -> Result<Option<String>, String> {
+    const COLS: [&str; 9] = ["x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"];
+    let n = scene.spheres.len();
+    let l = scene.cell.vel_grad;
+    // Per body, which of COLS no force reaches.
+    let mut exact = vec![[false; 9]; n];
+    for (b, s) in scene.spheres.iter().enumerate() {
+        let d = s.blocked;
+        if d.is_fixed() {
+            exact[b] = [true; 9];
+            continue;
+        }
+        // Blocked translations whose convective term reads only blocked translations.
+        let mut set: Vec<bool> = (0..3).map(|k| d.translation(k)).collect();
+        loop {
+            let drop = (0..3).find(|&k| set[k] && (0..3).any(|j| !set[j] && l[(k, j)] != 0.0));
+            match drop {
+                Some(k) => set[k] = false,
+                None => break,
+            }
+        }
+        for k in 0..3 {
+            exact[b][k] = set[k];
+            exact[b][3 + k] = set[k];
+            exact[b][6 + k] = d.rotation(k);
+        }
+    }
+    if scene.run.interactions_until >= scene.run.steps {
+        let text = std::fs::read_to_string(yade_interactions)
+            .map_err(|e| format!("{}: {e}", yade_interactions.display()))?;
+        let mut met = vec![false; n];
+        for line in text.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            for id in [f[2], f[3]] {
+                let id: usize = id
+                    .parse()
+                    .map_err(|_| format!("interactions.csv: {line}"))?;
+                met[id] = true;
+            }
+        }
+        for b in (0..n).filter(|&b| !met[b]) {
+            exact[b] = [true; 9];
+        }
+    }
+    if exact.iter().all(|e| e.iter().all(|&x| !x)) {
+        return Ok(None);
+    }
+    let ids = column(yade, "id", "YADE's trajectory")?;
+    let steps = column(yade, "step", "YADE's trajectory")?;
+    let mut checked = 0usize;
+    for (j, c) in COLS.iter().enumerate() {
+        let y = column(yade, c, "YADE's trajectory")?;
+        let o = column(ours, c, "rheodem's trajectory")?;
+        for k in 0..y.len() {
+            let b = ids[k] as usize;
+            if !exact[b][j] {
+                continue;
+            }
+            checked += 1;
+            if !same_bits(y[k], o[k]) {
+                return Err(format!(
+                    "body {b} ({:?}), {c} at step {}: yade {:e}, rheodem {:e}: moved by no force, \
+                     so it must be YADE's bit for bit",
+                    scene.spheres[b].blocked.name(),
+                    steps[k],
+                    y[k],
+                    o[k]
+                ));
+            }
+        }
+    }
+    let bodies = exact.iter().filter(|e| e.iter().any(|&x| x)).count();
+    Ok(Some(format!(
+        "force-free values bit for bit: {checked} values of {bodies} bodies"
+    )))
+}
+
 fn read(p: &Path) -> Result<Table, String> {
     read_table(p).map_err(|e| e.to_string())
 }
@@ -390,13 +481,15 @@ fn run_scene(dir: &Path, name: &str) -> Result<(), Failed> {
     let note = check_stresses(&yts, &ots, &read(&ddir.join("divergence_stress.csv"))?)?;
     eprintln!("{name}: {note}");
     let a = scene.spheres.iter().map(|s| s.radius).sum::<f64>() / scene.spheres.len() as f64;
-    let note = check_trajectory(
-        &read(&ydir.join("trajectory.csv"))?,
-        &read(&out.path().join("trajectory.csv"))?,
-        &read(&ddir.join("divergence.csv"))?,
-        a,
-    )?;
+    let (ytraj, otraj) = (
+        read(&ydir.join("trajectory.csv"))?,
+        read(&out.path().join("trajectory.csv"))?,
+    );
+    let note = check_trajectory(&ytraj, &otraj, &read(&ddir.join("divergence.csv"))?, a)?;
     eprintln!("{name}: {note}");
+    if let Some(note) = check_force_free(&scene, &ytraj, &otraj, &ydir.join("interactions.csv"))? {
+        eprintln!("{name}: {note}");
+    }
     Ok(())
 }
 
