@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-2.0-or-later
 # The implicit integrator against YADE's leapfrog at the rheology reference points, with
-# replicas: every point of reference/rheology/*/suspension.toml is run with seeds 1..SEEDS
+# replicas: every point of reference/rheology/*/suspension.toml (or of the glob POINTS) is run with seeds 1..SEEDS
 # (default 3) for both integrators, each with dt = dt_factor x its binding time scale
 # (leapfrog: 0.15 t_rot, YADE's stable choice; implicit: IMPLICIT_DT_FACTOR x t_contact,
 # default 0.15), one thread per run, JOBS (default 2) runs at once.
@@ -19,8 +19,8 @@ out=${1:?usage: ci/integrators_rheology.sh OUTDIR}
 seeds=${SEEDS:-3}
 jobs=${JOBS:-2}
 imp=${IMPLICIT_DT_FACTOR:-0.15}
-# Which integrators (INTEGRATORS="coupled" runs only the coupled one; its first dt, and the
-# compression's, is 0.15 t_contact like the implicit one's).
+# Which integrators (INTEGRATORS="coupled" runs only the coupled one; its compression is the
+# leapfrog's, at 0.15 x the leapfrog's binding time, and its shear's dt grows from there).
 integrators=${INTEGRATORS:-leapfrog implicit}
 # A copy of the binary, so that rebuilding while this runs (an hour) changes nothing.
 cargo build --release --locked --quiet
@@ -31,7 +31,9 @@ case $out in /*) bin=$out/rheodem ;; esac
 mkdir -p "$out"
 list=$out/jobs.txt
 : > "$list"
-for src in reference/rheology/*/suspension.toml; do
+# Which points (POINTS, a glob of suspension files; default the rheology reference points).
+points=${POINTS:-reference/rheology/*/suspension.toml}
+for src in $points; do
   name=$(basename "$(dirname "$src")")
   for seed in $(seq 1 "$seeds"); do
     for integ in $integrators; do
@@ -39,7 +41,6 @@ for src in reference/rheology/*/suspension.toml; do
       mkdir -p "$d"
       factor=0.15
       [ "$integ" = implicit ] && factor=$imp
-      [ "$integ" = coupled ] && factor=$imp
       # Same file, with the seed, the dt factor and the integrator replaced.
       sed -e "s/^seed = .*/seed = $seed/" -e "s/^dt_factor = .*/dt_factor = $factor\nintegrator = \"$integ\"/" \
         "$src" > "$d/suspension.toml"

@@ -239,3 +239,44 @@ fn a_fixed_dt_coupled_run_keeps_its_dt_or_fails_on_newton() {
     );
     assert!(text.contains("dt_min = 5e-2"), "{text}");
 }
+
+/// The coupled protocol compresses exactly as YADE's leapfrog does (the paper's protocol, at
+/// the leapfrog's dt): the same steps to the switch and the same bits at it, the coupled
+/// integrator taking over only for the shear. (The compression closes a fraction of the
+/// density gap per step, so another dt would be another compression.)
+#[test]
+fn the_coupled_protocol_compresses_as_the_leapfrog_does() {
+    use rheodem::config::suspension::Suspension;
+    use rheodem::drive::protocol::{Controller, Phase};
+    let compressed = |integrator: &str| {
+        let text = format!(
+            "[suspension]\nn = 60\nphi = 0.45\ngdot_star = 1.0e-3\nstokes = 7.0e-2\nseed = 5\n\
+             [protocol]\nstrain = 0.05\naverage_strain = 0.02\ncompression_gain = 4.0e-3\n\
+             integrator = \"{integrator}\"\n"
+        );
+        let derived = Suspension::from_toml(&text).unwrap().derive().unwrap();
+        let TimeStep::Fixed(dt) = derived.scene.run.time_step else {
+            panic!("a fixed first dt")
+        };
+        let mut sim = derived.scene.simulation(dt);
+        let mut controller = Controller::new(derived.protocol.clone(), derived.scene.fluid.eps);
+        controller.start(&mut sim);
+        while controller.phase == Phase::Compression {
+            let step = sim.iter;
+            sim.step().unwrap();
+            controller.after_step(&mut sim, step);
+            assert!(sim.iter < 20_000, "the compression ends");
+        }
+        (dt, sim.iter, sim.particles.pos.clone(), sim.integrator)
+    };
+    let (dt_leap, steps_leap, pos_leap, _) = compressed("leapfrog");
+    let (dt_coupled, steps_coupled, pos_coupled, shear) = compressed("coupled");
+    assert_eq!(dt_coupled, dt_leap);
+    assert_eq!(steps_coupled, steps_leap);
+    assert_eq!(pos_coupled, pos_leap, "bit for bit");
+    assert_eq!(
+        shear,
+        Integrator::Coupled,
+        "the shear is the coupled integrator's"
+    );
+}

@@ -5,12 +5,13 @@
 //! 0.64, 0.70, strain 4 averaged over the last 3).
 //!
 //! Each point is rerun with the coupled integrator for the seeds of the leapfrog replicas in
-//! `reference/rheology/integrators/runs.csv` (its compression at the first dt, 0.15 t_contact;
-//! its shear with dt adapting to strain_per_step = 5·10⁻⁴), and the replica means of η_τ, η_p,
+//! `reference/rheology/integrators/runs.csv` (its compression YADE's leapfrog's, at the
+//! leapfrog's dt; its shear with dt adapting to strain_per_step = 5·10⁻⁴), and the replica means of η_τ, η_p,
 //! μ and Z must lie within 2 combined replica standard errors of the leapfrog's, with at least 3
 //! times fewer steps. The runs that made `reference/rheology/integrators/coupled_runs.csv` are
 //! the same (`INTEGRATORS=coupled ci/integrators_rheology.sh DIR`). Slow (about 15 minutes on 2
-//! cores): `cargo test --release --test coupled_rheology -- --ignored`.
+//! cores): `cargo test --release --test coupled_rheology -- --ignored`. A fifth point, at the
+//! paper's St, runs in the test command (under a minute).
 
 #[path = "common/integrators.rs"]
 mod integrators;
@@ -18,5 +19,17 @@ mod integrators;
 #[test]
 #[ignore = "slow: the whole protocol, three seeds, at every rheology reference point"]
 fn coupled_flow_curve_points_agree_with_the_leapfrog_replicas() {
-    integrators::agrees_with_the_leapfrog("coupled", 2.0, 3.0);
+    integrators::agrees_with_the_leapfrog(integrators::RHEOLOGY, "coupled", 2.0, 3.0);
+}
+
+/// At the paper's St = 7·10⁻⁴ (`reference/rheology_paper_st/n250_phi060_gd1e-3`: N = 250,
+/// φ = 0.60, γ̇* = 10⁻³, strain 3 averaged over the last 2), the coupled replicas against the
+/// committed leapfrog replicas (each about 8 minutes of leapfrog; the coupled ones about 15 s
+/// each). The compression is the leapfrog's in both, so the runs start their shear from the
+/// same states and stay close (measured: 0.01 combined replica standard errors apart, the
+/// seeds' own means within 2·10⁻⁴ of each other); 2 combined errors and 20 times fewer steps
+/// are required.
+#[test]
+fn coupled_replicas_at_the_paper_st_agree_with_the_leapfrog_replicas() {
+    integrators::agrees_with_the_leapfrog(integrators::PAPER_ST, "coupled", 2.0, 20.0);
 }

@@ -31,5 +31,5 @@ mod integrators;
 #[test]
 #[ignore = "slow: the whole protocol, three seeds, at every rheology reference point"]
 fn implicit_flow_curve_points_agree_with_the_leapfrog_replicas() {
-    integrators::agrees_with_the_leapfrog("implicit", 3.0, 3.0);
+    integrators::agrees_with_the_leapfrog(integrators::RHEOLOGY, "implicit", 3.0, 3.0);
 }

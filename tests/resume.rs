@@ -116,7 +116,7 @@ fn interrupted_then_resumed_equals_uninterrupted() {
 }
 
 /// The coupled integrator resumes bit for bit too: its next dt, its settings and its counters
-/// are in the checkpoint, and so is the protocol's switch from the implicit integrator (the
+/// are in the checkpoint, and so is the protocol's switch from YADE's leapfrog (the
 /// compression's) to the coupled one.
 #[test]
 fn coupled_integrator_interrupted_then_resumed_equals_uninterrupted() {

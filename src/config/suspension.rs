@@ -434,12 +434,15 @@ impl Suspension {
             Integrator::Leapfrog => scales.binding(),
             // The viscous couplings are implicit: only the contact stiffness limits dt.
             Integrator::Implicit => (scales.t_contact, "contact stiffness sqrt(m/kn)"),
-            // The compression runs with the implicit integrator at this dt
-            // (Controller::start); the shear starts from it and adapts.
-            Integrator::Coupled => (
-                scales.t_contact,
-                "contact stiffness sqrt(m/kn) (the compression's dt, implicit integrator; the shear's adapts)",
-            ),
+            // The compression runs with YADE's leapfrog at its dt (Controller::start), the
+            // paper's protocol; the shear starts from that dt and adapts.
+            Integrator::Coupled => {
+                let (t, _) = scales.binding();
+                (
+                    t,
+                    "the leapfrog's binding time (the compression's dt, YADE's leapfrog; the shear's adapts)",
+                )
+            }
         };
         let dt = self.dt_factor * t_min;
         let coupled = self.coupled.resolve(dt)?;

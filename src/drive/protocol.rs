@@ -43,7 +43,7 @@ pub struct Controller {
     /// φ at the end of the last step.
     pub phi: f64,
     /// The integrator of the shear phase, kept here while the compression runs with another
-    /// ([`Controller::start`]: the coupled integrator's compression is the implicit one's).
+    /// ([`Controller::start`]: the coupled integrator's compression is YADE's leapfrog's).
     pub shear_integrator: Option<Integrator>,
 }
 
@@ -71,17 +71,21 @@ impl Controller {
         }
     }
 
-    /// Before the first step: with the coupled integrator, the compression runs with the
-    /// implicit integrator at the first dt, and the shear with the coupled one from the switch
-    /// on. The compression closes a fixed fraction of the density gap per step
-    /// (`compression_gain`), so its step count (about 10⁴) is the same for every integrator and
-    /// its physical rate is set by dt: with the implicit integrator's dt it is the compression of
-    /// the implicit runs, at a fifth of the coupled integrator's cost per step; the coupled
-    /// integrator's adaptive dt would make it an ever slower compression instead.
+    /// Before the first step: with the coupled integrator, the compression runs with YADE's
+    /// leapfrog at the leapfrog's dt (the first dt), and the shear with the coupled one from the
+    /// switch on, its dt growing from there by at most 1.5 per step to its accuracy bound.
+    /// The compression closes a fixed fraction of the density gap per step
+    /// (`compression_gain`), so its step count (about 10⁴) is the same for every integrator
+    /// while its physical duration, and with it the state it leaves (how far the shear ramp
+    /// has sheared it, how many contacts it has), is set by dt: with the leapfrog's dt it is
+    /// the paper's protocol exactly, and the coupled run starts its shear from the state YADE's
+    /// would. (With the implicit integrator's dt, 59 times larger at St = 7·10⁻⁴ and
+    /// γ̇* = 10⁻³, the compression left about 440 contacts instead of about 20, and the steady
+    /// means of a strain-3 point differed from the leapfrog's by 2.5–4.5 replica errors.)
     pub fn start(&mut self, sim: &mut Simulation) {
         if sim.integrator == Integrator::Coupled && self.phase == Phase::Compression {
             self.shear_integrator = Some(Integrator::Coupled);
-            sim.integrator = Integrator::Implicit;
+            sim.integrator = Integrator::Leapfrog;
         }
     }
 

@@ -1,7 +1,8 @@
-//! The slow integrator tests' shared part: the leapfrog replicas of the four rheology reference
-//! points (`reference/rheology/integrators/runs.csv`), a point run by another integrator, and
-//! their comparison in combined replica standard errors
-//! (`tests/implicit_rheology.rs`, `tests/coupled_rheology.rs`).
+//! The slow integrator tests' shared part: the leapfrog replicas of a set of points (the four
+//! rheology reference points, `reference/rheology/integrators/runs.csv`, or the paper-St point,
+//! `reference/rheology_paper_st/runs.csv`), a point run by another integrator, and their
+//! comparison in combined replica standard errors (`tests/implicit_rheology.rs`,
+//! `tests/coupled_rheology.rs`).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -18,14 +19,42 @@ pub const QUANTITIES: [&str; 4] = ["eta_tau", "eta_p", "mu", "z"];
 /// One run: steady values by quantity, and the number of steps.
 pub type PointRun = (BTreeMap<&'static str, f64>, u64);
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/rheology")
+/// A set of points with committed leapfrog replicas.
+#[derive(Debug, Clone, Copy)]
+pub struct PointSet {
+    /// The folder of the points' `NAME/suspension.toml`, under `reference/`.
+    pub dir: &'static str,
+    /// The runs' CSV (one row per integrator and seed), under that folder.
+    pub runs: &'static str,
+    /// Points the CSV must have.
+    pub points: usize,
+}
+
+/// The four rheology reference points (N = 400, γ̇* = 10⁻⁴, St = 7·10⁻³).
+pub const RHEOLOGY: PointSet = PointSet {
+    dir: "rheology",
+    runs: "integrators/runs.csv",
+    points: 4,
+};
+
+/// The point at the paper's St = 7·10⁻⁴ (N = 250, φ = 0.60, γ̇* = 10⁻³).
+#[allow(dead_code)] // used by tests/coupled_rheology.rs only, not by implicit_rheology.rs
+pub const PAPER_ST: PointSet = PointSet {
+    dir: "rheology_paper_st",
+    runs: "runs.csv",
+    points: 1,
+};
+
+fn root(set: PointSet) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reference")
+        .join(set.dir)
 }
 
 /// The run of one point and seed with `integrator` (its lines `dt_factor = 0.15` and
 /// `integrator = ...` replace the file's dt_factor line): steady values and the number of steps.
-pub fn point_run(point: &str, seed: u64, integrator: &str) -> PointRun {
-    let text = std::fs::read_to_string(root().join(point).join("suspension.toml")).unwrap();
+pub fn point_run(set: PointSet, point: &str, seed: u64, integrator: &str) -> PointRun {
+    let text = std::fs::read_to_string(root(set).join(point).join("suspension.toml")).unwrap();
     let text = text
         .lines()
         .map(|l| {
@@ -56,10 +85,10 @@ pub fn point_run(point: &str, seed: u64, integrator: &str) -> PointRun {
     (v, json["runs"][0]["derived"]["steps"].as_u64().unwrap())
 }
 
-/// The leapfrog rows of `runs.csv`, by point and seed.
-pub fn leapfrog_replicas() -> BTreeMap<String, BTreeMap<u64, PointRun>> {
+/// The leapfrog rows of the set's runs CSV, by point and seed.
+pub fn leapfrog_replicas(set: PointSet) -> BTreeMap<String, BTreeMap<u64, PointRun>> {
     // The CSV has text columns (point, integrator, dt_binding): read it as text.
-    let text = std::fs::read_to_string(root().join("integrators/runs.csv")).unwrap();
+    let text = std::fs::read_to_string(root(set).join(set.runs)).unwrap();
     let rows: Vec<Vec<String>> = text
         .lines()
         .skip(1)
@@ -82,7 +111,11 @@ pub fn leapfrog_replicas() -> BTreeMap<String, BTreeMap<u64, PointRun>> {
             .or_default()
             .insert(r[col("seed")].parse().unwrap(), (v, steps));
     }
-    assert!(leapfrog.len() >= 4, "leapfrog replicas for 4 points");
+    assert!(
+        leapfrog.len() >= set.points,
+        "leapfrog replicas for {} points",
+        set.points
+    );
     leapfrog
 }
 
@@ -90,14 +123,14 @@ pub fn leapfrog_replicas() -> BTreeMap<String, BTreeMap<u64, PointRun>> {
 /// each) and hold the replica means to the leapfrog's: within `max_gap` combined replica
 /// standard errors (sample sd / √n for each), with at least `min_ratio` times fewer steps. Any
 /// NaN (a value, a gap, the step ratio) fails.
-pub fn agrees_with_the_leapfrog(integrator: &str, max_gap: f64, min_ratio: f64) {
-    let leapfrog = leapfrog_replicas();
+pub fn agrees_with_the_leapfrog(set: PointSet, integrator: &str, max_gap: f64, min_ratio: f64) {
+    let leapfrog = leapfrog_replicas(set);
     let jobs: Vec<(String, u64)> = leapfrog
         .iter()
         .flat_map(|(p, seeds)| seeds.keys().map(move |s| (p.clone(), *s)))
         .collect();
     let results: Vec<((String, u64), PointRun)> = two_at_a_time(&jobs, |(p, s)| {
-        ((p.clone(), *s), point_run(p, *s, integrator))
+        ((p.clone(), *s), point_run(set, p, *s, integrator))
     });
     let mut failures = Vec::new();
     for (point, seeds) in &leapfrog {
