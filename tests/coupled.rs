@@ -280,3 +280,96 @@ fn the_coupled_protocol_compresses_as_the_leapfrog_does() {
         "the shear is the coupled integrator's"
     );
 }
+
+/// A sphere (radius a = 1) pushed onto a fixed one by a constant force F (gravity on it
+/// alone: the other is fixed, `blocked = "xyzXYZ"`), through the fluid. Overdamped, the law's
+/// normal force balances F: (3/2) ν_n u̇/u = −F, so the gap decays as u₀ exp(−t/τ) with
+/// τ = 3ν_n/(2F), until the asperities touch at u = 2εa; then the asperity spring takes the
+/// load and the gap settles where k_ε (2εa − u) = F. The coupled integrator, its dt growing
+/// from 10⁻⁴ τ to several τ, follows that gap evolution (to first order in gap_change) and
+/// ends at that equilibrium. Newton starts from the last velocity, not from free fall, which
+/// over such steps would carry the sphere through the fixed one (a step whose pair normal
+/// reverses is refused).
+#[test]
+fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
+    use rheodem::engine::particles::BlockedDofs;
+    use rheodem::law::PairParams;
+    let u0 = 0.5;
+    let material = Material {
+        young: 1e6,
+        poisson: 0.3,
+        density: 1e-3,
+        friction_angle: 0.0,
+    };
+    let g = 10.0;
+    let mass = 4.0 / 3.0 * std::f64::consts::PI * material.density;
+    let force = mass * g;
+    let sphere = |y: f64, blocked: &str| Sphere {
+        pos: Vec3::new(10.0, y, 10.0),
+        radius: 1.0,
+        vel: Vec3::zeros(),
+        ang_vel: Vec3::zeros(),
+        blocked: BlockedDofs::parse(blocked).unwrap(),
+    };
+    let spheres = vec![sphere(9.0, "xyzXYZ"), sphere(11.0 + u0, "")];
+    let mut errors = Vec::new();
+    for gap_change in [0.2, 0.05] {
+        let mut sc = scene(
+            Mat3::identity() * 20.0,
+            spheres.clone(),
+            Mat3::zeros(),
+            material,
+            1e-2,
+        );
+        sc.run.gravity = Vec3::new(0.0, -g, 0.0);
+        sc.run.coupled.gap_change = gap_change;
+        // Gaps of hundreds of asperity heights: the default newton_tol (0.1 of them, the scale
+        // of a dense suspension's gaps) leaves errors that add up over the steps (measured:
+        // 4 % at gap_change 0.05); a tenth of it converges.
+        sc.run.coupled.newton_tol = 0.01;
+        let p = PairParams::from_materials(&sc.material, 1.0, &sc.material, 1.0, &sc.fluid);
+        let tau = 1.5 * p.nun / force;
+        let asperities = 2.0 * sc.fluid.eps;
+        let mut sim = sc.simulation(1e-2);
+        let mut worst = 0.0f64;
+        let mut steps = 0;
+        while sim.time < 20.0 * tau {
+            sim.step().expect("step");
+            steps += 1;
+            let u = gap(&mut sim);
+            // The lubrication stage, past the first inertial instants (m u/(3/2 ν_n) ≈ 10⁻⁴ τ).
+            let exact = u0 * (-sim.time / tau).exp();
+            if sim.time > 1e-2 * tau && exact > 10.0 * asperities {
+                worst = worst.max((u / exact - 1.0).abs());
+            }
+            assert!(
+                sim.particles.pos[0] == spheres[0].pos,
+                "the fixed sphere stays"
+            );
+        }
+        let u_end = gap(&mut sim);
+        let u_eq = asperities - force / p.keps;
+        let stats = sim.coupled_stats;
+        eprintln!(
+            "gap_change {gap_change}: u(t) within {worst:.2e} of u0 exp(-t/tau), u_end {u_end:.6e} \
+             vs {u_eq:.6e}, {steps} steps, dt {:.2e} .. {:.2e} (tau = {tau:.3e})",
+            stats.dt_min_used, stats.dt_max_used
+        );
+        assert!(
+            stats.dt_max_used > 0.05 * tau,
+            "dt grew to a good part of tau"
+        );
+        assert!(
+            (u_end - u_eq).abs() < 1e-3 * asperities,
+            "settles where the asperity spring carries F: {u_end} vs {u_eq}"
+        );
+        errors.push(worst);
+    }
+    // Measured: 1.9 % and 0.3 %.
+    assert!(errors[0] < 0.03, "the gap law within 3 %: {errors:?}");
+    assert!(errors[1] < 0.01, "the gap law within 1 %: {errors:?}");
+    assert!(
+        errors[0] > 2.0 * errors[1],
+        "converges with gap_change: {errors:?}"
+    );
+}

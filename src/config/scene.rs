@@ -451,7 +451,7 @@ impl Scene {
 
     /// Checks that need the spheres: at least one, the cell larger than the interaction range,
     /// (resolution 0) no overlapping surfaces at the start, and blocked degrees of freedom only
-    /// with the leapfrog.
+    /// with the leapfrog or the coupled integrator.
     pub fn validate_spheres(&self) -> Result<(), ConfigError> {
         if self.spheres.is_empty() {
             return Err(ConfigError::new(
@@ -460,14 +460,15 @@ impl Scene {
                 "has no spheres",
             ));
         }
-        if self.run.integrator != Integrator::Leapfrog {
+        if self.run.integrator == Integrator::Implicit {
             if let Some(k) = self.spheres.iter().position(|s| !s.blocked.is_free()) {
                 return Err(ConfigError::new(
                     "particles.file",
                     self.particle_file.display().to_string(),
                     format!(
                         "line {}: blocked = {:?} with run.integrator = {:?}: blocked degrees of \
-                         freedom are integrated by the leapfrog only (integrator = \"leapfrog\")",
+                         freedom are integrated by the leapfrog and the coupled integrator only \
+                         (integrator = \"leapfrog\" or \"coupled\")",
                         k + 2,
                         self.spheres[k].blocked.name(),
                         self.run.integrator.name()

@@ -161,6 +161,24 @@ impl BodyUpdate {
         (v_free, w_free)
     }
 
+    /// [`BodyUpdate::free_motion`] of a body with blocked degrees of freedom `dofs`, as
+    /// [`BodyUpdate::advance_blocked`] moves it without force or torque: gravity on its free
+    /// translations only, the convective term on all three ((dt L_prev) v for a fixed body),
+    /// and the homothetic velocity and spin (the coupled integrator's v*, ω*, which its blocked
+    /// components keep).
+    pub fn free_motion_blocked(
+        &self,
+        dofs: BlockedDofs,
+        x: &Vec3,
+        v: &Vec3,
+        w: &Vec3,
+    ) -> (Vec3, Vec3) {
+        let (mut x1, mut v1, mut w1) = (*x, *v, *w);
+        let none = (Vec3::zeros(), Vec3::zeros());
+        self.advance_blocked(dofs, (1.0, 1.0), none, &mut x1, &mut v1, &mut w1);
+        (v1, w1)
+    }
+
     /// Move one sphere of mass `mass` and inertia `inertia` under `force` and `torque`; with a
     /// `block` (the implicit integrator) the velocity increments are those of
     /// [`SelfBlock::solve`] instead of the explicit ones.

@@ -126,6 +126,10 @@ pub struct System {
     /// Per body, the Cholesky factor of its diagonal block of M + dt K (the preconditioner);
     /// `None` where the block is not positive definite (then the mass alone is used).
     blocks: Vec<Option<nalgebra::Cholesky<f64, nalgebra::U6>>>,
+    /// Per unknown, whether it is free; empty when every one is. A blocked unknown's
+    /// correction is zero: the system is P A P + (I − P), P the projection on the free ones
+    /// ([`System::with_blocked`]).
+    free: Vec<bool>,
 }
 
 /// What a linear solve did.
@@ -191,7 +195,20 @@ impl System {
             rows,
             extra,
             blocks,
+            free: Vec::new(),
         }
+    }
+
+    /// The same system with the unknowns of `blocked` (per body, per component
+    /// `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`, true where blocked; empty for none) held at zero
+    /// correction: P A P + (I − P), P the projection on the free unknowns, still symmetric
+    /// positive definite, so that a right-hand side zero on the blocked unknowns gives a
+    /// solution zero on them (YADE's blocked DOFs take no acceleration from the forces).
+    pub fn with_blocked(mut self, blocked: &[[bool; 6]]) -> Self {
+        if blocked.iter().any(|b| b.iter().any(|&x| x)) {
+            self.free = blocked.iter().flat_map(|b| b.map(|x| !x)).collect();
+        }
+        self
     }
 
     /// Number of unknowns (6 per body).
@@ -200,8 +217,27 @@ impl System {
     }
 
     /// y = (M + dt K) x: each pair's resistance (f, τ) once (in parallel over the pairs),
-    /// then each body's sum over its row, in row order.
+    /// then each body's sum over its row, in row order; with blocked unknowns
+    /// P (M + dt K) P x + (I − P) x.
     pub fn apply_to(&self, x: &[f64], y: &mut [f64]) {
+        if self.free.is_empty() {
+            return self.apply_free(x, y);
+        }
+        let masked: Vec<f64> = x
+            .iter()
+            .zip(&self.free)
+            .map(|(&v, &f)| if f { v } else { 0.0 })
+            .collect();
+        self.apply_free(&masked, y);
+        for ((yk, &xk), &f) in y.iter_mut().zip(x).zip(&self.free) {
+            if !f {
+                *yk = xk;
+            }
+        }
+    }
+
+    /// y = (M + dt K) x over every unknown.
+    fn apply_free(&self, x: &[f64], y: &mut [f64]) {
         let mut resistance = Vec::with_capacity(self.pairs.len());
         self.pairs
             .par_iter()
@@ -240,8 +276,27 @@ impl System {
             });
     }
 
-    /// z = D⁻¹ r, D the block diagonal of M + dt K.
+    /// z = D⁻¹ r, D the block diagonal of M + dt K; with blocked unknowns
+    /// P D⁻¹ P r + (I − P) r.
     fn precondition(&self, r: &[f64], z: &mut [f64]) {
+        if self.free.is_empty() {
+            return self.precondition_free(r, z);
+        }
+        let masked: Vec<f64> = r
+            .iter()
+            .zip(&self.free)
+            .map(|(&v, &f)| if f { v } else { 0.0 })
+            .collect();
+        self.precondition_free(&masked, z);
+        for ((zk, &rk), &f) in z.iter_mut().zip(r).zip(&self.free) {
+            if !f {
+                *zk = rk;
+            }
+        }
+    }
+
+    /// z = D⁻¹ r over every unknown.
+    fn precondition_free(&self, r: &[f64], z: &mut [f64]) {
         z.par_chunks_mut(6 * BODY_CHUNK)
             .enumerate()
             .for_each(|(c, zs)| {
@@ -456,5 +511,47 @@ mod tests {
         for (a, b) in y.iter().zip(&rhs) {
             assert!((a - b).abs() < 1e-9, "{a} vs {b}");
         }
+    }
+
+    /// With blocked unknowns and a right-hand side zero on them, the solution is zero on them
+    /// and solves the free rows of the full system with those unknowns at zero.
+    #[test]
+    fn blocked_unknowns_get_no_correction() {
+        let masses = vec![(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)];
+        let pairs = vec![pair(0, 1), pair(1, 2), pair(0, 2)];
+        let mut blocked = [[false; 6]; 3];
+        blocked[0] = [true; 6];
+        blocked[2] = [false, true, false, false, false, true];
+        let sys = System::new(masses.clone(), 10.0, pairs.clone()).with_blocked(&blocked);
+        let is_blocked = |k: usize| blocked[k / 6][k % 6];
+        let rhs: Vec<f64> = (0..sys.dim())
+            .map(|k| {
+                if is_blocked(k) {
+                    0.0
+                } else {
+                    (k as f64 * 0.7).sin()
+                }
+            })
+            .collect();
+        let (x, info) = sys.solve(&rhs, 1e-12, 200);
+        assert!(info.converged, "{info:?}");
+        let full = System::new(masses, 10.0, pairs);
+        let mut y = vec![0.0; full.dim()];
+        full.apply_to(&x, &mut y);
+        for k in 0..full.dim() {
+            if is_blocked(k) {
+                assert_eq!(x[k], 0.0, "unknown {k}");
+            } else {
+                assert!(
+                    (y[k] - rhs[k]).abs() < 1e-9,
+                    "row {k}: {} vs {}",
+                    y[k],
+                    rhs[k]
+                );
+            }
+        }
+        // No blocked unknown: the same system.
+        let none = System::new(vec![(1.0, 1.0)], 1.0, vec![]).with_blocked(&[[false; 6]]);
+        assert!(none.free.is_empty());
     }
 }

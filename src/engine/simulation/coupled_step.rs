@@ -40,6 +40,9 @@ enum Refusal {
     /// A gap changed more than twice `gap_change`: its measure, and what the (otherwise
     /// complete) attempt did.
     GapChange(f64, Accepted),
+    /// A pair's normal turned by more than a right angle within the step: the two spheres
+    /// passed through each other (the gap, measured on the other side, may look unchanged).
+    Tunnel,
 }
 
 /// The state at the start of a step that a refused attempt goes back to: what the attempt
@@ -187,6 +190,11 @@ impl Simulation {
                 ),
                 "raise [coupled] gap_change or lower dt_min",
             ),
+            Refusal::Tunnel => (
+                "two spheres passed through each other within a step (a pair's normal reversed)"
+                    .to_string(),
+                "lower [coupled] dt_min or dt_max, or the forces that drive the spheres",
+            ),
         };
         Error::Coupled {
             step: self.iter,
@@ -223,11 +231,46 @@ impl Simulation {
         let p = &self.particles;
         let x0: Vec<Vec3> = p.pos.clone();
         let free: Vec<(Vec3, Vec3)> = (0..n)
-            .map(|b| update.free_motion(&p.pos[b], &p.vel[b], &p.ang_vel[b]))
+            .map(|b| match p.blocked_dofs(b) {
+                d if d.is_free() => update.free_motion(&p.pos[b], &p.vel[b], &p.ang_vel[b]),
+                d => update.free_motion_blocked(d, &p.pos[b], &p.vel[b], &p.ang_vel[b]),
+            })
             .collect();
         let masses: Vec<(f64, f64)> = (0..n).map(|b| (p.mass[b], p.inertia[b])).collect();
+        // Blocked degrees of freedom keep their free motion (YADE: no acceleration from the
+        // forces); empty when no body has any.
+        let blocked: Vec<[bool; 6]> = if p.any_blocked() {
+            (0..n)
+                .map(|b| {
+                    let d = p.blocked_dofs(b);
+                    [0, 1, 2, 3, 4, 5].map(|k| {
+                        if k < 3 {
+                            d.translation(k)
+                        } else {
+                            d.rotation(k - 3)
+                        }
+                    })
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let height = self.asperity_height();
+        // Newton starts from the free motion without gravity (the velocities of the last
+        // step carried by the cell): an overdamped sphere's velocity barely changes in a step,
+        // while free fall over a large dt could carry it through its neighbour.
+        let gravity_dt = self.newton.gravity * dt;
         let mut motion = free.clone();
+        if gravity_dt != Vec3::zeros() {
+            for (b, m) in motion.iter_mut().enumerate() {
+                let d = p.blocked_dofs(b);
+                for k in 0..3 {
+                    if !d.translation(k) {
+                        m.0[k] -= gravity_dt[k];
+                    }
+                }
+            }
+        }
         let mut correction = f64::INFINITY;
         let mut cg_total = 0u64;
         let shared = SharedParams::new(&self.material, &self.fluid);
@@ -258,6 +301,11 @@ impl Simulation {
                     cg: cg_total,
                     gap_change,
                 };
+                if tunnelled(saved_main, &self.store.interactions)
+                    || tunnelled(&saved_fresh, &self.store.fresh)
+                {
+                    return Ok(Err(Refusal::Tunnel));
+                }
                 if gap_change > 2. * self.coupled.gap_change {
                     return Ok(Err(Refusal::GapChange(gap_change, done)));
                 }
@@ -280,8 +328,16 @@ impl Simulation {
                     };
                 }
             }
+            for (b, dofs) in blocked.iter().enumerate() {
+                for (k, &is_blocked) in dofs.iter().enumerate() {
+                    if is_blocked {
+                        rhs[6 * b + k] = 0.0;
+                    }
+                }
+            }
             let (strong, weak) = self.pair_jacobians(&shared, dt, torques);
-            let system = System::with_weak(masses.clone(), dt, strong, &weak);
+            let system =
+                System::with_weak(masses.clone(), dt, strong, &weak).with_blocked(&blocked);
             let (delta, info) =
                 system.solve(&rhs, self.coupled.cg_tol, self.coupled.max_cg as usize);
             cg_total += info.iterations as u64;
@@ -378,6 +434,16 @@ fn merge_by_key<'a>(
         (Some(_), None) => a.next(),
         (None, _) => b.next(),
     })
+}
+
+/// Whether a pair that existed at the start of the step (`before`) and still does (`after`,
+/// the same order) has its normal turned by more than a right angle.
+fn tunnelled(before: &[Interaction], after: &[Interaction]) -> bool {
+    before
+        .iter()
+        .zip(after)
+        .filter(|(_, a)| !a.ended)
+        .any(|(b, a)| matches!((b.normal, a.normal), (Some(n0), Some(n1)) if n0.dot(&n1) < 0.))
 }
 
 /// The largest relative change of a gap over the step, |u′ − u| / (u + `height`), over the
