@@ -116,6 +116,24 @@ fn bench_terms_runs_every_configuration_and_writes_its_tables() {
     assert_eq!(rows.len(), 2 * 6 * 2, "rounds x configurations x kernels");
 }
 
+/// `rheodem bench coupled` on 40 spheres, one point, a few steps.
+const SHORT_BENCH_COUPLED: [&str; 14] = [
+    "bench",
+    "coupled",
+    "--n",
+    "40",
+    "--phi",
+    "0.5",
+    "--gdot",
+    "1e-5",
+    "--fixed-steps",
+    "5",
+    "--warmup-strain",
+    "0.002",
+    "--coupled-strain",
+    "0.005",
+];
+
 /// `rheodem bench coupled`, shortened (40 spheres, one point, a few steps): it prepares the
 /// point, runs the three integrators and writes one row per method with the steps of a
 /// strain-10 point that follow from each one's dt. Nothing here depends on the timings.
@@ -124,22 +142,7 @@ fn bench_coupled_runs_the_three_integrators_and_writes_its_table() {
     let out = tempfile::tempdir().unwrap();
     let o = Command::cargo_bin("rheodem")
         .expect("binary built")
-        .args([
-            "bench",
-            "coupled",
-            "--n",
-            "40",
-            "--phi",
-            "0.5",
-            "--gdot",
-            "1e-5",
-            "--fixed-steps",
-            "5",
-            "--warmup-strain",
-            "0.002",
-            "--coupled-strain",
-            "0.005",
-        ])
+        .args(SHORT_BENCH_COUPLED)
         .arg("--out")
         .arg(out.path())
         .output()
@@ -192,23 +195,8 @@ fn bench_coupled_reuses_its_prepared_states() {
         let dir = out.path().join(name);
         let o = Command::cargo_bin("rheodem")
             .expect("binary built")
-            .args([
-                "bench",
-                "coupled",
-                "--n",
-                "40",
-                "--phi",
-                "0.5",
-                "--gdot",
-                "1e-5",
-                "--fixed-steps",
-                "5",
-                "--warmup-strain",
-                "0.002",
-                "--coupled-strain",
-                "0.005",
-                "--prepared",
-            ])
+            .args(SHORT_BENCH_COUPLED)
+            .arg("--prepared")
             .arg(&prepared)
             .arg("--out")
             .arg(&dir)

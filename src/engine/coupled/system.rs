@@ -220,15 +220,21 @@ impl System {
     /// then each body's sum over its row, in row order; with blocked unknowns
     /// P (M + dt K) P x + (I − P) x.
     pub fn apply_to(&self, x: &[f64], y: &mut [f64]) {
+        self.projected(x, y, Self::apply_free);
+    }
+
+    /// `map` of x on the free unknowns, P map(P x) + (I − P) x (just `map` without blocked
+    /// unknowns).
+    fn projected(&self, x: &[f64], y: &mut [f64], map: fn(&Self, &[f64], &mut [f64])) {
         if self.free.is_empty() {
-            return self.apply_free(x, y);
+            return map(self, x, y);
         }
         let masked: Vec<f64> = x
             .iter()
             .zip(&self.free)
             .map(|(&v, &f)| if f { v } else { 0.0 })
             .collect();
-        self.apply_free(&masked, y);
+        map(self, &masked, y);
         for ((yk, &xk), &f) in y.iter_mut().zip(x).zip(&self.free) {
             if !f {
                 *yk = xk;
@@ -279,20 +285,7 @@ impl System {
     /// z = D⁻¹ r, D the block diagonal of M + dt K; with blocked unknowns
     /// P D⁻¹ P r + (I − P) r.
     fn precondition(&self, r: &[f64], z: &mut [f64]) {
-        if self.free.is_empty() {
-            return self.precondition_free(r, z);
-        }
-        let masked: Vec<f64> = r
-            .iter()
-            .zip(&self.free)
-            .map(|(&v, &f)| if f { v } else { 0.0 })
-            .collect();
-        self.precondition_free(&masked, z);
-        for ((zk, &rk), &f) in z.iter_mut().zip(r).zip(&self.free) {
-            if !f {
-                *zk = rk;
-            }
-        }
+        self.projected(r, z, Self::precondition_free);
     }
 
     /// z = D⁻¹ r over every unknown.
