@@ -37,12 +37,12 @@ pub const RHEOLOGY: PointSet = PointSet {
     points: 4,
 };
 
-/// The point at the paper's St = 7·10⁻⁴ (N = 250, φ = 0.60, γ̇* = 10⁻³).
+/// The points at the paper's St = 7·10⁻⁴ (N = 250, φ = 0.60, γ̇* = 10⁻³ and 10⁻⁴).
 #[allow(dead_code)] // used by tests/coupled_rheology.rs only, not by implicit_rheology.rs
 pub const PAPER_ST: PointSet = PointSet {
     dir: "rheology_paper_st",
     runs: "runs.csv",
-    points: 1,
+    points: 2,
 };
 
 fn root(set: PointSet) -> PathBuf {
