@@ -69,3 +69,7 @@ pub mod vec3;
 
 /// The version of rheodem, as recorded in outputs.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit rheodem was built from (short hash, `-dirty` when tracked files differed
+/// from it, `unknown` outside a git checkout), as recorded in summary.json.
+pub const COMMIT: &str = env!("RHEODEM_COMMIT");

@@ -72,6 +72,10 @@ enum Command {
         /// Only lay out the points and write OUT/sweep.slurm (one point per array task).
         #[arg(long)]
         emit_slurm: bool,
+        /// Run at most this many of the points not yet done (in the file's order, φ-major),
+        /// then collect: one slice of a campaign.
+        #[arg(long)]
+        limit: Option<usize>,
     },
     /// Gather the summary.json of every point directory under DIR into DIR/flowcurves.csv.
     Collect {
@@ -289,6 +293,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
             sweep,
             out,
             emit_slurm,
+            limit,
         } => {
             let sw = rheodem::drive::sweep::Sweep::from_file(&sweep)?;
             let out = out.unwrap_or_else(|| {
@@ -319,7 +324,7 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 );
                 return Ok(ExitCode::SUCCESS);
             }
-            let (ran, skipped, failed) = rheodem::drive::sweep::run_sweep(&sw, &out, &me)?;
+            let (ran, skipped, failed) = rheodem::drive::sweep::run_sweep(&sw, &out, &me, limit)?;
             println!(
                 "rheodem sweep: {ran} point(s) run, {skipped} already done, {} failed; {}",
                 failed.len(),

@@ -256,3 +256,50 @@ fn the_example_sweep_and_default_job_are_valid() {
     .unwrap();
     assert_eq!(s.spec.replicas, 3);
 }
+
+/// A campaign runs in slices: `--limit N` runs the first N points not yet done (φ-major), the
+/// next call the next ones; each summary names the commit and the CPU time of its point.
+#[test]
+fn sweep_slices_with_limit_and_records_commit_and_cpu_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("sweep.toml");
+    std::fs::write(
+        &p,
+        SWEEP
+            .replace("strain = 0.6", "strain = 0.3")
+            .replace("average_strain = 0.3", "average_strain = 0.15")
+            .replace("count = 3", "count = 2"),
+    )
+    .unwrap();
+    let out = dir.path().join("points");
+    let slice = |limit: &str| {
+        let o = Command::new(bin())
+            .args(["sweep", "--limit", limit, "--out"])
+            .arg(&out)
+            .arg(&p)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    let first = slice("1");
+    assert!(first.contains("1 point(s) run, 0 already done"), "{first}");
+    let done: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|d| d.join("summary.json").exists())
+        .map(|d| d.file_name().unwrap().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(done, vec!["phi_0.40000_gdot_1.0000e-3".to_string()]);
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join(&done[0]).join("summary.json")).unwrap(),
+    )
+    .unwrap();
+    let commit = s["commit"].as_str().expect("a commit");
+    assert!(!commit.is_empty(), "{commit}");
+    let cpu = s["cpu_seconds"].as_f64().expect("CPU seconds");
+    assert!(cpu > 0.0 && cpu.is_finite(), "{cpu}");
+    let rest = slice("10");
+    assert!(rest.contains("3 point(s) run, 1 already done"), "{rest}");
+    assert_eq!(flowcurves(&out).len(), 4);
+}

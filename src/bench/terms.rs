@@ -204,37 +204,19 @@ pub struct TermsReport {
     pub measurements: Vec<(usize, &'static str, String, f64, f64)>,
 }
 
-/// Nanoseconds the threads of this process have spent on a CPU (`CLOCK_PROCESS_CPUTIME_ID`).
-#[cfg(unix)]
-fn on_cpu_ns() -> Option<u64> {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through the valid pointer it is given.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64)
-}
-
-/// Not known here.
-#[cfg(not(unix))]
-fn on_cpu_ns() -> Option<u64> {
-    None
-}
-
 /// One measurement: restore, one untimed step, `steps` timed steps. Returns wall and on-CPU
 /// ms/step (NaN when unknown) and the simulation at the end.
 fn measure(start: &Snapshot, kernel: Kernel, steps: u64) -> Result<(f64, f64, Simulation), Error> {
     let mut sim = Simulation::from_snapshot(start.clone());
     sim.kernel = kernel;
     sim.step()?;
-    let (t0, c0) = (Instant::now(), on_cpu_ns());
+    let (t0, c0) = (Instant::now(), super::process_cpu_seconds());
     for _ in 0..steps {
         sim.step()?;
     }
     let ms = 1e3 * t0.elapsed().as_secs_f64() / steps as f64;
-    let cpu_ms = match (c0, on_cpu_ns()) {
-        (Some(a), Some(b)) => 1e-6 * b.saturating_sub(a) as f64 / steps as f64,
+    let cpu_ms = match (c0, super::process_cpu_seconds()) {
+        (Some(a), Some(b)) => 1e3 * (b - a).max(0.0) / steps as f64,
         _ => f64::NAN,
     };
     Ok((ms, cpu_ms, sim))

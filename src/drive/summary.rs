@@ -107,6 +107,14 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// Wall time of this invocation \[s\].
     pub wall_seconds: f64,
+    /// Time the threads of this invocation's process spent on a CPU \[s\] (a point resumed
+    /// from checkpoints counts only its last invocation; absent in older files).
+    #[serde(default)]
+    pub cpu_seconds: Option<f64>,
+    /// The git commit of the rheodem that wrote it ([`crate::COMMIT`]; absent in older
+    /// files).
+    #[serde(default)]
+    pub commit: Option<String>,
 }
 
 /// How an observable is read off a run's steady state.
@@ -239,6 +247,7 @@ fn units() -> BTreeMap<String, String> {
         ),
         ("runs.derived.time_scales", "η₀/E"),
         ("wall_seconds", "s"),
+        ("cpu_seconds", "s"),
     ] {
         u.insert(k.into(), v.into());
     }
@@ -324,6 +333,8 @@ pub fn summarize(susp: &Suspension, runs: &[RunOutcome], wall_seconds: f64) -> S
         }),
         warnings,
         wall_seconds,
+        cpu_seconds: crate::bench::process_cpu_seconds(),
+        commit: Some(crate::COMMIT.to_string()),
     }
 }
 

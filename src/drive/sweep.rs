@@ -239,18 +239,24 @@ impl Sweep {
     }
 }
 
-/// Run every point not yet done, `jobs` at a time, then collect. Returns (run, skipped, failed).
+/// Run every point not yet done (at most `limit` of them, in the sweep's order, when given:
+/// one slice of a campaign), `jobs` at a time, then collect. Returns (run, skipped, failed);
+/// skipped counts the points done already.
 pub fn run_sweep(
     sweep: &Sweep,
     out: &Path,
     rheodem: &Path,
+    limit: Option<usize>,
 ) -> Result<(usize, usize, Vec<String>), Error> {
     let dirs = sweep.lay_out(out)?;
-    let todo: Vec<&PathBuf> = dirs
+    let mut todo: Vec<&PathBuf> = dirs
         .iter()
         .filter(|d| !d.join("summary.json").exists())
         .collect();
     let skipped = dirs.len() - todo.len();
+    if let Some(limit) = limit {
+        todo.truncate(limit);
+    }
     let next = std::sync::atomic::AtomicUsize::new(0);
     let failed = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {
