@@ -328,6 +328,32 @@ fn bad_scenes_fail_with_one_line() {
             "spheres 0 and 1 (lines 2 and 3) overlap by 5e-1 at the start",
         ),
         (
+            scene(&format!("periodic = false\n{h}"), "dt = 0.01\nsteps = 10"),
+            good_particles,
+            "cell.h = [[20.0, 0.0, 0.0], [0.0, 20.0, 0.0], [0.0, 0.0, 20.0]]: is a property of \
+             the periodic cell: an aperiodic scene (cell.periodic = false) has none; remove it",
+        ),
+        (
+            scene("periodic = false\nflip = true", "dt = 0.01\nsteps = 10"),
+            good_particles,
+            "cell.flip = true: is a property of the periodic cell",
+        ),
+        (
+            scene("periodic = false\nvel_grad = [[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]", "dt = 0.01\nsteps = 10"),
+            good_particles,
+            "cell.vel_grad = [[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]: is a property of the periodic cell",
+        ),
+        (
+            scene("periodic = \"no\"", "dt = 0.01\nsteps = 10"),
+            good_particles,
+            "cell.periodic = \"no\"",
+        ),
+        (
+            scene("periodic = false", "dt = 0.01\nsteps = 10"),
+            "id,x,y,z,radius\n0,1.0,1.0,1.0,1.0\n1,2.5,1.0,1.0,1.0\n",
+            "spheres 0 and 1 (lines 2 and 3) overlap by 5e-1 at the start",
+        ),
+        (
             scene(h, "dt = 0.01\nsteps = 10").replace("p.csv", "missing.csv"),
             good_particles,
             "particles.file = \"missing.csv\": no such file (looked for ",

@@ -16,6 +16,7 @@ use rheodem::vec3::{Mat3, Vec3};
 fn scene(h: Mat3, spheres: Vec<Sphere>, vel_grad: Mat3, material: Material, dt: f64) -> Scene {
     Scene {
         cell: CellSpec {
+            periodic: true,
             h,
             vel_grad,
             homo_deform: 2,
@@ -289,7 +290,7 @@ fn the_coupled_protocol_compresses_as_the_leapfrog_does() {
 /// from 10⁻⁴ τ to several τ, follows that gap evolution (to first order in gap_change) and
 /// ends at that equilibrium. Newton starts from the last velocity, not from free fall, which
 /// over such steps would carry the sphere through the fixed one (a step whose pair normal
-/// reverses is refused).
+/// reverses is refused). The same in an aperiodic scene (`[cell] periodic = false`).
 #[test]
 fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
     use rheodem::engine::particles::BlockedDofs;
@@ -313,7 +314,8 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
     };
     let spheres = vec![sphere(9.0, "xyzXYZ"), sphere(11.0 + u0, "")];
     let mut errors = Vec::new();
-    for gap_change in [0.2, 0.05] {
+    // In a periodic cell, and in an aperiodic scene (no cell: the same pair, no image).
+    for (periodic, gap_change) in [(true, 0.2), (true, 0.05), (false, 0.2), (false, 0.05)] {
         let mut sc = scene(
             Mat3::identity() * 20.0,
             spheres.clone(),
@@ -321,6 +323,9 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
             material,
             1e-2,
         );
+        if !periodic {
+            sc.cell = CellSpec::aperiodic();
+        }
         sc.run.gravity = Vec3::new(0.0, -g, 0.0);
         sc.run.coupled.gap_change = gap_change;
         // Gaps of hundreds of asperity heights: the default newton_tol (0.1 of them, the scale
@@ -350,8 +355,9 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
         let u_end = gap(&mut sim);
         let u_eq = asperities - force / p.keps;
         let stats = sim.coupled_stats;
+        assert_eq!(sim.periodic(), periodic);
         eprintln!(
-            "gap_change {gap_change}: u(t) within {worst:.2e} of u0 exp(-t/tau), u_end {u_end:.6e} \
+            "periodic {periodic}, gap_change {gap_change}: u(t) within {worst:.2e} of u0 exp(-t/tau), u_end {u_end:.6e} \
              vs {u_eq:.6e}, {steps} steps, dt {:.2e} .. {:.2e} (tau = {tau:.3e})",
             stats.dt_min_used, stats.dt_max_used
         );
@@ -365,11 +371,10 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
         );
         errors.push(worst);
     }
-    // Measured: 1.9 % and 0.3 %.
-    assert!(errors[0] < 0.03, "the gap law within 3 %: {errors:?}");
-    assert!(errors[1] < 0.01, "the gap law within 1 %: {errors:?}");
-    assert!(
-        errors[0] > 2.0 * errors[1],
-        "converges with gap_change: {errors:?}"
-    );
+    // Measured: 1.9 % and 0.3 %, with and without a cell.
+    for e in errors.chunks(2) {
+        assert!(e[0] < 0.03, "the gap law within 3 %: {errors:?}");
+        assert!(e[1] < 0.01, "the gap law within 1 %: {errors:?}");
+        assert!(e[0] > 2.0 * e[1], "converges with gap_change: {errors:?}");
+    }
 }

@@ -1,6 +1,7 @@
 //! The many-body engine against its own reference paths:
 //! cell lists against brute force, the Verlet list against a brute-force search every step,
-//! one thread against two (bitwise), and a flipped cell against the unflipped one.
+//! one thread against two (bitwise), and a flipped cell against the unflipped one; and the same
+//! for aperiodic scenes (`[cell] periodic = false`: no cell, cell lists over the bounding box).
 
 use std::path::PathBuf;
 
@@ -8,7 +9,8 @@ use rheodem::config::packing::{random_cloud, CloudSpec};
 use rheodem::config::scene::{CellSpec, RunSpec, Scene, TimeStep};
 use rheodem::engine::integrator::Integrator;
 use rheodem::engine::neighbors::{
-    all_images_candidates, brute_force_candidates, cell_list_candidates, NeighborMode,
+    all_images_candidates, brute_force_candidates, cell_list_candidates,
+    open_brute_force_candidates, open_cell_list_candidates, NeighborMode,
 };
 use rheodem::engine::simulation::Simulation;
 use rheodem::law::{FluidParams, LubricationLaw, Material};
@@ -27,6 +29,7 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
     .expect("cloud");
     Scene {
         cell: CellSpec {
+            periodic: true,
             h,
             vel_grad,
             homo_deform: 2,
@@ -277,4 +280,102 @@ fn a_flipped_cell_is_the_same_physics() {
         (s1 - s2).norm() <= 1e-8 * s1.norm(),
         "stress continuous across the flip"
     );
+}
+
+/// The cloud of `scene(n, phi, ..)` as an aperiodic scene, with random velocities (sd `v_sd`)
+/// that spread it out of the box it was drawn in.
+fn open_scene(n: usize, phi: f64, v_sd: f64, seed: u64) -> Scene {
+    use rand::{RngExt, SeedableRng};
+    let mut sc = scene(n, phi, Mat3::zeros(), seed);
+    sc.cell = CellSpec::aperiodic();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for s in &mut sc.spheres {
+        s.vel = Vec3::from_fn(|_, _| v_sd * (rng.random::<f64>() - 0.5));
+    }
+    sc
+}
+
+/// Without a cell, the cell lists over the bounding box find exactly the pairs of the O(N²)
+/// search, in the same order, also where the spheres are spread so far apart that the bins
+/// are widened (a far cluster), and for any skin.
+#[test]
+fn open_cell_lists_find_exactly_the_brute_force_pairs() {
+    let sc = scene(400, 0.3, Mat3::zeros(), 13);
+    let radius: Vec<f64> = sc.spheres.iter().map(|s| s.radius).collect();
+    let near: Vec<Vec3> = sc
+        .spheres
+        .iter()
+        .map(|s| s.pos + Vec3::new(-7.25, 3.0, 1e3))
+        .collect();
+    let mut far = near.clone();
+    for x in far.iter_mut().skip(300) {
+        *x += Vec3::new(5e4, -2e4, 0.0);
+    }
+    for pos in [near, far] {
+        for skin in [0.0, 0.1, 0.5] {
+            let a = open_cell_list_candidates(&pos, &radius, 1.5, skin);
+            let b = open_brute_force_candidates(&pos, &radius, 1.5, skin);
+            assert!(b.len() > 100, "{} pairs", b.len());
+            assert!(a.iter().all(|c| c.cell_dist == [0; 3]));
+            assert_eq!(a, b, "skin {skin}");
+        }
+    }
+}
+
+/// An aperiodic run keeps the engine's guarantees: the Verlet list over the bounding box gives
+/// the same bits as a brute-force search every step, one thread the same as two; interactions
+/// form and end, none has an image, the spheres leave the box they started in unwrapped, and
+/// the stresses are zero (YADE's `getTotalStresses` without a cell).
+#[test]
+fn aperiodic_runs_are_deterministic_and_unwrapped() {
+    let sc = open_scene(200, 0.3, 0.4, 3);
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("pool")
+    };
+    let steps = 400;
+    // The implicit integrator (each sphere's own viscous coupling implicit) reads no cell
+    // either: the same guarantees.
+    let mut implicit = sc.clone();
+    implicit.run.integrator = Integrator::Implicit;
+    let a = pool(1).install(|| run(&implicit, steps, NeighborMode::Verlet));
+    let b = pool(2).install(|| run(&implicit, steps, NeighborMode::BruteForceEveryStep));
+    assert_eq!(a.particles.pos, b.particles.pos);
+    assert_eq!(a.particles.ang_vel, b.particles.ang_vel);
+    let one = pool(1).install(|| run(&sc, steps, NeighborMode::Verlet));
+    let two = pool(2).install(|| run(&sc, steps, NeighborMode::Verlet));
+    let brute = pool(2).install(|| run(&sc, steps, NeighborMode::BruteForceEveryStep));
+    assert_ne!(
+        a.particles.ang_vel, one.particles.ang_vel,
+        "another integrator"
+    );
+    assert!(!one.periodic());
+    assert!(
+        one.neighbors.builds > 1 && one.neighbors.builds < steps as u64 / 2,
+        "the Verlet list is rebuilt, not every step ({} builds)",
+        one.neighbors.builds
+    );
+    assert!(one.counters.created > 300, "{}", one.counters.created);
+    assert!(one.counters.ended > 10, "{}", one.counters.ended);
+    for other in [&two, &brute] {
+        assert_eq!(one.particles.pos, other.particles.pos);
+        assert_eq!(one.particles.vel, other.particles.vel);
+        assert_eq!(one.particles.ang_vel, other.particles.ang_vel);
+    }
+    assert!(one.live_interactions().all(|it| it.cell_dist == [0; 3]));
+    let start_hi = sc.spheres.iter().fold(f64::MIN, |m, s| m.max(s.pos.x));
+    let start_lo = sc.spheres.iter().fold(f64::MAX, |m, s| m.min(s.pos.x));
+    let now_hi = one.particles.pos.iter().fold(f64::MIN, |m, x| m.max(x.x));
+    let now_lo = one.particles.pos.iter().fold(f64::MAX, |m, x| m.min(x.x));
+    assert!(
+        now_hi - now_lo > start_hi - start_lo + 0.5 && now_lo < start_lo - 0.5,
+        "the cloud spread beyond where it started ({start_lo}..{start_hi} -> {now_lo}..{now_hi})"
+    );
+    let s = one.stresses();
+    assert_eq!(s, rheodem::engine::stress::StressParts::zero());
+    let box_volume = rheodem::engine::stress::spheres_box_volume(&one.particles);
+    assert_eq!(one.volume(), box_volume);
+    assert!(one.porosity() > 0.0 && one.porosity() < 1.0);
 }

@@ -257,3 +257,82 @@ fn killed_replicas_resume_to_the_same_summary() {
         assert_eq!(read(&whole.join(&r)), read(&out.join(&r)), "{r}");
     }
 }
+
+/// An aperiodic scene (`[cell] periodic = false`: no cell, the neighbour list over the spheres'
+/// bounding box) stopped by the flag and resumed writes the files of an uninterrupted run, byte
+/// for byte: timeseries, trajectory, interaction changes and VTK frames.
+#[test]
+fn aperiodic_scene_interrupted_then_resumed_equals_uninterrupted() {
+    use rheodem::config::scene::Scene;
+    use rheodem::drive::run::{run_scene_with, RunOptions};
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/small/open24_cluster");
+    std::fs::copy(src.join("initial.csv"), dir.path().join("initial.csv")).unwrap();
+    let text: String = read(&src.join("scene.toml"))
+        .lines()
+        .map(|l| match l.split(" = ").next() {
+            Some("steps") => "steps = 100000".to_string(),
+            Some("record_every") => "record_every = 100".to_string(),
+            Some("trajectory_every") => "trajectory_every = 5000\nvtk_every = 20000".to_string(),
+            Some("interactions_until") => "interactions_until = 100000".to_string(),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.path().join("scene.toml"), text).unwrap();
+    let scene = Scene::from_file(&dir.path().join("scene.toml")).unwrap();
+    assert!(!scene.cell.periodic);
+    let quiet = || RunOptions {
+        checkpoint_seconds: 0.0,
+        ..Default::default()
+    };
+    let whole = dir.path().join("whole");
+    assert!(
+        !run_scene_with(&scene, &whole, &quiet())
+            .unwrap()
+            .interrupted
+    );
+    let parts = dir.path().join("parts");
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = flag.clone();
+    let t = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(30));
+        setter.store(true, Ordering::SeqCst);
+    });
+    let first = run_scene_with(
+        &scene,
+        &parts,
+        &RunOptions {
+            interrupt: Some(flag),
+            ..quiet()
+        },
+    )
+    .unwrap();
+    t.join().unwrap();
+    assert!(first.interrupted, "stopped by the flag");
+    assert!(parts.join("checkpoint.bin").exists());
+    let resumed = run_scene_with(
+        &scene,
+        &parts,
+        &RunOptions {
+            resume: true,
+            ..quiet()
+        },
+    )
+    .unwrap();
+    assert!(!resumed.interrupted && resumed.resumed_from > 0);
+    for f in [
+        "timeseries.csv",
+        "trajectory.csv",
+        "interactions.csv",
+        "vtk/spheres_000080000.vtu",
+        "vtk/interactions_000080000.vtu",
+        "vtk/spheres.pvd",
+    ] {
+        assert_eq!(read(&whole.join(f)), read(&parts.join(f)), "{f} identical");
+    }
+    assert!(
+        !parts.join("vtk/cell.pvd").exists(),
+        "no cell, no cell file"
+    );
+}

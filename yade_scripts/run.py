@@ -157,7 +157,8 @@ def matrix(t, key, where, default=None, required=False):
 
 
 TOP_KEYS = ["cell", "material", "law", "particles", "run"]
-CELL_KEYS = ["h", "vel_grad", "homo_deform", "flip"]
+CELL_KEYS = ["periodic", "h", "vel_grad", "homo_deform", "flip"]
+PERIODIC_CELL_KEYS = ["h", "vel_grad", "homo_deform", "flip"]
 MATERIAL_KEYS = ["young", "poisson", "density", "friction_angle"]
 LAW_KEYS = [
     "detection_factor",
@@ -207,22 +208,31 @@ def read_scene(path):
         die(f"run.integrator = {run_t['integrator']!r}: YADE runs only \"leapfrog\"")
     s = {}
     # Defaults are YADE's own (Cell, FrictMat, Ip2/Law2 attributes) unless docs/scene-format.md says otherwise.
-    s["cell"] = {
-        "h": matrix(cell_t, "h", "cell", required=True),
-        "vel_grad": matrix(cell_t, "vel_grad", "cell", default=[[0.0] * 3 for _ in range(3)]),
-        "homo_deform": integer(cell_t, "homo_deform", "cell", default=2),
-        "flip": boolean(cell_t, "flip", "cell", False),
-    }
-    if s["cell"]["homo_deform"] not in (0, 1, 2, 3):
-        die(f"'cell.homo_deform' must be 0, 1, 2 or 3, got {s['cell']['homo_deform']}")
-    h = s["cell"]["h"]
-    det = (
-        h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1])
-        - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
-        + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0])
-    )
-    if not det > 0:
-        die(f"'cell.h' must have a positive determinant (volume), got {det!r}")
+    periodic = boolean(cell_t, "periodic", "cell", True)
+    if periodic:
+        s["cell"] = {
+            "periodic": True,
+            "h": matrix(cell_t, "h", "cell", required=True),
+            "vel_grad": matrix(cell_t, "vel_grad", "cell", default=[[0.0] * 3 for _ in range(3)]),
+            "homo_deform": integer(cell_t, "homo_deform", "cell", default=2),
+            "flip": boolean(cell_t, "flip", "cell", False),
+        }
+        if s["cell"]["homo_deform"] not in (0, 1, 2, 3):
+            die(f"'cell.homo_deform' must be 0, 1, 2 or 3, got {s['cell']['homo_deform']}")
+        h = s["cell"]["h"]
+        det = (
+            h[0][0] * (h[1][1] * h[2][2] - h[1][2] * h[2][1])
+            - h[0][1] * (h[1][0] * h[2][2] - h[1][2] * h[2][0])
+            + h[0][2] * (h[1][0] * h[2][1] - h[1][1] * h[2][0])
+        )
+        if not det > 0:
+            die(f"'cell.h' must have a positive determinant (volume), got {det!r}")
+    else:
+        # O.periodic = False: no cell, so none of its keys may be given (as rheodem says).
+        for k in PERIODIC_CELL_KEYS:
+            if k in cell_t:
+                die(f"'cell.{k}' = {cell_t[k]!r} is a property of the periodic cell: an aperiodic scene (cell.periodic = false) has none; remove it")
+        s["cell"] = {"periodic": False}
     s["material"] = {
         "young": number(mat_t, "young", "material", 1e9),
         "poisson": number(mat_t, "poisson", "material", 0.25),
@@ -252,9 +262,12 @@ def read_scene(path):
         die(f"'law.detection_factor' must be >= 1, got {L['detection_factor']!r}")
     if L["resolution"] not in (0, 1, 2, 3):
         die(f"'law.resolution' must be 0, 1, 2 or 3, got {L['resolution']}")
-    for k in ["eps", "keps", "solution_tol", "max_dist"]:
+    for k in ["keps", "solution_tol", "max_dist"]:
         if not L[k] > 0:
             die(f"'law.{k}' must be > 0, got {L[k]!r}")
+    if not L["eps"] >= 0:
+        # eps = 0: smooth spheres, no asperity contact (YADE's checkLubrication.py)
+        die(f"'law.eps' must be >= 0, got {L['eps']!r}")
     if not L["eta"] >= 0:
         die(f"'law.eta' must be >= 0, got {L['eta']!r}")
     if not 0 < L["theta"] <= 1:
@@ -387,13 +400,17 @@ for k, p in enumerate(particles):
         b.state.blockedDOFs = p["blocked"]
         assert b.state.blockedDOFs == "".join(c for c in DOF_LETTERS if c in p["blocked"])
 
-O.periodic = True
-O.cell.hSize = mat3(C["h"])
-O.cell.homoDeform = C["homo_deform"]
-O.cell.flipFlippable = C["flip"]
-# Set before the run: YADE defers it to the NewtonIntegrator of step 0 (after step 0's forces),
-# which also adds velGrad*pos to every body's velocity.
-O.cell.velGrad = mat3(C["vel_grad"])
+if C["periodic"]:
+    O.periodic = True
+    O.cell.hSize = mat3(C["h"])
+    O.cell.homoDeform = C["homo_deform"]
+    O.cell.flipFlippable = C["flip"]
+    # Set before the run: YADE defers it to the NewtonIntegrator of step 0 (after step 0's forces),
+    # which also adds velGrad*pos to every body's velocity.
+    O.cell.velGrad = mat3(C["vel_grad"])
+else:
+    # YADE's default; O.cell is then None.
+    O.periodic = False
 
 f = L["detection_factor"]
 law = Law2_ScGeom_ImplicitLubricationPhys(
@@ -451,7 +468,16 @@ def probe_dt():
 
 def record():
     dt = step_dt["value"] if "timestepper" in R else O.dt
-    volume = O.cell.volume
+    if C["periodic"]:
+        volume = O.cell.volume
+        trsf, hsize = O.cell.trsf, O.cell.hSize
+    else:
+        # No cell: the volume is that of the spheres' bounding box, the one utils.porosity()
+        # divides by there (Shop::getPorosity with aabbExtrema()); trsf is written as the
+        # identity and hSize as zero (docs/scene-format.md).
+        lo, hi = utils.aabbExtrema()
+        volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2])
+        trsf, hsize = Matrix3.Identity, Matrix3.Zero
     phi = 4.0 * math.pi / (3.0 * volume) * solid
     n_real = 0
     n_contact = 0
@@ -460,10 +486,12 @@ def record():
             n_real += 1
             if i.phys.contact:
                 n_contact += 1
+    # Aperiodic: both log an error (counted in run.json) and return zero matrices, which are
+    # written as they are: YADE 2023.02a defines no stress without a cell.
     nc, sc, nl, sl, _np = Law2_ScGeom_ImplicitLubricationPhys.getTotalStresses()
     kin = utils.getTotalDynamicStress()
     row = [str(O.iter), repr(float(O.time)), repr(float(dt))]
-    row += m9(O.cell.trsf) + m9(O.cell.hSize)
+    row += m9(trsf) + m9(hsize)
     row += [repr(float(volume)), repr(float(phi)), repr(float(utils.porosity())), str(n_real), str(n_contact)]
     for m in (nc, sc, nl, sl, kin):
         row += m9(m)

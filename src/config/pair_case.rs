@@ -127,12 +127,23 @@ pub const LAW_KEYS: &[&str] = &[
     "roll",
 ];
 
-/// Read the `[law]` table: Ip2's fluid parameters and Law2's settings.
-pub fn read_law(t: &mut TableReader) -> Result<(FluidParams, LubricationLaw), ConfigError> {
+/// Read the `[law]` table: Ip2's fluid parameters and Law2's settings. `smooth_ok`: whether
+/// `eps = 0` (smooth spheres, never an asperity contact: YADE's `checkLubrication.py`) is
+/// accepted (scene files), or `eps` must be > 0 (pair cases, suspensions, whose time step
+/// scales with ln(1/(2 eps))).
+pub fn read_law(
+    t: &mut TableReader,
+    smooth_ok: bool,
+) -> Result<(FluidParams, LubricationLaw), ConfigError> {
     let d = LubricationLaw::default();
     let fd = FluidParams::default();
     let eta = non_negative(t.field("eta"), t.f64_or("eta", fd.eta)?)?;
-    let eps = positive(t.field("eps"), t.f64_or("eps", fd.eps)?)?;
+    let eps = t.f64_or("eps", fd.eps)?;
+    let eps = if smooth_ok {
+        non_negative(t.field("eps"), eps)?
+    } else {
+        positive(t.field("eps"), eps)?
+    };
     let keps = positive(t.field("keps"), t.f64_or("keps", fd.keps)?)?;
     let res = t.i64_or("resolution", d.resolution as i64)?;
     let resolution = Resolution::from_index(res).ok_or_else(|| {
@@ -247,7 +258,7 @@ impl PairCase {
         let (fluid, law) = match r.table_opt("law")? {
             Some(t) => {
                 let mut t = t.allow_only(LAW_KEYS)?;
-                let v = read_law(&mut t)?;
+                let v = read_law(&mut t, false)?;
                 t.finish()?;
                 v
             }

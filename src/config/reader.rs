@@ -71,6 +71,11 @@ impl<'a> TableReader<'a> {
         matches!(self.table.get(key), Some(toml::Value::Table(_)))
     }
 
+    /// The value of `key` as written, if present (does not mark it as read).
+    pub fn raw(&self, key: &str) -> Option<String> {
+        self.table.get(key).map(show)
+    }
+
     /// Whether `key` is present (does not mark it as read).
     pub fn has(&self, key: &str) -> bool {
         self.table.contains_key(key)

@@ -9,7 +9,7 @@ use crate::config::coupled::CoupledKeys;
 use crate::engine::cell::PeriodicCell;
 use crate::engine::coupled::CoupledSettings;
 use crate::engine::integrator::{Integrator, Newton};
-use crate::engine::neighbors::cell_list_candidates;
+use crate::engine::neighbors::{cell_list_candidates, open_cell_list_candidates};
 use crate::engine::particles::Particles;
 use crate::engine::simulation::{Setup, Simulation};
 use crate::engine::timestep::pwave_time_step;
@@ -20,6 +20,9 @@ use crate::vec3::{det, Mat3, Vec3};
 /// The `[cell]` table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CellSpec {
+    /// Whether the scene is periodic (YADE `O.periodic`; default true). Without a cell the
+    /// other fields are those of [`CellSpec::aperiodic`].
+    pub periodic: bool,
     /// Cell vectors as columns \[m\] (rows of the TOML matrix are rows of YADE `hSize`).
     pub h: Mat3,
     /// Velocity gradient [1/s].
@@ -28,6 +31,53 @@ pub struct CellSpec {
     pub homo_deform: u8,
     /// YADE `Cell.flipFlippable`.
     pub flip: bool,
+}
+
+impl CellSpec {
+    /// The `[cell]` of an aperiodic scene: no cell vectors (`h` = 0), no velocity gradient,
+    /// no homothetic terms, no flips.
+    pub fn aperiodic() -> Self {
+        Self {
+            periodic: false,
+            h: Mat3::zeros(),
+            vel_grad: Mat3::zeros(),
+            homo_deform: 0,
+            flip: false,
+        }
+    }
+}
+
+/// The keys of a periodic `[cell]`: `h` (required, positive volume), `vel_grad`,
+/// `homo_deform`, `flip`.
+fn read_periodic_cell(c: &mut TableReader) -> Result<CellSpec, ConfigError> {
+    let h = m3(c
+        .mat3_opt("h")?
+        .ok_or_else(|| ConfigError::new(c.field("h"), "<missing>", "is required"))?);
+    let vol = det(&h);
+    if vol.is_nan() || vol <= 0. {
+        return Err(ConfigError::new(
+            c.field("h"),
+            format!("det = {vol}"),
+            "must have a positive volume",
+        ));
+    }
+    let vel_grad = m3(c.mat3_opt("vel_grad")?.unwrap_or([[0.0; 3]; 3]));
+    let homo_deform = c.i64_or("homo_deform", 2)?;
+    if !(0..=2).contains(&homo_deform) {
+        return Err(ConfigError::new(
+            c.field("homo_deform"),
+            homo_deform.to_string(),
+            "must be 0, 1 or 2",
+        ));
+    }
+    let flip = c.bool_or("flip", false)?;
+    Ok(CellSpec {
+        periodic: true,
+        h,
+        vel_grad,
+        homo_deform: homo_deform as u8,
+        flip,
+    })
 }
 
 /// How the time step is chosen.
@@ -150,6 +200,7 @@ impl Scene {
     pub fn simulation(&self, dt: f64) -> Simulation {
         Simulation::new(Setup {
             cell: PeriodicCell::new(self.cell.h, self.cell.vel_grad),
+            periodic: self.cell.periodic,
             particles: self.particles(),
             law: self.law,
             fluid: self.fluid,
@@ -214,37 +265,30 @@ impl Scene {
             "coupled",
         ])?;
 
-        let mut c = r
-            .table_req("cell")?
-            .allow_only(&["h", "vel_grad", "homo_deform", "flip"])?;
-        let h = m3(c
-            .mat3_opt("h")?
-            .ok_or_else(|| ConfigError::new(c.field("h"), "<missing>", "is required"))?);
-        let vol = det(&h);
-        if vol.is_nan() || vol <= 0. {
-            return Err(ConfigError::new(
-                c.field("h"),
-                format!("det = {vol}"),
-                "must have a positive volume",
-            ));
-        }
-        let vel_grad = m3(c.mat3_opt("vel_grad")?.unwrap_or([[0.0; 3]; 3]));
-        let homo_deform = c.i64_or("homo_deform", 2)?;
-        if !(0..=2).contains(&homo_deform) {
-            return Err(ConfigError::new(
-                c.field("homo_deform"),
-                homo_deform.to_string(),
-                "must be 0, 1 or 2",
-            ));
-        }
-        let flip = c.bool_or("flip", false)?;
-        c.finish()?;
-        let cell = CellSpec {
-            h,
-            vel_grad,
-            homo_deform: homo_deform as u8,
-            flip,
+        let mut c = r.table_req("cell")?.allow_only(&[
+            "periodic",
+            "h",
+            "vel_grad",
+            "homo_deform",
+            "flip",
+        ])?;
+        let periodic = c.bool_or("periodic", true)?;
+        let cell = if periodic {
+            read_periodic_cell(&mut c)?
+        } else {
+            for key in ["h", "vel_grad", "homo_deform", "flip"] {
+                if let Some(v) = c.raw(key) {
+                    return Err(ConfigError::new(
+                        c.field(key),
+                        v,
+                        "is a property of the periodic cell: an aperiodic scene \
+                         (cell.periodic = false) has none; remove it",
+                    ));
+                }
+            }
+            CellSpec::aperiodic()
         };
+        c.finish()?;
 
         let material = match r.table_opt("material")? {
             Some(t) => {
@@ -261,7 +305,7 @@ impl Scene {
                 let mut keys: Vec<&str> = LAW_KEYS.to_vec();
                 keys.push("detection_factor");
                 let mut t = t.allow_only(&keys)?;
-                let (f, l) = read_law(&mut t)?;
+                let (f, l) = read_law(&mut t, true)?;
                 let d = t.f64_or("detection_factor", 1.0)?;
                 if d < 1. {
                     return Err(ConfigError::new(
@@ -422,6 +466,14 @@ impl Scene {
             None => None,
         };
         r.finish()?;
+        if !cell.periodic && protocol.is_some() {
+            return Err(ConfigError::new(
+                "protocol",
+                "given with cell.periodic = false",
+                "the compress-then-shear protocol deforms the periodic cell: it needs a \
+                 periodic scene",
+            ));
+        }
 
         Ok((
             Scene {
@@ -480,7 +532,7 @@ impl Scene {
         let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);
         let widths = crate::engine::neighbors::perpendicular_widths(&self.cell.h);
         let wmin = widths.iter().cloned().fold(f64::INFINITY, f64::min);
-        if wmin < 2. * reach {
+        if self.cell.periodic && wmin < 2. * reach {
             return Err(ConfigError::new(
                 "cell.h",
                 format!("smallest width {wmin}"),
@@ -501,7 +553,11 @@ impl Scene {
         let pos: Vec<_> = self.spheres.iter().map(|s| s.pos).collect();
         let radius: Vec<f64> = self.spheres.iter().map(|s| s.radius).collect();
         let cell = PeriodicCell::new(self.cell.h, self.cell.vel_grad);
-        let candidates = cell_list_candidates(&self.cell.h, &pos, &radius, 1.0, 0.0);
+        let candidates = if self.cell.periodic {
+            cell_list_candidates(&self.cell.h, &pos, &radius, 1.0, 0.0)
+        } else {
+            open_cell_list_candidates(&pos, &radius, 1.0, 0.0)
+        };
         for c in candidates {
             let (i, j) = (c.i as usize, c.j as usize);
             let dist = (pos[j] + cell.shift_pos(&c.cell_dist) - pos[i]).norm();

@@ -273,7 +273,7 @@ impl Suspension {
                     .collect();
                 keys.push("detection_factor");
                 let mut t = t.allow_only(&keys)?;
-                let (_, law) = super::pair_case::read_law(&mut t)?;
+                let (_, law) = super::pair_case::read_law(&mut t, false)?;
                 let d = t.f64_or("detection_factor", 2.0)?;
                 if d < 1. {
                     return Err(ConfigError::new(
@@ -465,6 +465,7 @@ impl Suspension {
         };
         let scene = Scene {
             cell: CellSpec {
+                periodic: true,
                 h,
                 vel_grad: Mat3::zeros(),
                 homo_deform: 2,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use crate::drive::pair::fmt_f64;
 use crate::engine::simulation::Simulation;
-use crate::engine::stress::{phi, porosity, StressParts};
+use crate::engine::stress::StressParts;
 use crate::error::Error;
 use crate::vec3::Mat3;
 
@@ -91,9 +91,9 @@ pub fn timeseries_row(
     let mut row = vec![step.to_string(), fmt_f64(time), fmt_f64(dt)];
     push_mat(&mut row, &sim.cell.trsf);
     push_mat(&mut row, &sim.cell.h);
-    row.push(fmt_f64(sim.cell.volume()));
-    row.push(fmt_f64(phi(&sim.cell, &sim.particles, sim.fluid.eps)));
-    row.push(fmt_f64(porosity(&sim.cell, &sim.particles)));
+    row.push(fmt_f64(sim.volume()));
+    row.push(fmt_f64(sim.phi()));
+    row.push(fmt_f64(sim.porosity()));
     row.push(sim.interaction_count().to_string());
     row.push(sim.contacts().to_string());
     for (_, m) in s.named() {

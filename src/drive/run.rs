@@ -25,7 +25,6 @@ use crate::drive::protocol::{steady_rheology, Controller, Next, Phase, Sample};
 use crate::drive::stepping::{self, drive, Checkpointing, End, Observer, StepInfo, Updaters};
 use crate::engine::integrator::Integrator;
 use crate::engine::simulation::Simulation;
-use crate::engine::stress::{phi, stresses};
 use crate::engine::timestep::StiffnessTimeStepper;
 use crate::error::{ConfigError, Error};
 
@@ -110,7 +109,7 @@ impl Observer for Recorder {
             return Ok(Next::Continue);
         }
         // The stresses of this step, once: for the row and for the protocol's sample.
-        let s = stresses(&sim.cell, &sim.particles, sim.live_pairs());
+        let s = sim.stresses();
         let mut row = timeseries_row(sim, at.step, at.time, at.dt, &s);
         if let Some(c) = &updaters.controller {
             let shear = c.phase == Phase::Shear;
@@ -120,7 +119,7 @@ impl Observer for Recorder {
             self.samples.push(Sample {
                 strain: c.strain,
                 shear,
-                phi: phi(&sim.cell, &sim.particles, sim.fluid.eps),
+                phi: sim.phi(),
                 sigma: flat(&s.total_interparticle()),
                 sigma_contact: flat(&(s.normal_contact + s.shear_contact)),
                 contacts: sim.contacts(),

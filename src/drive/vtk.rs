@@ -12,6 +12,10 @@
 //! * `spheres.pvd`, `interactions.pvd`, `cell.pvd`: the time series ParaView opens, rewritten
 //!   at every frame from `frames.csv` (`step,time`).
 //!
+//! An aperiodic scene (`[cell] periodic = false`) has no cell: its spheres are written where
+//! they are (never wrapped), its interactions from sphere to sphere, and there is no `cell_*`
+//! file nor `cell.pvd` (YADE's `pericell` recorder writes nothing there either).
+//!
 //! The files are VTK's XML formats in ASCII, written here: a few lines of XML, where the Rust
 //! VTK crate `vtkio` has had no stable release since 0.6.3 in 2021 (a 0.7 release candidate
 //! since 2024) and would bring nom, quick-xml and serde models for what is a fixed layout.
@@ -72,14 +76,21 @@ impl VtkLog {
         let name = |what: &str| self.dir.join(format!("{what}_{step:09}.vtu"));
         write_atomic(&name("spheres"), &spheres_vtu(sim, time))?;
         write_atomic(&name("interactions"), &interactions_vtu(sim, time))?;
-        write_atomic(&name("cell"), &cell_vtu(sim, time))?;
+        if sim.periodic() {
+            write_atomic(&name("cell"), &cell_vtu(sim, time))?;
+        }
         self.frames.push((step, time));
         let mut csv = String::from("step,time\n");
         for (s, t) in &self.frames {
             writeln!(csv, "{s},{}", crate::drive::pair::fmt_f64(*t)).expect("string");
         }
         write_atomic(&self.dir.join("frames.csv"), &csv)?;
-        for what in ["spheres", "interactions", "cell"] {
+        let series: &[&str] = if sim.periodic() {
+            &["spheres", "interactions", "cell"]
+        } else {
+            &["spheres", "interactions"]
+        };
+        for what in series {
             write_atomic(
                 &self.dir.join(format!("{what}.pvd")),
                 &pvd(what, &self.frames),
@@ -116,6 +127,20 @@ fn write_atomic(path: &Path, text: &str) -> Result<(), Error> {
 fn wrapped(h: &crate::vec3::Mat3, h_inv: &crate::vec3::Mat3, x: &Vec3) -> Vec3 {
     let s = h_inv * x;
     h * s.map(|c| c - c.floor())
+}
+
+/// Where `sim` draws each position: wrapped into the periodic cell, or as it is without one.
+fn drawn_at(sim: &Simulation) -> impl Fn(&Vec3) -> Vec3 {
+    let frame = sim.cell_h().map(|h| {
+        let h_inv = h
+            .try_inverse()
+            .expect("a periodic cell has a non-singular h");
+        (*h, h_inv)
+    });
+    move |x| match &frame {
+        Some((h, h_inv)) => wrapped(h, h_inv, x),
+        None => *x,
+    }
 }
 
 /// A `<DataArray>` of `n`-component rows.
@@ -214,11 +239,8 @@ fn unstructured_grid(
 /// The spheres: wrapped positions, radius, velocity, spin, id.
 pub fn spheres_vtu(sim: &Simulation, time: f64) -> String {
     let p = &sim.particles;
-    let h = sim.cell.h;
-    let h_inv = h
-        .try_inverse()
-        .expect("a periodic cell has a non-singular h");
-    let points: Vec<Vec3> = p.pos.iter().map(|x| wrapped(&h, &h_inv, x)).collect();
+    let at = drawn_at(sim);
+    let points: Vec<Vec3> = p.pos.iter().map(&at).collect();
     unstructured_grid(time, &points, VTK_VERTEX, 1, &|s| {
         s.push_str("<PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
         data_array(
@@ -245,15 +267,12 @@ pub fn spheres_vtu(sim: &Simulation, time: f64) -> String {
 /// forces on the first sphere, the gap, the contact flag and the ids.
 pub fn interactions_vtu(sim: &Simulation, time: f64) -> String {
     let p = &sim.particles;
-    let h = sim.cell.h;
-    let h_inv = h
-        .try_inverse()
-        .expect("a periodic cell has a non-singular h");
+    let at = drawn_at(sim);
     let pairs: Vec<_> = sim.live_pairs().collect();
     let mut points = Vec::with_capacity(2 * pairs.len());
     for (it, _) in &pairs {
         let (i, j) = (it.i as usize, it.j as usize);
-        let a = wrapped(&h, &h_inv, &p.pos[i]);
+        let a = at(&p.pos[i]);
         let branch = p.pos[j] + sim.cell.shift_pos(&it.cell_dist) - p.pos[i];
         points.push(a);
         points.push(a + branch);

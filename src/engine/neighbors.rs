@@ -11,6 +11,11 @@
 //! candidates; [`brute_force_candidates`] is the O(N²) reference the tests compare against.
 //! YADE's counterpart is `InsertionSortCollider` (sweep and prune with a Verlet distance);
 //! what matters for parity is that both find every pair within the detection distance.
+//!
+//! Aperiodic scenes (YADE `O.periodic = False`) have no cell: [`open_cell_list_candidates`]
+//! bins the spheres over their current bounding box instead, every `cell_dist` is zero, and
+//! the list is rebuilt once a sphere has moved half the skin since the last build
+//! ([`NeighborList::update`] with no cell).
 
 use rayon::prelude::*;
 
@@ -227,6 +232,134 @@ pub fn cell_list_candidates(
     per_body.into_iter().flatten().collect()
 }
 
+/// All pairs `i < j` of an unbounded (aperiodic) domain closer than `factor·(rᵢ + rⱼ) + skin`,
+/// `cell_dist` zero, in `(i, j)` order. O(N²): the reference of [`open_cell_list_candidates`].
+pub fn open_brute_force_candidates(
+    pos: &[Vec3],
+    radius: &[f64],
+    factor: f64,
+    skin: f64,
+) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    for i in 0..pos.len() {
+        for j in i + 1..pos.len() {
+            if open_pair_within(pos, radius, factor, skin, i, j) {
+                out.push(Candidate {
+                    i: i as u32,
+                    j: j as u32,
+                    cell_dist: [0; 3],
+                });
+            }
+        }
+    }
+    out
+}
+
+/// The one distance test of both aperiodic searches, so that they find the same set bit for bit.
+#[inline]
+fn open_pair_within(
+    pos: &[Vec3],
+    radius: &[f64],
+    factor: f64,
+    skin: f64,
+    i: usize,
+    j: usize,
+) -> bool {
+    (pos[j] - pos[i]).norm() < factor * (radius[i] + radius[j]) + skin
+}
+
+/// At most this many bins per sphere in [`open_cell_list_candidates`]: a scene whose spheres
+/// are spread far apart gets wider bins rather than an almost empty grid.
+const OPEN_BINS_PER_SPHERE: f64 = 4.0;
+
+/// The same set as [`open_brute_force_candidates`], in O(N) with cell lists over the current
+/// bounding box of the centres; sorted by `(i, j)`, the same for any number of threads.
+///
+/// The bins are cubes of side at least the largest range (times 1 + 10⁻⁶, so that the rounding
+/// of a centre's bin index never puts two spheres within range two bins apart), widened where
+/// the box would need more than [`OPEN_BINS_PER_SPHERE`] bins per sphere; a pair within range
+/// then lies in the same or adjacent bins.
+pub fn open_cell_list_candidates(
+    pos: &[Vec3],
+    radius: &[f64],
+    factor: f64,
+    skin: f64,
+) -> Vec<Candidate> {
+    let n = pos.len();
+    if n < 32 {
+        return open_brute_force_candidates(pos, radius, factor, skin);
+    }
+    let rmax = radius.iter().cloned().fold(0.0, f64::max);
+    let range = 2. * rmax * factor + skin;
+    let mut lo = pos[0];
+    let mut hi = pos[0];
+    for x in pos {
+        lo = lo.inf(x);
+        hi = hi.sup(x);
+    }
+    let extent = hi - lo;
+    if !(extent.iter().all(|e| e.is_finite()) && range > 0.) {
+        return open_brute_force_candidates(pos, radius, factor, skin);
+    }
+    let limit = OPEN_BINS_PER_SPHERE * n as f64;
+    let mut side = range * (1. + 1e-6);
+    let bins_along = |side: f64| extent.map(|e| (e / side).floor() + 1.);
+    while bins_along(side).product() > limit {
+        side *= 1.5;
+    }
+    let nb: [usize; 3] = {
+        let b = bins_along(side);
+        [b.x as usize, b.y as usize, b.z as usize]
+    };
+    let bin_of = |x: &Vec3| -> [usize; 3] {
+        [0, 1, 2].map(|k| (((x[k] - lo[k]) / side) as usize).min(nb[k] - 1))
+    };
+    let flat = |b: [usize; 3]| (b[0] * nb[1] + b[1]) * nb[2] + b[2];
+    let nbins = nb[0] * nb[1] * nb[2];
+    let bins: Vec<usize> = pos.iter().map(|x| flat(bin_of(x))).collect();
+    let mut start = vec![0usize; nbins + 1];
+    for &b in &bins {
+        start[b + 1] += 1;
+    }
+    for b in 0..nbins {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut members = vec![0u32; n];
+    for (i, &b) in bins.iter().enumerate() {
+        members[fill[b]] = i as u32;
+        fill[b] += 1;
+    }
+    let per_body: Vec<Vec<Candidate>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let bi = bin_of(&pos[i]);
+            let mut found = Vec::new();
+            let span = |k: usize| bi[k].saturating_sub(1)..=(bi[k] + 1).min(nb[k] - 1);
+            for bx in span(0) {
+                for by in span(1) {
+                    for bz in span(2) {
+                        let f = flat([bx, by, bz]);
+                        for &j in &members[start[f]..start[f + 1]] {
+                            let j = j as usize;
+                            if j > i && open_pair_within(pos, radius, factor, skin, i, j) {
+                                found.push(Candidate {
+                                    i: i as u32,
+                                    j: j as u32,
+                                    cell_dist: [0; 3],
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+            found.sort_unstable();
+            found
+        })
+        .collect();
+    per_body.into_iter().flatten().collect()
+}
+
 /// How candidates are found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NeighborMode {
@@ -250,6 +383,7 @@ pub struct NeighborList {
     pub max_skin: f64,
     /// Detection factor.
     pub factor: f64,
+    /// Reduced coordinates at the last build (absolute positions without a cell).
     ref_red: Vec<Vec3>,
     ref_h: Mat3,
     range: f64,
@@ -276,22 +410,37 @@ impl NeighborList {
         }
     }
 
-    /// Rebuild now, with `skin`, or up to `max_skin` where the cell leaves room: as long as
+    /// Rebuild now, in the periodic cell `h` or, with no cell, an unbounded domain.
+    ///
+    /// In a cell: with `skin`, or up to `max_skin` where the cell leaves room: as long as
     /// the detection range plus the skin stays within half the cell's smallest perpendicular
     /// width, a pair is within range through one image at most, now and (the cell deforming by
     /// less than skin/range before the next build) until then, so which pairs the list holds
-    /// does not depend on when it was built. A smaller cell gets `skin`.
-    pub fn build(&mut self, h: &Mat3, pos: &[Vec3], radius: &[f64]) {
+    /// does not depend on when it was built. A smaller cell gets `skin`. Without a cell there
+    /// are no images, and a build uses `max_skin` (at least `skin`) whatever the domain.
+    pub fn build(&mut self, h: Option<&Mat3>, pos: &[Vec3], radius: &[f64]) {
         let detection = 2. * radius.iter().cloned().fold(0.0, f64::max) * self.factor;
-        let room = 0.5
-            * perpendicular_widths(h)
-                .into_iter()
-                .fold(f64::INFINITY, f64::min);
-        self.build_skin = (room - detection).clamp(self.skin, self.max_skin.max(self.skin));
-        self.candidates = cell_list_candidates(h, pos, radius, self.factor, self.build_skin);
-        let hinv = h.try_inverse().expect("cell has positive volume");
-        self.ref_red = pos.iter().map(|x| hinv * x).collect();
-        self.ref_h = *h;
+        match h {
+            Some(h) => {
+                let room = 0.5
+                    * perpendicular_widths(h)
+                        .into_iter()
+                        .fold(f64::INFINITY, f64::min);
+                self.build_skin = (room - detection).clamp(self.skin, self.max_skin.max(self.skin));
+                self.candidates =
+                    cell_list_candidates(h, pos, radius, self.factor, self.build_skin);
+                let hinv = h.try_inverse().expect("cell has positive volume");
+                self.ref_red = pos.iter().map(|x| hinv * x).collect();
+                self.ref_h = *h;
+            }
+            None => {
+                self.build_skin = self.max_skin.max(self.skin);
+                self.candidates =
+                    open_cell_list_candidates(pos, radius, self.factor, self.build_skin);
+                self.ref_red = pos.to_vec();
+                self.ref_h = Mat3::identity();
+            }
+        }
         self.range = detection + self.build_skin;
         self.builds += 1;
     }
@@ -301,24 +450,38 @@ impl NeighborList {
     /// With ΔF = h·h_ref⁻¹ − I the cell's deformation since the build and Δs the bodies'
     /// displacements in reduced coordinates, a pair that was not listed (|b_ref| ≥ range) has
     /// now |b| ≥ (1 − ‖ΔF‖)(range − 2‖h_ref‖ max|Δs|) (Frobenius norms bound the spectral ones).
-    fn still_valid(&self, h: &Mat3, pos: &[Vec3]) -> bool {
+    /// Without a cell (`h` = `None`) the same bound with ΔF = 0 and Δs the displacements
+    /// themselves: |b| ≥ range − 2 max|Δx|.
+    fn still_valid(&self, h: Option<&Mat3>, pos: &[Vec3]) -> bool {
+        let Some(h) = h else {
+            let max_dx = self.max_shift(pos, |x| *x);
+            return self.range - 2. * max_dx >= self.range - self.build_skin;
+        };
         let hinv = h.try_inverse().expect("cell has positive volume");
-        let max_ds = pos
-            .par_iter()
-            .zip(self.ref_red.par_iter())
-            .with_min_len(crate::engine::par::MIN_BODIES_PER_TASK)
-            .map(|(x, s0)| (hinv * x - s0).norm())
-            .reduce(|| 0.0, f64::max);
+        let max_ds = self.max_shift(pos, |x| hinv * x);
         let ref_hinv = self.ref_h.try_inverse().expect("cell has positive volume");
         let strain = (h * ref_hinv - Mat3::identity()).norm();
         let reach = (1. - strain) * (self.range - 2. * self.ref_h.norm() * max_ds);
         strain < 1. && reach >= self.range - self.build_skin
     }
 
-    /// Rebuild if an unlisted pair could have come within range; returns whether it did.
-    pub fn update(&mut self, h: &Mat3, pos: &[Vec3], radius: &[f64]) -> bool {
+    /// The largest |map(x) − ref| over the bodies since the last build.
+    fn max_shift(&self, pos: &[Vec3], map: impl Fn(&Vec3) -> Vec3 + Sync) -> f64 {
+        pos.par_iter()
+            .zip(self.ref_red.par_iter())
+            .with_min_len(crate::engine::par::MIN_BODIES_PER_TASK)
+            .map(|(x, s0)| (map(x) - s0).norm())
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// Rebuild if an unlisted pair could have come within range; returns whether it did. `h`
+    /// is the periodic cell, `None` in an aperiodic scene.
+    pub fn update(&mut self, h: Option<&Mat3>, pos: &[Vec3], radius: &[f64]) -> bool {
         if self.mode == NeighborMode::BruteForceEveryStep {
-            self.candidates = brute_force_candidates(h, pos, radius, self.factor, 0.0);
+            self.candidates = match h {
+                Some(h) => brute_force_candidates(h, pos, radius, self.factor, 0.0),
+                None => open_brute_force_candidates(pos, radius, self.factor, 0.0),
+            };
             self.builds += 1;
             return true;
         }

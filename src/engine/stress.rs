@@ -9,6 +9,13 @@
 //! force part on body 1 of this step and the positions as they are when the stress is sampled
 //! (after integration, as YADE's recorder sees them). Kinetic: σ_kin = (1/V) Σ m v′ v′ᵀ with
 //! v′ = v − L x the fluctuating velocity.
+//!
+//! Aperiodic scenes (measured on Debian's YADE 2023.02a): `getTotalStresses` logs "This method
+//! can only be used in periodic simulations" and returns five zero matrices, and
+//! `utils.getTotalDynamicStress()` logs "Must provide volume if scene is not periodic!" and
+//! returns zero, so every stress part is zero there ([`StressParts::zero`]): YADE defines no
+//! stress without a cell. `utils.porosity()` divides by the volume of the spheres' bounding box
+//! instead ([`spheres_box_volume`]), which is also the volume rheodem reports for such scenes.
 
 use rayon::prelude::*;
 
@@ -35,6 +42,17 @@ pub struct StressParts {
 }
 
 impl StressParts {
+    /// Every part zero: what YADE's stress functions return in an aperiodic scene.
+    pub fn zero() -> Self {
+        Self {
+            normal_contact: Mat3::zeros(),
+            shear_contact: Mat3::zeros(),
+            normal_lubrication: Mat3::zeros(),
+            shear_lubrication: Mat3::zeros(),
+            kinetic: Mat3::zeros(),
+        }
+    }
+
     /// The parts in output order, with their column prefixes.
     pub fn named(&self) -> [(&'static str, &Mat3); 5] {
         [
@@ -100,7 +118,12 @@ pub fn stresses<'a>(
 
 /// Volume fraction counting the roughness layer: 4π/(3V) Σ (rᵢ(1+ε))³.
 pub fn phi(cell: &PeriodicCell, p: &Particles, eps: f64) -> f64 {
-    4. * PI / (3. * cell.volume())
+    phi_in(cell.volume(), p, eps)
+}
+
+/// [`phi`] in a volume `v` \[m³\].
+pub fn phi_in(v: f64, p: &Particles, eps: f64) -> f64 {
+    4. * PI / (3. * v)
         * p.radius
             .iter()
             .map(|r| (r * (1. + eps)).powi(3))
@@ -109,6 +132,32 @@ pub fn phi(cell: &PeriodicCell, p: &Particles, eps: f64) -> f64 {
 
 /// YADE's `utils.porosity()`: (V − Σ 4/3 π r³)/V with bare radii.
 pub fn porosity(cell: &PeriodicCell, p: &Particles) -> f64 {
-    let v = cell.volume();
+    porosity_in(cell.volume(), p)
+}
+
+/// [`porosity`] in a volume `v` \[m³\].
+pub fn porosity_in(v: f64, p: &Particles) -> f64 {
     (v - p.spheres_volume()) / v
+}
+
+/// The volume of the spheres' axis-aligned bounding box, surfaces included
+/// (Δx Δy Δz of YADE's `Shop::aabbExtrema()`, what `Shop::getPorosity` divides by in an
+/// aperiodic scene) \[m³\]. Each bound is the running minimum (maximum) of x ∓ r in body order.
+pub fn spheres_box_volume(p: &Particles) -> f64 {
+    let mut lo = Vec3::repeat(f64::INFINITY);
+    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+    for (x, &r) in p.pos.iter().zip(&p.radius) {
+        let rrr = Vec3::repeat(r);
+        let (a, b) = (x - rrr, x + rrr);
+        for k in 0..3 {
+            if a[k] < lo[k] {
+                lo[k] = a[k];
+            }
+            if hi[k] < b[k] {
+                hi[k] = b[k];
+            }
+        }
+    }
+    let d = hi - lo;
+    d.x * d.y * d.z
 }

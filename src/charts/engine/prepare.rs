@@ -141,6 +141,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
     let steps = (spec.strain / (gdot * dt)).ceil() as u64;
     let scene = Scene {
         cell: CellSpec {
+            periodic: true,
             h,
             vel_grad: vg,
             homo_deform: 2,

@@ -24,9 +24,10 @@ impl Simulation {
     /// Only the candidates that are not interactions are tested (the pending list); the
     /// pairs created come out in key order, whatever the number of threads.
     pub(super) fn detect_new_interactions(&mut self) {
+        let h = self.periodic.then_some(&self.cell.h);
         if self
             .neighbors
-            .update(&self.cell.h, &self.particles.pos, &self.particles.radius)
+            .update(h, &self.particles.pos, &self.particles.radius)
         {
             self.compact();
         }

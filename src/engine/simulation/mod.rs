@@ -1,5 +1,13 @@
-//! A many-body simulation in a periodic cell: one time step in YADE's order
-//! (`Scene::moveToNextTimeStep`), each stage in the file named for it.
+//! A many-body simulation in a periodic cell, or in an unbounded domain (an aperiodic scene,
+//! YADE `O.periodic = False`): one time step in YADE's order (`Scene::moveToNextTimeStep`), each
+//! stage in the file named for it.
+//!
+//! An aperiodic scene has no cell: stage 1 does nothing, the neighbour search bins the spheres
+//! over their bounding box ([`crate::engine::neighbors::open_cell_list_candidates`]), every
+//! interaction has `cell_dist` zero (its image shift and velocity are zero, as YADE's
+//! `InteractionLoop` and Law2 use `Vector3r::Zero()` there), the integrator has no homothetic
+//! or convective term (YADE's `NewtonIntegrator` applies them only `if scene->isPeriodic`), and
+//! positions are never wrapped. [`Simulation::cell`] is then an inert placeholder with `h` = 0.
 //!
 //! | stage | file | what | YADE |
 //! |---|---|---|---|
@@ -25,11 +33,12 @@ use crate::engine::kernel::Kernel;
 use crate::engine::neighbors::NeighborList;
 use crate::engine::particles::Particles;
 use crate::engine::self_coupling::{PairCoupling, SelfBlock};
+use crate::engine::stress::{phi_in, porosity_in, spheres_box_volume, stresses, StressParts};
 use crate::error::Error;
 use crate::law::{
     FluidParams, LawEvents, LubricationLaw, LubricationState, Material, PairObservables,
 };
-use crate::vec3::Vec3;
+use crate::vec3::{Mat3, Vec3};
 
 use detection::Pending;
 use storage::Storage;
@@ -58,8 +67,10 @@ pub struct EngineCounters {
 /// What a simulation starts from (a scene file makes one: `config::scene::Scene::simulation`).
 #[derive(Debug, Clone)]
 pub struct Setup {
-    /// The periodic cell and its velocity gradient.
+    /// The periodic cell and its velocity gradient (ignored when `periodic` is false).
     pub cell: PeriodicCell,
+    /// Whether the scene is periodic (YADE `O.periodic`).
+    pub periodic: bool,
     /// The spheres.
     pub particles: Particles,
     /// The law's settings.
@@ -87,6 +98,7 @@ pub struct Setup {
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Snapshot {
     cell: PeriodicCell,
+    periodic: bool,
     particles: Particles,
     interactions: Vec<Interaction>,
     observed: Vec<PairObservables>,
@@ -136,8 +148,10 @@ impl Snapshot {
 
 /// The whole state of a run.
 pub struct Simulation {
-    /// The periodic cell.
+    /// The periodic cell (an inert placeholder, `h` = 0, in an aperiodic scene).
     pub cell: PeriodicCell,
+    /// Whether the scene is periodic (YADE `O.periodic`); fixed when the simulation is built.
+    periodic: bool,
     /// The spheres.
     pub particles: Particles,
     /// The interactions and their per-pair records ([`storage`]).
@@ -203,6 +217,7 @@ impl Simulation {
     pub fn new(setup: Setup) -> Self {
         let Setup {
             cell,
+            periodic,
             particles,
             law,
             fluid,
@@ -215,8 +230,22 @@ impl Simulation {
             dt,
         } = setup;
         let skin = skin(particles.min_radius());
+        let cell = if periodic {
+            cell
+        } else {
+            PeriodicCell::new(Mat3::zeros(), Mat3::zeros())
+        };
+        let newton = if periodic {
+            newton
+        } else {
+            Newton {
+                homo_deform: 0,
+                ..newton
+            }
+        };
         Self::from_snapshot(Snapshot {
             cell,
+            periodic,
             particles,
             interactions: Vec::new(),
             observed: Vec::new(),
@@ -259,6 +288,7 @@ impl Simulation {
         self.compact();
         Snapshot {
             cell: self.cell.clone(),
+            periodic: self.periodic,
             particles: self.particles.clone(),
             interactions: self.store.interactions.clone(),
             observed: self.store.observed.clone(),
@@ -284,6 +314,7 @@ impl Simulation {
     pub fn from_snapshot(s: Snapshot) -> Self {
         let mut sim = Self {
             cell: s.cell,
+            periodic: s.periodic,
             particles: s.particles,
             store: Storage::with_fresh(s.interactions, s.observed),
             sums: Default::default(),
@@ -351,8 +382,23 @@ impl Simulation {
         self.store.compact();
     }
 
+    /// Whether the scene is periodic (YADE `O.periodic`).
+    pub fn periodic(&self) -> bool {
+        self.periodic
+    }
+
+    /// The periodic cell's vectors, `None` in an aperiodic scene (what the neighbour search
+    /// takes).
+    pub fn cell_h(&self) -> Option<&Mat3> {
+        self.periodic.then_some(&self.cell.h)
+    }
+
     /// Stage 1: the cell moves before any force is computed; a flip re-images interactions.
+    /// Nothing in an aperiodic scene.
     fn update_cell(&mut self, dt: f64) {
+        if !self.periodic {
+            return;
+        }
         self.cell.integrate_and_update(dt);
         if self.flip {
             if let Some(f) = self.cell.flip() {
@@ -365,8 +411,11 @@ impl Simulation {
                 {
                     it.cell_dist = int_mat_vec(&inv, &it.cell_dist);
                 }
-                self.neighbors
-                    .build(&self.cell.h, &self.particles.pos, &self.particles.radius);
+                self.neighbors.build(
+                    Some(&self.cell.h),
+                    &self.particles.pos,
+                    &self.particles.radius,
+                );
                 self.counters.flips += 1;
             }
         }
@@ -389,6 +438,36 @@ impl Simulation {
             }
         }
         b
+    }
+
+    /// The stress parts now ([`crate::engine::stress::stresses`]); all zero in an aperiodic
+    /// scene, as YADE's `getTotalStresses` and `getTotalDynamicStress` return them there.
+    pub fn stresses(&self) -> StressParts {
+        if self.periodic {
+            stresses(&self.cell, &self.particles, self.live_pairs())
+        } else {
+            StressParts::zero()
+        }
+    }
+
+    /// The volume stresses and volume fractions refer to: the cell's, or in an aperiodic scene
+    /// the spheres' bounding box ([`spheres_box_volume`], YADE `utils.porosity()`'s) \[m³\].
+    pub fn volume(&self) -> f64 {
+        if self.periodic {
+            self.cell.volume()
+        } else {
+            spheres_box_volume(&self.particles)
+        }
+    }
+
+    /// The volume fraction, roughness layer counted, in [`Simulation::volume`].
+    pub fn phi(&self) -> f64 {
+        phi_in(self.volume(), &self.particles, self.fluid.eps)
+    }
+
+    /// YADE's `utils.porosity()`, bare radii, in [`Simulation::volume`].
+    pub fn porosity(&self) -> f64 {
+        porosity_in(self.volume(), &self.particles)
     }
 
     /// Number of interactions in asperity contact.
