@@ -56,6 +56,20 @@ def check(d):
     if not run.get("completed") or run["steps_run"] != steps or exit_line.strip() != "0":
         fails.append(f"run incomplete: exit {exit_line}, {run['steps_run']}/{steps} steps")
     warn = run["warnings"]["total"]
+    periodic = scene["cell"].get("periodic", True)
+    if not periodic:
+        # Without a cell YADE's stress functions log one error each per recorded row and return
+        # zero (docs/scene-format.md): exactly those, and every stress column exactly 0.
+        rows = len(ts["step"])
+        expected = {
+            "<ERROR> Law#_ScGeom_VirtualLubricationPhys: This method can only be used in periodic simulations": rows,
+            "<ERROR> Shop: Must provide volume if scene is not periodic!": rows,
+        }
+        if run["warnings"]["by_message"] != expected:
+            fails.append(f"aperiodic: expected only the two stress errors once per row, got {run['warnings']['by_message']}")
+        if any(np.any(ts[f"{c}_{a}"] != 0) for c in ("nc", "sc", "nl", "sl", "kin") for a in AXES):
+            fails.append("aperiodic: a nonzero stress (YADE returns zero without a cell)")
+        warn -= 2 * rows
     if warn:
         fails.append(f"{warn} warning lines: {run['warnings']['by_message']}")
     if len(ts["step"]) != steps // scene["run"].get("record_every", 1) + (1 if steps % scene["run"].get("record_every", 1) else 0):
@@ -77,7 +91,7 @@ def check(d):
         if abs(got - expect) > 0.02 * abs(1 - expect) + 1e-12:
             fails.append(f"volume ratio {got:.6f}, velGrad predicts {expect:.6f}")
     # shear strain: hSize[0,1]/hSize[1,1] increments (a flip subtracts 1)
-    hxy_ratio = ts["h_xy"] / ts["h_yy"]
+    hxy_ratio = ts["h_xy"] / ts["h_yy"] if periodic else np.zeros(len(ts["step"]))
     jumps = np.where(np.abs(np.diff(hxy_ratio)) > 0.25)[0]
     strain = float(np.sum(np.diff(hxy_ratio)[np.abs(np.diff(hxy_ratio)) <= 0.25]))
     flip_note = ""

@@ -9,7 +9,11 @@
 //!    through which periodic image — is exactly YADE's (`yade/interactions.csv`).
 //! 2. **Cell, time and counts, bit for bit, every row**: `step`, `time`, `dt`, `trsf_*`, `h_*`,
 //!    `volume`, `porosity`, `interactions`, `contacts`. `phi` (a sum of sphere volumes, summed in
-//!    another order) within 1e-14 of itself.
+//!    another order) within 1e-14 of itself. In an aperiodic scene (`open*`, `[cell] periodic =
+//!    false`) `volume` and `porosity` are those of the spheres' bounding box, functions of the
+//!    extreme positions, which the divergence rule (check 4) lets differ by round-off: there they
+//!    are held within 1e-13 of themselves (measured: 4.4e-15), `trsf_*` and `h_*` (identity and
+//!    zero) still bit for bit, and every stress part, zero in YADE there, must be zero (check 3).
 //! 3. **Stresses over the first 100 steps** within 1e-13 of the largest magnitude of their part
 //!    (`nc`, `sc`, `nl`, `sl`, `kin`) over those rows: before the dynamics has amplified
 //!    anything, the two engines differ only by the order of their sums (measured: below 2e-15,
@@ -60,6 +64,9 @@ const EXACT: [&str; 7] = [
 ];
 /// Check 2: `phi`'s row tolerance.
 const PHI_RTOL: f64 = 1e-14;
+/// Check 2, aperiodic scenes: the row tolerance of `volume` and `porosity` (the bounding box
+/// of the spheres, moved by round-off like the positions).
+const BOX_RTOL: f64 = 1e-13;
 /// The stress parts of the timeseries.
 const PARTS: [&str; 5] = ["nc", "sc", "nl", "sl", "kin"];
 
@@ -102,13 +109,18 @@ fn within(diff: f64, floor: f64, envelope: f64) -> bool {
     diff <= floor.max(DIVERGENCE_FACTOR * envelope)
 }
 
-/// Check 2: cell, time and counts bit for bit; `phi` within [`PHI_RTOL`].
-fn check_exact_columns(yade: &Table, ours: &Table) -> Result<(), String> {
+/// Check 2: cell, time and counts bit for bit; `phi` within [`PHI_RTOL`] (and, without a cell,
+/// `volume` and `porosity` within [`BOX_RTOL`]).
+fn check_exact_columns(yade: &Table, ours: &Table, periodic: bool) -> Result<(), String> {
     let mut bad = Vec::new();
     for name in &yade.header {
-        let exact =
-            EXACT.contains(&name.as_str()) || name.starts_with("trsf_") || name.starts_with("h_");
-        if !exact && name != "phi" {
+        let of_box = !periodic && (name == "volume" || name == "porosity");
+        let exact = !of_box
+            && (EXACT.contains(&name.as_str())
+                || name.starts_with("trsf_")
+                || name.starts_with("h_"));
+        let rtol = if of_box { BOX_RTOL } else { PHI_RTOL };
+        if !exact && name != "phi" && !of_box {
             continue;
         }
         let y = column(yade, name, "YADE's timeseries")?;
@@ -119,9 +131,9 @@ fn check_exact_columns(yade: &Table, ours: &Table) -> Result<(), String> {
                 "{name}: {} rows not bit for bit (first: row {:?}; largest {} ulps)",
                 c.mismatches, c.first_mismatch, c.max_ulps
             ));
-        } else if !exact && (c.row_error.is_nan() || c.row_error > PHI_RTOL) {
+        } else if !exact && (c.row_error.is_nan() || c.row_error > rtol) {
             bad.push(format!(
-                "{name}: row error {:.2e} at row {} > {PHI_RTOL:e}",
+                "{name}: row error {:.2e} at row {} > {rtol:e}",
                 c.row_error, c.worst_row_of_row_error
             ));
         }
@@ -477,7 +489,7 @@ fn run_scene(dir: &Path, name: &str) -> Result<(), Failed> {
         )
         .into());
     }
-    check_exact_columns(&yts, &ots)?;
+    check_exact_columns(&yts, &ots, scene.cell.periodic)?;
     let note = check_stresses(&yts, &ots, &read(&ddir.join("divergence_stress.csv"))?)?;
     eprintln!("{name}: {note}");
     let a = scene.spheres.iter().map(|s| s.radius).sum::<f64>() / scene.spheres.len() as f64;
