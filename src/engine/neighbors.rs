@@ -277,7 +277,7 @@ const OPEN_BINS_PER_SPHERE: f64 = 4.0;
 ///
 /// The bins are cubes of side at least the largest range (times 1 + 10⁻⁶, so that the rounding
 /// of a centre's bin index never puts two spheres within range two bins apart), widened where
-/// the box would need more than [`OPEN_BINS_PER_SPHERE`] bins per sphere; a pair within range
+/// the box would need more than four bins per sphere; a pair within range
 /// then lies in the same or adjacent bins.
 pub fn open_cell_list_candidates(
     pos: &[Vec3],
