@@ -332,6 +332,12 @@ fn stability_hint(sim: &Simulation) -> String {
     // dt = 0.15 t_rot, as a suspension derives it, is within the limit (not 0.150… above it).
     let above_limit = sim.dt / t_rot > STABLE_DT_OVER_T_ROT * (1.0 + 1e-9);
     match sim.integrator {
+        Integrator::Leapfrog if t_rot.is_nan() || t_rot <= 0.0 => format!(
+            "with eps = {} the rotational lubrication time ~ ln(a/u) has no floor (no roughness \
+             layer stops the gaps closing), so no dt is stable at every gap: a smaller dt, or \
+             eps > 0, may help. The last checkpoint, if any, is kept",
+            sim.fluid.eps
+        ),
         Integrator::Leapfrog if above_limit => format!(
             "this is most likely the explicit integration above its stability limit: dt / t_rot = {:.3} \
              with t_rot = {t_rot:.4e} (rotational lubrication time of the smallest sphere); \
