@@ -57,8 +57,8 @@ for ref in reference/pair/*.yade.csv; do
 done
 [ $drift = 0 ] && echo "live YADE reproduces every committed pair reference bit for bit"
 
-echo "== live YADE: the two smallest many-body scenes"
-small=(pair_boundary_shear chain3_shear)
+echo "== live YADE: the two smallest many-body scenes and an aperiodic one"
+small=(pair_boundary_shear chain3_shear open2_sediment_smooth)
 ci/regen_small.sh "$live/small" "${small[@]/#/reference/small/}"
 for s in "${small[@]}"; do
   RHEODEM_SMALL_REFERENCE_DIR="$live/small" cargo test --release --locked --test small_references -- "small::$s"
