@@ -25,7 +25,6 @@ use crate::drive::protocol::{steady_rheology, Controller, Next, Phase, Sample};
 use crate::drive::stepping::{self, drive, Checkpointing, End, Observer, StepInfo, Updaters};
 use crate::engine::integrator::Integrator;
 use crate::engine::simulation::Simulation;
-use crate::engine::stress::{phi, stresses};
 use crate::engine::timestep::StiffnessTimeStepper;
 use crate::error::{ConfigError, Error};
 
@@ -110,7 +109,7 @@ impl Observer for Recorder {
             return Ok(Next::Continue);
         }
         // The stresses of this step, once: for the row and for the protocol's sample.
-        let s = stresses(&sim.cell, &sim.particles, sim.live_pairs());
+        let s = sim.stresses();
         let mut row = timeseries_row(sim, at.step, at.time, at.dt, &s);
         if let Some(c) = &updaters.controller {
             let shear = c.phase == Phase::Shear;
@@ -120,7 +119,7 @@ impl Observer for Recorder {
             self.samples.push(Sample {
                 strain: c.strain,
                 shear,
-                phi: phi(&sim.cell, &sim.particles, sim.fluid.eps),
+                phi: sim.phi(),
                 sigma: flat(&s.total_interparticle()),
                 sigma_contact: flat(&(s.normal_contact + s.shear_contact)),
                 contacts: sim.contacts(),
@@ -333,6 +332,12 @@ fn stability_hint(sim: &Simulation) -> String {
     // dt = 0.15 t_rot, as a suspension derives it, is within the limit (not 0.150… above it).
     let above_limit = sim.dt / t_rot > STABLE_DT_OVER_T_ROT * (1.0 + 1e-9);
     match sim.integrator {
+        Integrator::Leapfrog if t_rot.is_nan() || t_rot <= 0.0 => format!(
+            "with eps = {} the rotational lubrication time ~ ln(a/u) has no floor (no roughness \
+             layer stops the gaps closing), so no dt is stable at every gap: a smaller dt, or \
+             eps > 0, may help. The last checkpoint, if any, is kept",
+            sim.fluid.eps
+        ),
         Integrator::Leapfrog if above_limit => format!(
             "this is most likely the explicit integration above its stability limit: dt / t_rot = {:.3} \
              with t_rot = {t_rot:.4e} (rotational lubrication time of the smallest sphere); \
