@@ -324,12 +324,19 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 );
                 return Ok(ExitCode::SUCCESS);
             }
-            let (ran, skipped, failed) = rheodem::drive::sweep::run_sweep(&sw, &out, &me, limit)?;
+            let o = rheodem::drive::sweep::run_sweep(&sw, &out, &me, limit)?;
+            let elsewhere = match o.running_elsewhere {
+                0 => String::new(),
+                n => format!(", {n} running in another sweep"),
+            };
             println!(
-                "rheodem sweep: {ran} point(s) run, {skipped} already done, {} failed; {}",
-                failed.len(),
+                "rheodem sweep: {} point(s) run, {} already done{elsewhere}, {} failed; {}",
+                o.ran,
+                o.done_before,
+                o.failed.len(),
                 out.join("flowcurves.csv").display()
             );
+            let failed = o.failed;
             for f in &failed {
                 eprintln!("failed point: {f} (see its log.txt)");
             }

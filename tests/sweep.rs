@@ -258,7 +258,9 @@ fn the_example_sweep_and_default_job_are_valid() {
 }
 
 /// A campaign runs in slices: `--limit N` runs the first N points not yet done (φ-major), the
-/// next call the next ones; each summary names the commit and the CPU time of its point.
+/// next call the next ones, leaving alone a point that another live sweep has claimed (its
+/// `running.lock`) and taking over one whose claimant is gone; each summary names the commit
+/// and the CPU time of its point.
 #[test]
 fn sweep_slices_with_limit_and_records_commit_and_cpu_time() {
     let dir = tempfile::tempdir().unwrap();
@@ -282,24 +284,48 @@ fn sweep_slices_with_limit_and_records_commit_and_cpu_time() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8_lossy(&o.stdout).to_string()
     };
-    let first = slice("1");
-    assert!(first.contains("1 point(s) run, 0 already done"), "{first}");
-    let done: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|d| d.join("summary.json").exists())
-        .map(|d| d.file_name().unwrap().to_string_lossy().to_string())
-        .collect();
-    assert_eq!(done, vec!["phi_0.40000_gdot_1.0000e-3".to_string()]);
+    let done = || -> Vec<String> {
+        let mut d: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|d| d.join("summary.json").exists())
+            .map(|d| d.file_name().unwrap().to_string_lossy().to_string())
+            .collect();
+        d.sort();
+        d
+    };
+    // The first point is claimed by a live process (this test's).
+    let first = out.join("phi_0.40000_gdot_1.0000e-3");
+    std::fs::create_dir_all(&first).unwrap();
+    std::fs::write(first.join("running.lock"), std::process::id().to_string()).unwrap();
+    let text = slice("1");
+    assert!(
+        text.contains("1 point(s) run, 0 already done, 1 running in another sweep"),
+        "{text}"
+    );
+    assert_eq!(done(), vec!["phi_0.40000_gdot_1.0000e-2".to_string()]);
     let s: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join(&done[0]).join("summary.json")).unwrap(),
+        &std::fs::read_to_string(out.join(&done()[0]).join("summary.json")).unwrap(),
     )
     .unwrap();
     let commit = s["commit"].as_str().expect("a commit");
     assert!(!commit.is_empty(), "{commit}");
     let cpu = s["cpu_seconds"].as_f64().expect("CPU seconds");
     assert!(cpu > 0.0 && cpu.is_finite(), "{cpu}");
+    // Its claimant is gone (a process that has ended): the next slice takes it over.
+    let mut gone = Command::new("true").spawn().unwrap();
+    let gone_pid = gone.id();
+    gone.wait().unwrap();
+    std::fs::write(first.join("running.lock"), gone_pid.to_string()).unwrap();
     let rest = slice("10");
-    assert!(rest.contains("3 point(s) run, 1 already done"), "{rest}");
+    assert!(
+        rest.contains("3 point(s) run, 1 already done, 0 failed"),
+        "{rest}"
+    );
+    assert_eq!(done().len(), 4);
+    assert!(
+        !first.join("running.lock").exists(),
+        "the claim is released"
+    );
     assert_eq!(flowcurves(&out).len(), 4);
 }

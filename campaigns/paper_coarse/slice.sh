@@ -45,7 +45,14 @@ while [ "$(date +%s)" -lt "$deadline" ]; do
   ran=$(echo "$summary" | sed -E 's/^rheodem sweep: ([0-9]+) point.*/\1/')
   failed=$(echo "$summary" | sed -E 's/.* ([0-9]+) failed.*/\1/')
   [ -n "$ran" ] || { echo "slice.sh: the sweep did not run: $log" >&2; exit 1; }
-  [ "$ran" = 0 ] && { echo "slice.sh: $part complete"; break; }
+  if [ "$ran" = 0 ]; then
+    if echo "$summary" | grep -q "running in another sweep"; then
+      echo "slice.sh: every point of $part left is done or being run by another sweep"
+    else
+      echo "slice.sh: $part complete"
+    fi
+    break
+  fi
   # A point that fails (its log.txt says why) would be retried for ever: stop instead.
   [ "$failed" != 0 ] && { echo "slice.sh: $failed point(s) failed; see their log.txt" >&2; exit 1; }
 done

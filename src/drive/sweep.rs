@@ -239,31 +239,54 @@ impl Sweep {
     }
 }
 
-/// Run every point not yet done (at most `limit` of them, in the sweep's order, when given:
-/// one slice of a campaign), `jobs` at a time, then collect. Returns (run, skipped, failed);
-/// skipped counts the points done already.
+/// What a sweep did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepOutcome {
+    /// Points it ran (finished or failed).
+    pub ran: usize,
+    /// Points done already.
+    pub done_before: usize,
+    /// Points another sweep process was running ([`Claim`]), left to it.
+    pub running_elsewhere: usize,
+    /// The points that failed.
+    pub failed: Vec<String>,
+}
+
+/// Run every point not yet done and not being run by another sweep (at most `limit` of them,
+/// in the sweep's order, when given: one slice of a campaign), `jobs` at a time, then collect.
 pub fn run_sweep(
     sweep: &Sweep,
     out: &Path,
     rheodem: &Path,
     limit: Option<usize>,
-) -> Result<(usize, usize, Vec<String>), Error> {
+) -> Result<SweepOutcome, Error> {
     let dirs = sweep.lay_out(out)?;
-    let mut todo: Vec<&PathBuf> = dirs
+    let open: Vec<&PathBuf> = dirs
         .iter()
         .filter(|d| !d.join("summary.json").exists())
         .collect();
-    let skipped = dirs.len() - todo.len();
+    let done_before = dirs.len() - open.len();
+    let mut todo: Vec<&PathBuf> = open.iter().copied().filter(|d| !Claim::held(d)).collect();
+    let running_elsewhere = std::sync::atomic::AtomicUsize::new(open.len() - todo.len());
     if let Some(limit) = limit {
         todo.truncate(limit);
     }
     let next = std::sync::atomic::AtomicUsize::new(0);
+    let ran = std::sync::atomic::AtomicUsize::new(0);
     let failed = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..sweep.jobs.min(todo.len().max(1)) {
             s.spawn(|| loop {
                 let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let Some(d) = todo.get(k) else { break };
+                // Claimed since the listing by another sweep, or finished by it.
+                let Some(_claim) = Claim::take(d) else {
+                    running_elsewhere.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    continue;
+                };
+                if d.join("summary.json").exists() {
+                    continue;
+                }
                 let mut cmd = Command::new(rheodem);
                 cmd.arg("run")
                     .arg(d.join("suspension.toml"))
@@ -288,6 +311,7 @@ pub fn run_sweep(
                     }
                 }
                 let ok = cmd.status().map(|s| s.success()).unwrap_or(false);
+                ran.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 eprintln!(
                     "rheodem sweep: {} {}",
                     if ok { "done" } else { "FAILED" },
@@ -300,7 +324,83 @@ pub fn run_sweep(
         }
     });
     collect(out)?;
-    Ok((todo.len(), skipped, failed.into_inner().expect("lock")))
+    let running_elsewhere = running_elsewhere.into_inner();
+    let failed = failed.into_inner().expect("lock");
+    Ok(SweepOutcome {
+        ran: ran.into_inner(),
+        done_before,
+        running_elsewhere,
+        failed,
+    })
+}
+
+/// One sweep process's claim on a point: `DIR/running.lock`, created exclusively and holding
+/// the process id, removed when the point ends. Two sweeps of one folder (two slices of a
+/// campaign started on one clone) therefore never run the same point; a lock whose process is
+/// gone (a killed sweep) is taken over.
+pub struct Claim(PathBuf);
+
+impl Claim {
+    const FILE: &'static str = "running.lock";
+
+    /// Whether a live process other than this one holds the point's lock.
+    pub fn held(d: &Path) -> bool {
+        let pid = std::fs::read_to_string(d.join(Self::FILE))
+            .ok()
+            .and_then(|s| s.trim().parse::<u32>().ok());
+        pid.is_some_and(|p| p != std::process::id() && process_alive(p))
+    }
+
+    /// Claim the point, unless a live process holds it.
+    pub fn take(d: &Path) -> Option<Self> {
+        use std::io::Write;
+        let f = d.join(Self::FILE);
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&f)
+            {
+                Ok(mut file) => {
+                    let _ = write!(file, "{}", std::process::id());
+                    return Some(Self(f));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    if Self::held(d) {
+                        return None;
+                    }
+                    // Its process is gone: take it over.
+                    let _ = std::fs::remove_file(&f);
+                }
+                // A folder where no lock can be written: run without one.
+                Err(_) => return Some(Self(PathBuf::new())),
+            }
+        }
+        None
+    }
+}
+
+impl Drop for Claim {
+    fn drop(&mut self) {
+        if !self.0.as_os_str().is_empty() {
+            let _ = std::fs::remove_file(&self.0);
+        }
+    }
+}
+
+/// Whether process `pid` exists (`kill(pid, 0)`; where that is not known, assume it does).
+fn process_alive(pid: u32) -> bool {
+    #[cfg(unix)]
+    {
+        // SAFETY: signal 0 only checks that the process exists and may be signalled.
+        let rc = unsafe { libc::kill(pid as libc::pid_t, 0) };
+        rc == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = pid;
+        true
+    }
 }
 
 /// Whether a point directory holds a run to continue: a checkpoint, or replica directories.
