@@ -233,8 +233,11 @@ impl Observer for Progress {
     }
 }
 
-/// A run's simulation and updaters at step 0 of `scene`.
-fn start(scene: &Scene) -> (Simulation, Updaters) {
+/// A run's simulation and updaters at step 0 of `scene`, as `rheodem run` starts it: the time
+/// step (YADE's default `Scene.dt` for step 0 under a time stepper), the
+/// `GlobalStiffnessTimeStepper` and the protocol controller, started. The Python front
+/// (`python/`) starts its simulations here too.
+pub fn start(scene: &Scene) -> (Simulation, Updaters) {
     // With a time stepper, step 0 runs at YADE's default Scene.dt (the stepper runs after the
     // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
     let dt = match scene.run.time_step {
