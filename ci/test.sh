@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): formatting and clippy (warnings are errors), build, run
-# every test, build the API documentation (warnings are errors), check that deliberate faults
-# fail the parity tests (ci/mutants.sh), then the live YADE cross-check. Any failing step fails
-# the whole command.
+# every test (the Python front's pytest too, in a fresh virtual environment), build the API
+# documentation (warnings are errors), check that deliberate faults fail the parity tests
+# (ci/mutants.sh), then the live YADE cross-check. Any failing step fails the whole command.
 #
 # The live part installs Debian's yade when it is missing (apt-get; root or sudo), regenerates
 # every pair case with YADE into a scratch directory, runs the parity test against those fresh
@@ -23,6 +23,20 @@ if ! "$vtk_env/bin/python" -c "import meshio" 2>/dev/null; then
 fi
 export RHEODEM_PYTHON="$vtk_env/bin/python"
 cargo test --release --locked
+# The Python front (python/, its own Cargo package): formatting and clippy, then built by maturin
+# and tested with pytest in a fresh virtual environment. It shares target/ with the main crate.
+echo "== Python front"
+py_cargo=(env CARGO_TARGET_DIR="$PWD/target")
+cargo fmt --manifest-path python/Cargo.toml -- --check
+"${py_cargo[@]}" cargo clippy --release --locked --manifest-path python/Cargo.toml -- -D warnings
+py_env="$PWD/target/py-env"
+rm -rf "$py_env" target/wheels
+python3 -m venv "$py_env"
+"$py_env/bin/pip" install -q maturin numpy pytest
+"${py_cargo[@]}" "$py_env/bin/maturin" build --release --locked -q -m python/Cargo.toml -o target/wheels \
+  --interpreter "$py_env/bin/python"
+"$py_env/bin/pip" install -q target/wheels/rheodem-*.whl
+RHEODEM_BIN="$PWD/target/release/rheodem" "$py_env/bin/python" -m pytest -q python/tests
 # The API documentation builds without a warning (a unit in brackets reads as a broken link).
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -q
 # The parity tests fail on deliberate faults (src/mutants.rs), and pass without one.
