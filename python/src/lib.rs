@@ -14,9 +14,9 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
-use numpy::ndarray::{Array1, Array2};
+use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{
-    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
+    PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
@@ -27,6 +27,8 @@ use rheodem::config::scene::Scene;
 use rheodem::drive::checkpoint::Checkpoint;
 use rheodem::drive::protocol::Next;
 use rheodem::drive::stepping::{drive, End, Observer, StepInfo, Updaters};
+use rheodem::engine::geometry::{normal_part, BodyMotion};
+use rheodem::engine::integrator::Integrator;
 use rheodem::engine::simulation::Simulation;
 use rheodem::engine::stress::stresses;
 use rheodem::error::Error;
@@ -145,6 +147,14 @@ fn scalars<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_owned_array(py, Array1::from_vec(v))
 }
 
+/// The four per-body parts of `getStressForEachBody`, each an `(N, 3, 3)` array.
+type BodyStresses<'py> = (
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray3<f64>>,
+);
+
 /// The five parts of `getTotalStresses`, each a `(3, 3)` array.
 type Stresses<'py> = (
     Bound<'py, PyArray2<f64>>,
@@ -221,6 +231,9 @@ struct PySimulation {
     next_id: u64,
     /// The step whose callbacks are running (their `O.iter` and `O.time`).
     during: Option<StepInfo>,
+    /// The positions the last step's pair forces were computed at (its start, for the explicit
+    /// and implicit integrators): where YADE's `ScGeom::contactPoint` of that step lies.
+    forces_at: Option<Vec<Vec3>>,
 }
 
 impl PySimulation {
@@ -231,6 +244,7 @@ impl PySimulation {
             callbacks: Vec::new(),
             next_id: 0,
             during: None,
+            forces_at: None,
         }
     }
 
@@ -242,6 +256,7 @@ impl PySimulation {
             time: self.sim.time,
             dt: self.sim.dt,
         };
+        self.forces_at = Some(self.sim.particles.pos.clone());
         let (sim, updaters) = (&mut self.sim, &mut self.updaters);
         let ended = guarded("step", || {
             let mut parts = EveryPart;
@@ -666,6 +681,64 @@ impl PySimulation {
             mat3(py, &s.shear_lubrication),
             mat3(py, &Mat3::zeros()),
         )
+    }
+
+    /// YADE's `Law2_ScGeom_ImplicitLubricationPhys.getStressForEachBody()`: per body, the
+    /// normal contact, shear contact, normal lubrication and shear lubrication stresses, each
+    /// an `(N, 3, 3)` array \[Pa\]. Each interaction adds F ⊗ (c − x₁)·3/(4πr₁³) to its first
+    /// body and −F ⊗ (c − x₂′)·3/(4πr₂³) to its second (x₂′ its image), with F the force part on
+    /// the first body, x the positions now, and c the contact point of the step that made F
+    /// (`ScGeom::contactPoint`, at the positions that step computed its forces at); summed in
+    /// `(id1, id2)` order. The volume-weighted sum over bodies divided by the cell's volume is
+    /// `total_stresses()` (to rounding).
+    fn stress_for_each_body<'py>(&mut self, py: Python<'py>) -> PyResult<BodyStresses<'py>> {
+        self.sim.compact();
+        let p = &self.sim.particles;
+        let n = p.len();
+        // The coupled integrator runs the law at the end of its step, on the positions now.
+        let at =
+            match (self.sim.integrator, &self.forces_at) {
+                (Integrator::Coupled, _) => &p.pos,
+                (_, Some(at)) => at,
+                (_, None) if self.sim.interaction_count() == 0 => &p.pos,
+                (_, None) => return Err(RheodemError::new_err(
+                    "stress_for_each_body: the positions of the last step's forces are not in a \
+                     checkpoint; run a step after load first",
+                )),
+            };
+        let mut parts = vec![[Mat3::zeros(); 4]; n];
+        let zero = Vec3::zeros();
+        for (it, obs) in self.sim.live_pairs() {
+            let (i, j) = (it.i as usize, it.j as usize);
+            let shift = self.sim.cell.shift_pos(&it.cell_dist);
+            let motion = BodyMotion {
+                pos1: at[i],
+                pos2: at[j] + shift,
+                vel1: zero,
+                vel2: zero,
+                ang_vel1: zero,
+                ang_vel2: zero,
+            };
+            let contact_point = normal_part(&motion, p.radius[i], p.radius[j]).contact_point;
+            let weight = |r: f64| 3.0 / (4.0 * std::f64::consts::PI * r.powf(3.0));
+            let l1 = (contact_point - p.pos[i]) * weight(p.radius[i]);
+            let l2 = (contact_point - (p.pos[j] + shift)) * weight(p.radius[j]);
+            let forces = [
+                obs.normal_contact_force,
+                obs.shear_contact_force,
+                obs.normal_lubrication_force,
+                obs.shear_lubrication_force,
+            ];
+            for (k, f) in forces.iter().enumerate() {
+                parts[i][k] += f * l1.transpose();
+                parts[j][k] -= f * l2.transpose();
+            }
+        }
+        let part = |k: usize| {
+            let a = Array3::from_shape_fn((n, 3, 3), |(b, r, c)| parts[b][k][(r, c)]);
+            PyArray3::from_owned_array(py, a)
+        };
+        Ok((part(0), part(1), part(2), part(3)))
     }
 
     /// YADE's `utils.getTotalDynamicStress()`: the kinetic stress Σ m v′v′ᵀ / V of the

@@ -315,3 +315,53 @@ def test_interactions_arrays():
     nc = np.einsum("ki,kj->ij", inter["normal_contact_force"], branch) / sim.volume
     assert np.allclose(sim.total_stresses()[0], nc, rtol=1e-10, atol=1e-14 * abs(nc).max())
     assert math.isfinite(sim.volume)
+
+
+def body_stress_of(sim, inter, at, forces):
+    """getStressForEachBody's formula in numpy, with ScGeom's contact point at positions `at`."""
+    r, now = sim.radii, sim.positions
+    i, j = inter["ids"][:, 0], inter["ids"][:, 1]
+    shift = inter["cell_dist"] @ sim.h.T
+    branch = at[j] + shift - at[i]
+    dist = np.linalg.norm(branch, axis=1)
+    normal = branch / dist[:, None]
+    depth = r[i] + r[j] - dist
+    cp = at[i] + normal * (r[i] - 0.5 * depth)[:, None]
+    l1 = (cp - now[i]) * (3 / (4 * np.pi * r[i] ** 3))[:, None]
+    l2 = (cp - (now[j] + shift)) * (3 / (4 * np.pi * r[j] ** 3))[:, None]
+    out = np.zeros((len(sim), 3, 3))
+    np.add.at(out, i, np.einsum("ka,kb->kab", forces, l1))
+    np.add.at(out, j, -np.einsum("ka,kb->kab", forces, l2))
+    return out
+
+
+def test_stress_for_each_body(tmp_path):
+    """getStressForEachBody: per body, F ⊗ (contact point − centre)·3/(4πr³), the contact point
+    that of the step's geometry (its start positions); volume-weighted, it sums to
+    getTotalStresses."""
+    sim = rheodem.Simulation(str(LATTICE))
+    sim.run(199)
+    start = sim.positions  # where step 199 computes its forces
+    sim.step()
+    per_body = sim.stress_for_each_body()
+    assert len(per_body) == 4 and all(s.shape == (len(sim), 3, 3) for s in per_body)
+    volume_weights = 4.0 / 3.0 * np.pi * sim.radii**3
+    for part, total in zip(per_body, sim.total_stresses()):
+        summed = np.einsum("b,bij->ij", volume_weights, part) / sim.volume
+        assert np.allclose(summed, total, rtol=1e-9, atol=1e-12 * abs(total).max())
+    # The same from the interactions in numpy, with the contact point of the step's start; the
+    # positions after the step would give another one.
+    inter = sim.interactions()
+    f = inter["normal_contact_force"]
+    right = body_stress_of(sim, inter, start, f)
+    wrong = body_stress_of(sim, inter, sim.positions, f)
+    assert abs(right).max() > 0
+    err_right, err_wrong = abs(per_body[0] - right).max(), abs(per_body[0] - wrong).max()
+    assert err_right < 1e-9 * abs(right).max() and err_right < 1e-3 * err_wrong
+    # After load the start positions are unknown until a step has run.
+    sim.save(str(tmp_path))
+    loaded = rheodem.Simulation.load(str(tmp_path))
+    with pytest.raises(rheodem.RheodemError, match="run a step after load"):
+        loaded.stress_for_each_body()
+    loaded.step()
+    assert loaded.stress_for_each_body()[0].shape == (len(sim), 3, 3)
