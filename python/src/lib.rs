@@ -29,6 +29,7 @@ use rheodem::drive::protocol::Next;
 use rheodem::drive::stepping::{drive, End, Observer, StepInfo, Updaters};
 use rheodem::engine::geometry::{normal_part, BodyMotion};
 use rheodem::engine::integrator::Integrator;
+use rheodem::engine::neighbors::{interaction_reach, perpendicular_widths};
 use rheodem::engine::simulation::Simulation;
 use rheodem::engine::stress::stresses;
 use rheodem::error::Error;
@@ -529,7 +530,8 @@ impl PySimulation {
     }
 
     /// Set `O.cell.hSize`: as YADE's setter, the previous cell becomes this one too and `trsf`
-    /// is kept (`Cell::setHSize`, then `integrateAndUpdate(0)`); it must have a positive volume.
+    /// is kept (`Cell::setHSize`, then `integrateAndUpdate(0)`); it must have a positive volume
+    /// and, as a scene's `cell.h`, be wider than twice the interaction range.
     #[setter]
     fn set_h(&mut self, value: Bound<'_, PyAny>) -> PyResult<()> {
         let h = read_mat3(&value, "h")?;
@@ -537,6 +539,21 @@ impl PySimulation {
         if det.is_nan() || det <= 0.0 {
             return Err(PyValueError::new_err(format!(
                 "h: the cell vectors (columns) must span a positive volume, got det(h) = {det}"
+            )));
+        }
+        let p = &self.sim.particles;
+        let reach = interaction_reach(
+            p.max_radius(),
+            self.sim.detection_factor,
+            self.sim.law.max_dist,
+        );
+        let width = perpendicular_widths(&h)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        if width < 2. * reach {
+            return Err(PyValueError::new_err(format!(
+                "h: smallest width {width} must exceed twice the interaction range 2*{reach} \
+                 (one image per pair), as a scene's cell.h must"
             )));
         }
         self.sim.cell.h = h;

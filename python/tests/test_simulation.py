@@ -110,6 +110,8 @@ def test_bad_input_names_the_field():
         sim.h = np.eye(3, dtype=np.float32)
     with pytest.raises(ValueError, match=r"h: the cell vectors .* positive volume"):
         sim.h = np.zeros((3, 3))
+    with pytest.raises(ValueError, match=r"h: smallest width 2 must exceed twice the interaction range 2\*4.4"):
+        sim.h = np.eye(3) * 2.0
     bad = sim.positions
     bad[1, 2] = np.nan
     with pytest.raises(ValueError, match=r"positions: non-finite value NaN at \[1, 2\]"):

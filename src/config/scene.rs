@@ -477,7 +477,11 @@ impl Scene {
             }
         }
         let rmax = self.spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
-        let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);
+        let reach = crate::engine::neighbors::interaction_reach(
+            rmax,
+            self.detection_factor,
+            self.law.max_dist,
+        );
         let widths = crate::engine::neighbors::perpendicular_widths(&self.cell.h);
         let wmin = widths.iter().cloned().fold(f64::INFINITY, f64::min);
         if wmin < 2. * reach {

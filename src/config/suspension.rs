@@ -379,7 +379,11 @@ impl Suspension {
     /// scene's check: one image per pair), its smallest width and that range.
     fn one_image_shortfall(&self, h: &Mat3, spheres: &[SphereRow]) -> Option<(f64, f64)> {
         let rmax = spheres.iter().map(|s| s.radius).fold(0.0, f64::max);
-        let reach = 2. * rmax * self.detection_factor.max(1. + self.law.max_dist / 2.);
+        let reach = crate::engine::neighbors::interaction_reach(
+            rmax,
+            self.detection_factor,
+            self.law.max_dist,
+        );
         let widths = crate::engine::neighbors::perpendicular_widths(h);
         let wmin = widths.iter().cloned().fold(f64::INFINITY, f64::min);
         (wmin < 2. * reach).then_some((wmin, reach))

@@ -35,6 +35,14 @@ pub fn perpendicular_widths(h: &Mat3) -> [f64; 3] {
     [v / c(1, 2), v / c(2, 0), v / c(0, 1)]
 }
 
+/// The farthest apart two centres can be and still interact: the detection distance
+/// `detection_factor · 2 r_max`, or the law's `max_dist` (in mean radii) past contact, whichever
+/// is larger. A cell whose smallest [`perpendicular_widths`] is below twice this would let a
+/// pair interact through two images (the engine assumes one).
+pub fn interaction_reach(max_radius: f64, detection_factor: f64, max_dist: f64) -> f64 {
+    2. * max_radius * detection_factor.max(1. + max_dist / 2.)
+}
+
 /// Reduced coordinates split into the integer period and the fraction in [0, 1).
 fn reduce(hinv: &Mat3, x: &Vec3) -> ([i32; 3], Vec3) {
     let s = hinv * x;
