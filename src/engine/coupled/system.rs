@@ -29,7 +29,7 @@ use faer::matrix_free::conjugate_gradient::{
 };
 use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
 use faer::{Mat, MatMut, MatRef, Par};
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector6};
 use rayon::prelude::*;
 
 use crate::vec3::Vec3;
@@ -93,7 +93,7 @@ impl PairJacobian {
     /// Written entry by entry (each entry the same operations, in the same order, as the
     /// matrix expressions above: the same bits), since the systems add these blocks for every
     /// interaction at every Newton iteration.
-    #[cfg(test)]
+    #[inline]
     fn diagonal_block(&self, first: bool) -> Matrix6<f64> {
         let mut d = Matrix6::<f64>::zeros();
         self.add_diagonal_block(first, 1.0, &mut d);
@@ -446,7 +446,6 @@ impl Precond<f64> for Preconditioner<'_> {}
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Matrix3;
 
     fn pair(i: u32, j: u32) -> PairJacobian {
         PairJacobian {
