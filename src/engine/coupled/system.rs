@@ -89,42 +89,24 @@ impl PairJacobian {
     ///   Bₛᵀ C Bₛ = [ c_n nnᵀ + c_s P      s r c_s [n]×                     ]
     ///              [ −s r c_s [n]×        (r² c_s + c_roll) P + c_twist nnᵀ ]
     /// ```
-    ///
-    /// Written entry by entry (each entry the same operations, in the same order, as the
-    /// matrix expressions above: the same bits), since the systems add these blocks for every
-    /// interaction at every Newton iteration.
-    #[inline]
     fn diagonal_block(&self, first: bool) -> Matrix6<f64> {
-        let mut d = Matrix6::<f64>::zeros();
-        self.add_diagonal_block(first, 1.0, &mut d);
-        d
-    }
-
-    /// `to += scale` × [`PairJacobian::diagonal_block`] (`scale` 1 or 2: exact), entry by
-    /// entry.
-    #[inline]
-    fn add_diagonal_block(&self, first: bool, scale: f64, to: &mut Matrix6<f64>) {
-        let n = [self.normal[0], self.normal[1], self.normal[2]];
+        let n = self.normal;
+        let nn = n * n.transpose();
+        let p = Matrix3::identity() - nn;
         let (sign, arm) = if first {
             (-1.0, self.arms.0)
         } else {
             (1.0, self.arms.1)
         };
-        let k = sign * arm * self.c_shear;
-        let q = arm * arm * self.c_shear + self.c_roll;
-        // [n]× by rows.
-        let cross = [[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]];
-        for r in 0..3 {
-            for c in 0..3 {
-                let nn = n[r] * n[c];
-                let p = if r == c { 1.0 - nn } else { 0.0 - nn };
-                let x = cross[r][c] * k;
-                to[(r, c)] += (nn * self.c_normal + p * self.c_shear) * scale;
-                to[(r, 3 + c)] += x * scale;
-                to[(3 + c, r)] += x * scale;
-                to[(3 + r, 3 + c)] += (p * q + nn * self.c_twist) * scale;
-            }
-        }
+        let cross = n.cross_matrix() * (sign * arm * self.c_shear);
+        let mut d = Matrix6::<f64>::zeros();
+        d.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(nn * self.c_normal + p * self.c_shear));
+        d.fixed_view_mut::<3, 3>(0, 3).copy_from(&cross);
+        d.fixed_view_mut::<3, 3>(3, 0).copy_from(&cross.transpose());
+        d.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(p * (arm * arm * self.c_shear + self.c_roll) + nn * self.c_twist));
+        d
     }
 }
 
@@ -185,8 +167,8 @@ impl System {
         }
         let mut extra = vec![Matrix6::<f64>::zeros(); n];
         for w in weak {
-            w.add_diagonal_block(true, 2.0, &mut extra[w.i as usize]);
-            w.add_diagonal_block(false, 2.0, &mut extra[w.j as usize]);
+            extra[w.i as usize] += w.diagonal_block(true) * 2.0;
+            extra[w.j as usize] += w.diagonal_block(false) * 2.0;
         }
         let diagonal: Vec<Matrix6<f64>> = (0..n)
             .into_par_iter()
@@ -194,7 +176,7 @@ impl System {
                 let (m, inertia) = masses[b];
                 let mut a = extra[b];
                 for &(k, first) in &rows[b] {
-                    pairs[k as usize].add_diagonal_block(first, 1.0, &mut a);
+                    a += pairs[k as usize].diagonal_block(first);
                 }
                 a *= dt;
                 for d in 0..3 {
@@ -502,59 +484,6 @@ mod tests {
                 for c in 0..6 {
                     assert!((d[(r, c)] - a[(6 * b + r, 6 * b + c)]).abs() < 1e-12);
                 }
-            }
-        }
-    }
-
-    /// The entry-by-entry diagonal blocks are the matrix expressions of their doc comment, bit
-    /// for bit.
-    #[test]
-    fn diagonal_blocks_are_the_matrix_expressions_bit_for_bit() {
-        for (k, p) in [
-            pair(0, 1),
-            PairJacobian {
-                normal: Vec3::new(0.0, -0.6, 0.8),
-                arms: (0.37, 1.9),
-                c_normal: 3.3e7,
-                c_shear: 1.1e-3,
-                c_roll: 0.0,
-                c_twist: 7.0,
-                ..pair(2, 5)
-            },
-        ]
-        .iter()
-        .enumerate()
-        {
-            for first in [true, false] {
-                let n = p.normal;
-                let nn = n * n.transpose();
-                let proj = Matrix3::identity() - nn;
-                let (sign, arm) = if first {
-                    (-1.0, p.arms.0)
-                } else {
-                    (1.0, p.arms.1)
-                };
-                let cross = n.cross_matrix() * (sign * arm * p.c_shear);
-                let mut want = Matrix6::<f64>::zeros();
-                want.fixed_view_mut::<3, 3>(0, 0)
-                    .copy_from(&(nn * p.c_normal + proj * p.c_shear));
-                want.fixed_view_mut::<3, 3>(0, 3).copy_from(&cross);
-                want.fixed_view_mut::<3, 3>(3, 0)
-                    .copy_from(&cross.transpose());
-                want.fixed_view_mut::<3, 3>(3, 3)
-                    .copy_from(&(proj * (arm * arm * p.c_shear + p.c_roll) + nn * p.c_twist));
-                let got = p.diagonal_block(first);
-                // Bit for bit, but for the sign of zeros (a sum into a block starting at +0,
-                // as every system's, makes them +0 either way).
-                for (a, b) in got.iter().zip(want.iter()) {
-                    assert!(
-                        a.to_bits() == b.to_bits() || (*a == 0.0 && *b == 0.0),
-                        "pair {k}, first {first}: {a:e} vs {b:e}"
-                    );
-                }
-                let mut twice = Matrix6::<f64>::identity();
-                p.add_diagonal_block(first, 2.0, &mut twice);
-                assert_eq!(twice, Matrix6::identity() + want * 2.0);
             }
         }
     }
