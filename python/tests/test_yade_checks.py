@@ -5,15 +5,8 @@ follows the analytic law u(t) = a exp(-8/9 t / tau_c), bounded below by the aspe
 to m_tol = 1e-5. Here the scene is the scripts' (the same engines, material and law settings)
 and check() runs as a callback with the same period and YADE's own criterion.
 
-Two differences, both without effect on the numbers compared:
-- The scripts are aperiodic (O.periodic = False); rheodem has only periodic cells so far. The
-  cell here is 4 m wide, 200 radii, with a zero velocity gradient: the nearest periodic image of
-  either sphere is 3.97 m away, far beyond the interaction range (0.52 m, MaxDist 50 radii), so
-  the two spheres interact only with each other, as in the aperiodic scene.
-- checkLubrication.py has no roughness (eps = 0), which rheodem's scene reader refuses (eps must
-  be > 0). Its eps is then 1e-300: the roughness enters this law only through the asperity
-  height 2 eps a, below which the surfaces touch, and the gap stays above 0.009 here, so every
-  force is that of eps = 0 (the test checks that no contact ever forms).
+The scene is aperiodic, as the scripts' (O.periodic = False: `[cell] periodic = false`), and
+checkLubrication.py's has no roughness (eps = 0).
 """
 
 import math
@@ -32,13 +25,13 @@ M_TOL = 1e-5
 
 
 def write_scene(directory, roughness):
-    """The scripts' scene as a rheodem scene file (with the two differences above)."""
-    eps = roughness if roughness > 0 else 1e-300
+    """The scripts' scene as a rheodem scene file."""
+    eps = float(roughness)
     # CohFrictMat(density, young=1e9, poisson=0.3, frictionAngle=radians(60)): Ip2_FrictMat_
     # FrictMat_LubricationPhys reads it as the FrictMat it derives from.
     scene = f"""
 [cell]
-h = [[4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0]]
+periodic = false         # O.periodic = False
 
 [material]
 young = 1e9

@@ -68,9 +68,13 @@
 //! threads); the far pairs, most of the interactions with the paper's max_dist = 2, enter the
 //! systems on the block diagonal only (twice their diagonal blocks, an upper bound of their
 //! Jacobian, so that Newton's iteration still contracts). The systems are solved by faer's
-//! matrix-free conjugate gradient: K is never assembled. A direct sparse factorisation was not
-//! chosen: with detection_factor = max_dist = 2 each sphere interacts with 15–40 others, and
-//! the Cholesky factor of such a 3D network fills in towards a dense 6N × 6N matrix.
+//! matrix-free conjugate gradient: K is never assembled. A direct sparse factorisation was
+//! tried and measured slower: faer's sparse Cholesky of the strong pairs' system (AMD ordering,
+//! its symbolic part reused while the strong pairs join the same bodies) at N = 250, φ = 0.60
+//! and 0.66, γ̇* = 10⁻⁷ and 10⁻⁹ cost 2–4 times the conjugate gradient's step, because the
+//! factor of this periodic 3D network fills in to a quarter to a half of the dense 6N × 6N
+//! lower triangle (2.6–5·10⁵ entries for 2.8–4.2·10⁴ in the matrix), even with only the pairs
+//! within 10⁻² radii in it.
 
 pub mod system;
 
