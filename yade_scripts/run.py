@@ -33,6 +33,7 @@ import tomllib
 
 HERE = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] else __file__))
 sys.path.insert(0, os.path.join(HERE, "..", "ci"))
+sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True  # no ci/__pycache__ left in the work tree by every run
 from yade_guard import normalise  # noqa: E402  (the guard's own warning normalisation)
 
@@ -156,31 +157,20 @@ def matrix(t, key, where, default=None, required=False):
     return [[float(x) for x in r] for r in m]
 
 
-TOP_KEYS = ["cell", "material", "law", "particles", "run"]
-CELL_KEYS = ["h", "vel_grad", "homo_deform", "flip"]
-MATERIAL_KEYS = ["young", "poisson", "density", "friction_angle"]
-LAW_KEYS = [
-    "detection_factor",
-    "eta",
-    "eps",
-    "keps",
-    "resolution",
-    "theta",
-    "max_sub_steps",
-    "solution_tol",
-    "max_iter",
-    "max_dist",
-    "tangential",
-    "twist",
-    "roll",
-]
-PARTICLE_KEYS = ["file"]
-RUN_KEYS = ["dt", "steps", "record_every", "trajectory_every", "timestepper", "integrator", "interactions_until", "gravity"]
-TIMESTEPPER_KEYS = ["safety", "visc_el", "every"]
-BASE_COLUMNS = ["id", "x", "y", "z", "radius"]
-VEL_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]
-BLOCKED_COLUMN = "blocked"
-DOF_LETTERS = "xyzXYZ"
+# The scene's keys, shared with export.py (its inverse).
+from scene_keys import (  # noqa: E402
+    BASE_COLUMNS,
+    BLOCKED_COLUMN,
+    CELL_KEYS,
+    DOF_LETTERS,
+    LAW_KEYS,
+    MATERIAL_KEYS,
+    PARTICLE_KEYS,
+    RUN_KEYS,
+    TIMESTEPPER_KEYS,
+    TOP_KEYS,
+    VEL_COLUMNS,
+)
 
 
 def read_scene(path):
@@ -282,9 +272,16 @@ def read_scene(path):
             "safety": number(ts, "safety", "run.timestepper", 0.8),
             "visc_el": boolean(ts, "visc_el", "run.timestepper", False),
             "every": integer(ts, "every", "run.timestepper", 1, minimum=1),
+            # None: YADE's defaults (defaultDt = safety * PWaveTimeStep, no maxDt, Scene.dt = 1e-8).
+            "default_dt": number(ts, "default_dt", "run.timestepper"),
+            "max_dt": number(ts, "max_dt", "run.timestepper"),
+            "first_dt": number(ts, "first_dt", "run.timestepper"),
         }
         if not r["timestepper"]["safety"] > 0:
             die(f"'run.timestepper.safety' must be > 0, got {r['timestepper']['safety']!r}")
+        for k in ["default_dt", "max_dt", "first_dt"]:
+            if r["timestepper"][k] is not None and not r["timestepper"][k] > 0:
+                die(f"'run.timestepper.{k}' must be > 0, got {r['timestepper'][k]!r}")
     g = run_t.get("gravity", [0.0, 0.0, 0.0])
     ok = isinstance(g, list) and len(g) == 3
     ok = ok and all((not isinstance(x, bool)) and isinstance(x, (int, float)) and math.isfinite(float(x)) for x in g)
@@ -522,16 +519,18 @@ engines = [
 ]
 if "timestepper" in R:
     T = R["timestepper"]
-    engines += [
-        PyRunner(command="probe_dt()", iterPeriod=1, initRun=True),
-        GlobalStiffnessTimeStepper(
-            timestepSafetyCoefficient=T["safety"], viscEl=T["visc_el"], timeStepUpdateInterval=T["every"]
-        ),
-    ]
+    stepper = GlobalStiffnessTimeStepper(timestepSafetyCoefficient=T["safety"], viscEl=T["visc_el"], timeStepUpdateInterval=T["every"])
+    if T["default_dt"] is not None:
+        stepper.defaultDt = T["default_dt"]
+    if T["max_dt"] is not None:
+        stepper.maxDt = T["max_dt"]
+    if T["first_dt"] is not None:
+        O.dt = T["first_dt"]  # a positive O.dt leaves the stepper active: it sets dt from step 1
+    engines += [PyRunner(command="probe_dt()", iterPeriod=1, initRun=True), stepper]
 else:
     O.dt = R["dt"]
-# With a timestepper O.dt is left at YADE's default (Scene.dt = 1e-8) for step 0: the timestepper
-# runs after step 0's integration and sets the dt of step 1 onwards.
+# With a timestepper O.dt is first_dt, or YADE's default (Scene.dt = 1e-8), for step 0: the
+# timestepper runs after step 0's integration and sets the dt of step 1 onwards.
 engines.append(PyRunner(command="record()", iterPeriod=R["record_every"], initRun=True))
 if traj_file is not None:
     engines.append(PyRunner(command="record_trajectory()", iterPeriod=R["trajectory_every"], initRun=True))

@@ -43,6 +43,13 @@ pub enum TimeStep {
         visc_el: bool,
         /// `timeStepUpdateInterval` \[steps\].
         every: u64,
+        /// `defaultDt`, the dt before any loaded interaction; `None`: safety · `PWaveTimeStep`.
+        default_dt: Option<f64>,
+        /// `maxDt`, the largest dt the stepper sets; `None`: no bound.
+        max_dt: Option<f64>,
+        /// `O.dt` before the run, the dt of step 0 (the stepper sets it from step 1 on);
+        /// `None`: YADE's default `Scene.dt`.
+        first_dt: Option<f64>,
     },
 }
 
@@ -167,6 +174,10 @@ impl Scene {
     /// (`GlobalStiffnessTimeStepper::defaultDt`; safety 1 with a fixed dt).
     pub fn stepper_fallback_dt(&self) -> f64 {
         let safety = match self.run.time_step {
+            TimeStep::Stiffness {
+                default_dt: Some(dt),
+                ..
+            } => return dt,
             TimeStep::Stiffness { safety, .. } => safety,
             TimeStep::Fixed(_) => 1.0,
         };
@@ -321,7 +332,14 @@ impl Scene {
                 TimeStep::Fixed(dt)
             }
             (None, Some(s)) => {
-                let mut s = s.allow_only(&["safety", "visc_el", "every"])?;
+                let mut s = s.allow_only(&[
+                    "safety",
+                    "visc_el",
+                    "every",
+                    "default_dt",
+                    "max_dt",
+                    "first_dt",
+                ])?;
                 let safety = s.f64_or("safety", 0.8)?;
                 if !(safety > 0. && safety <= 1.) {
                     return Err(ConfigError::new(
@@ -332,11 +350,25 @@ impl Scene {
                 }
                 let visc_el = s.bool_or("visc_el", false)?;
                 let every = positive_int(&mut s, "every", 1, 1)?;
+                let mut positive = |key: &str| -> Result<Option<f64>, ConfigError> {
+                    match s.f64_opt(key)? {
+                        Some(v) if !(v > 0.) => {
+                            Err(ConfigError::new(s.field(key), v.to_string(), "must be > 0"))
+                        }
+                        v => Ok(v),
+                    }
+                };
+                let default_dt = positive("default_dt")?;
+                let max_dt = positive("max_dt")?;
+                let first_dt = positive("first_dt")?;
                 s.finish()?;
                 TimeStep::Stiffness {
                     safety,
                     visc_el,
                     every,
+                    default_dt,
+                    max_dt,
+                    first_dt,
                 }
             }
         };

@@ -239,19 +239,21 @@ fn start(scene: &Scene) -> (Simulation, Updaters) {
     // integrator, so its first dt applies from step 1); it falls back to safety·PWaveTimeStep.
     let dt = match scene.run.time_step {
         TimeStep::Fixed(dt) => dt,
-        TimeStep::Stiffness { .. } => crate::engine::timestep::YADE_DEFAULT_DT,
+        TimeStep::Stiffness { first_dt, .. } => {
+            first_dt.unwrap_or(crate::engine::timestep::YADE_DEFAULT_DT)
+        }
     };
     let stepper = match scene.run.time_step {
         TimeStep::Stiffness {
             safety,
             visc_el,
             every,
-        } => Some(StiffnessTimeStepper::new(
-            safety,
-            visc_el,
-            every,
-            scene.stepper_fallback_dt(),
-        )),
+            max_dt,
+            ..
+        } => Some(
+            StiffnessTimeStepper::new(safety, visc_el, every, scene.stepper_fallback_dt())
+                .with_max_dt(max_dt.unwrap_or(f64::MAX)),
+        ),
         TimeStep::Fixed(_) => None,
     };
     let mut sim = scene.simulation(dt);

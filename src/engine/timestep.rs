@@ -5,9 +5,11 @@
 //! normal force; the asperity stiffness keps·kn is not counted, as in YADE), and takes
 //! dt = √2 · safety · √min(m / k_max, I / k_rot,min). With `visc_el` it also bounds dt by
 //! 2 · safety · min(m / c_max, I / c_rot,min) from the viscous coefficients cn = 3ν_n/(2u) and
-//! cs = ν_t. The new dt may grow by at most 5 % per update. It runs after the integrator, so the
-//! dt it sets applies from the next step (step 0 runs at YADE's default `Scene.dt` = 1e-8);
-//! before any loaded interaction it uses safety · `PWaveTimeStep` = safety · min r/√(E/ρ).
+//! cs = ν_t. The new dt may grow by at most 5 % per update and never exceeds `maxDt` (`max_dt`,
+//! unbounded by default). It runs after the integrator, so the dt it sets applies from the next
+//! step (step 0 runs at `first_dt`, the `O.dt` a script sets, by default YADE's `Scene.dt` =
+//! 1e-8); before any loaded interaction it uses `defaultDt` (`default_dt`), by default
+//! safety · `PWaveTimeStep` = safety · min r/√(E/ρ).
 
 use std::fmt;
 
@@ -56,6 +58,10 @@ pub fn pwave_time_step(young: f64, radius: &[f64], mass: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+fn no_max_dt() -> f64 {
+    f64::MAX
+}
+
 /// The stepper's state between updates.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct StiffnessTimeStepper {
@@ -66,6 +72,9 @@ pub struct StiffnessTimeStepper {
     /// `timeStepUpdateInterval`.
     pub every: u64,
     default_dt: f64,
+    /// `maxDt`: the largest dt set (`f64::MAX`, YADE's default: no bound).
+    #[serde(default = "no_max_dt")]
+    pub max_dt: f64,
     previous_dt: f64,
     computed_once: bool,
     /// The constraint that set the last dt.
@@ -80,10 +89,17 @@ impl StiffnessTimeStepper {
             visc_el,
             every,
             default_dt,
+            max_dt: f64::MAX,
             previous_dt: f64::MAX,
             computed_once: false,
             binding: Constraint::PWave,
         }
+    }
+
+    /// The same stepper with YADE's `maxDt` bound.
+    pub fn with_max_dt(mut self, max_dt: f64) -> Self {
+        self.max_dt = max_dt;
+        self
     }
 
     /// Run at the end of step `iter` (YADE's `isActivated` rule), setting `sim.dt` for the next.
@@ -93,7 +109,8 @@ impl StiffnessTimeStepper {
         }
         match self.compute(sim) {
             Some((dt, c)) => {
-                self.previous_dt = dt.min(1.05 * self.previous_dt);
+                // YADE: previousDt = min(min(newDt, maxDt), 1.05 previousDt).
+                self.previous_dt = dt.min(self.max_dt).min(1.05 * self.previous_dt);
                 sim.dt = self.previous_dt;
                 self.binding = c;
                 self.computed_once = true;
