@@ -7,7 +7,9 @@ tens of GB in minutes; it ignores SIGPIPE, so `| head` does not stop it. This gu
 stderr line by line, kills the whole process group past --max-lines or --timeout, and writes a
 summary (distinct warning messages with counts, exit status) to --log.
 
-usage: yade_guard.py [--timeout S] [--max-lines N] [--log FILE] -- yade -n -x script.py ARGS...
+usage: yade_guard.py [--timeout S] [--max-lines N] [--log FILE] [--stdout FILE] [--stderr FILE]
+                     -- yade -n -x script.py ARGS...
+--stdout/--stderr keep a copy of YADE's streams (stderr up to the line cap).
 Exit status: YADE's, or 124 on timeout, 125 when the line cap was hit.
 """
 import argparse
@@ -36,6 +38,8 @@ def main():
     ap.add_argument("--timeout", type=float, default=600)
     ap.add_argument("--max-lines", type=int, default=20000)
     ap.add_argument("--log", default=None)
+    ap.add_argument("--stdout", default=None, help="copy YADE's stdout into this file")
+    ap.add_argument("--stderr", default=None, help="copy YADE's stderr (up to --max-lines lines) into this file")
     ap.add_argument("cmd", nargs=argparse.REMAINDER)
     a = ap.parse_args()
     cmd = a.cmd[1:] if a.cmd and a.cmd[0] == "--" else a.cmd
@@ -63,8 +67,11 @@ def main():
     timer = threading.Timer(a.timeout, kill, args=("timeout",))
     timer.start()
     n = 0
+    err_copy = open(a.stderr, "w") if a.stderr else None
     for line in proc.stderr:
         n += 1
+        if err_copy is not None and n <= a.max_lines:
+            err_copy.write(line)
         if re.search(r"WARN|ERROR|FATAL|Traceback|Error", line):
             counts[normalise(line)] += 1
         if n > a.max_lines and verdict["why"] is None:
@@ -72,6 +79,11 @@ def main():
     proc.wait()
     timer.cancel()
     t.join(timeout=5)
+    if err_copy is not None:
+        err_copy.close()
+    if a.stdout:
+        with open(a.stdout, "w") as f:
+            f.write("".join(stdout_lines))
     rc = proc.returncode
     if verdict["why"] == "timeout":
         rc = 124
