@@ -164,8 +164,9 @@ def _read_collider(col, ex):
     if col.verletDist != default.verletDist:
         ex.note(
             f"InsertionSortCollider.verletDist = {col.verletDist!r} (YADE's default {default.verletDist!r}) not carried:"
-            " it sets when the collider runs, not which interactions exist; it can change the order forces are"
-            " summed in, hence the last bits"
+            " it sets when the collider runs, not which interactions exist, but it changes the order of YADE's"
+            " interactions and so the order forces are summed in: round-off, which the dynamics can amplify"
+            " (measured on SimpleShear_lubrication.py: positions 1e-6 apart after 1000 steps)"
         )
     if col.allowBiggerThanPeriod:
         ex.note("InsertionSortCollider.allowBiggerThanPeriod = True not carried: rheodem checks the cell size itself")
@@ -196,8 +197,13 @@ def _read_loop(il, ex):
         else:
             hint = " (rheodem's law is Law2_ScGeom_ImplicitLubricationPhys)"
             ex.refuse(f"InteractionLoop: law functor {n}: not supported{hint}")
-    for what, x in [("geometry functor Ig2_Sphere_Sphere_ScGeom", ig2), ("physics functor Ip2_FrictMat_FrictMat_LubricationPhys", ip2), ("law functor Law2_ScGeom_ImplicitLubricationPhys", law)]:
-        if x is None:
+    # "without" only for an empty slot: a refused functor in its place is already one line.
+    for what, x, disp in [
+        ("geometry functor Ig2_Sphere_Sphere_ScGeom", ig2, il.geomDispatcher),
+        ("physics functor Ip2_FrictMat_FrictMat_LubricationPhys", ip2, il.physDispatcher),
+        ("law functor Law2_ScGeom_ImplicitLubricationPhys", law, il.lawDispatcher),
+    ]:
+        if x is None and not _functors(disp):
             ex.refuse(f"InteractionLoop without a {what}")
     if getattr(il, "loopOnSortedInteractions", False):
         ex.refuse("InteractionLoop.loopOnSortedInteractions = True: rheodem loops in YADE's default order")
