@@ -1,0 +1,237 @@
+//! `yade_scripts/export.py` live, with Debian's yade (skipped, with a message, where `yade` is not
+//! installed; CI's live part installs it and runs this test):
+//!
+//! 1. YADE's `shearFlowTwoSpheres.py` and `SimpleShear_lubrication.py` (the copies in
+//!    `reference/yade_examples/NAME/`, as Debian ships them) are exported, the export is checked
+//!    to be the committed one byte for byte, both engines run its 1000 steps (`yade -n -x
+//!    yade_scripts/run.py` and rheodem), and they must agree by the rule of
+//!    `tests/common/yade_examples.rs` (1e-8 relative through each example's strict window). The
+//!    live YADE outputs must also be the committed ones bit for bit.
+//! 2. Bad input: a script with a box and a facet, and one with another law and the default
+//!    damping, give one stderr line per offending item, exit 2, and write nothing.
+//! 3. `ci/scgeom6d_identity.py`: YADE's numbers are the same with Ig2_Sphere_Sphere_ScGeom6D as
+//!    with Ig2_Sphere_Sphere_ScGeom, which the export relies on.
+//!
+//! Every YADE run goes through `ci/yade_guard.py`.
+
+#[path = "common/yade_examples.rs"]
+mod yade_examples;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rheodem::config::scene::Scene;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn have_yade() -> bool {
+    let found = Command::new("yade")
+        .arg("--version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !found {
+        eprintln!("yade_export: skipped, `yade` is not installed (apt-get install yade)");
+    }
+    found
+}
+
+/// Runs `yade -n -x ARGS` in `cwd` under the guard; (exit status, stdout, stderr).
+fn guarded_yade(cwd: &Path, env: &[(&str, String)], args: &[&str]) -> (i32, String, String) {
+    let logs = tempfile::tempdir().expect("tempdir");
+    let (out, err) = (logs.path().join("stdout"), logs.path().join("stderr"));
+    let mut cmd = Command::new("python3");
+    cmd.current_dir(cwd)
+        .arg(root().join("ci/yade_guard.py"))
+        .args(["--timeout", "600", "--log"])
+        .arg(logs.path().join("guard.log"))
+        .arg("--stdout")
+        .arg(&out)
+        .arg("--stderr")
+        .arg(&err)
+        .args(["--", "yade", "-n", "-x"])
+        .args(args);
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let status = cmd.output().expect("python3 runs the guard").status;
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
+    (status.code().unwrap_or(-1), read(&out), read(&err))
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+fn example(name: &str) {
+    let dir = root().join("reference/yade_examples").join(name);
+    let work = tempfile::tempdir().expect("tempdir");
+    let export = work.path().join("export");
+    let script = dir.join(format!("{name}.py"));
+    let table = dir.join("params.table");
+    let env: Vec<(&str, String)> = if table.exists() {
+        vec![("YADE_BATCH", format!("{}:2", path(&table)))]
+    } else {
+        vec![]
+    };
+    let exporter = root().join("yade_scripts/export.py");
+    let (code, out, err) = guarded_yade(
+        work.path(),
+        &env,
+        &[
+            path(&exporter),
+            path(&script),
+            path(&export),
+            "--steps",
+            "1000",
+            "--trajectory-every",
+            "111",
+        ],
+    );
+    assert_eq!(code, 0, "{name}: export failed\n{out}\n{err}");
+    for f in ["scene.toml", "particles.csv", "pyrunners.txt", "notes.txt"] {
+        let live = std::fs::read(export.join(f)).expect("export wrote it");
+        let committed = std::fs::read(dir.join(f)).expect("committed");
+        assert!(
+            live == committed,
+            "{name}: the live export's {f} differs from the committed one"
+        );
+    }
+    let yade_out = work.path().join("yade");
+    let run = root().join("yade_scripts/run.py");
+    let (code, out, err) = guarded_yade(
+        work.path(),
+        &[],
+        &[
+            path(&run),
+            path(&export.join("scene.toml")),
+            path(&yade_out),
+        ],
+    );
+    assert_eq!(code, 0, "{name}: YADE's run failed\n{out}\n{err}");
+    let scene = Scene::from_file(&export.join("scene.toml")).expect("rheodem reads the export");
+    let ours = work.path().join("rheodem");
+    rheodem::drive::run::run_scene(&scene, &ours).expect("rheodem runs the export");
+    let strict = yade_examples::strict_until(name).expect("a strict window");
+    match yade_examples::check(&dir, &yade_out, &ours, strict) {
+        Ok(note) => eprintln!("{name}: {note}"),
+        Err(e) => panic!("{name}: {e}"),
+    }
+    for f in ["timeseries.csv", "trajectory.csv"] {
+        let live = std::fs::read(yade_out.join(f)).expect("YADE wrote it");
+        let committed = std::fs::read(dir.join("yade").join(f)).expect("committed");
+        assert!(
+            live == committed,
+            "{name}: live YADE's {f} differs from the committed reference"
+        );
+    }
+}
+
+#[test]
+fn shear_flow_two_spheres() {
+    if have_yade() {
+        example("shearFlowTwoSpheres");
+    }
+}
+
+#[test]
+fn simple_shear_lubrication() {
+    if have_yade() {
+        example("SimpleShear_lubrication");
+    }
+}
+
+fn refused(case: &str, expected: &[&str]) {
+    let work = tempfile::tempdir().expect("tempdir");
+    let out = work.path().join("out");
+    let script = root()
+        .join("tests/yade_export_cases")
+        .join(format!("{case}.py"));
+    let exporter = root().join("yade_scripts/export.py");
+    let (code, stdout, stderr) = guarded_yade(
+        work.path(),
+        &[],
+        &[path(&exporter), path(&script), path(&out)],
+    );
+    assert_eq!(code, 2, "{case}: exit status\n{stdout}\n{stderr}");
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("export.py: cannot port: "))
+        .collect();
+    assert_eq!(
+        lines.len(),
+        expected.len(),
+        "{case}: one line per offending item, got\n{}",
+        lines.join("\n")
+    );
+    for (want, got) in expected.iter().zip(&lines) {
+        assert!(
+            got.contains(want),
+            "{case}: expected a line with {want:?}, got {got:?}"
+        );
+    }
+    assert!(
+        stderr.contains(&format!(
+            "export.py: {} item(s) cannot be ported",
+            expected.len()
+        )),
+        "{case}: the closing count\n{stderr}"
+    );
+    assert!(!out.exists(), "{case}: nothing may be written");
+}
+
+#[test]
+fn unsupported_shapes_are_refused() {
+    if have_yade() {
+        refused(
+            "box_and_facet",
+            &[
+                "bound functor Bo1_Box_Aabb",
+                "bound functor Bo1_Facet_Aabb",
+                "geometry functor Ig2_Facet_Sphere_ScGeom",
+                "shape Box on body 2",
+                "shape Facet on body 3",
+            ],
+        );
+    }
+}
+
+#[test]
+fn unsupported_law_is_refused() {
+    if have_yade() {
+        refused(
+            "other_law",
+            &[
+                "physics functor Ip2_FrictMat_FrictMat_FrictPhys",
+                "law functor Law2_ScGeom_FrictPhys_CundallStrack",
+                "NewtonIntegrator.damping = 0.2",
+            ],
+        );
+    }
+}
+
+#[test]
+fn scgeom6d_gives_yade_the_same_numbers() {
+    if !have_yade() {
+        return;
+    }
+    let work = tempfile::tempdir().expect("tempdir");
+    let check = root().join("ci/scgeom6d_identity.py");
+    for scene in ["chain3_shear", "lattice64_contact_roll_twist"] {
+        let toml = root()
+            .join("reference/small")
+            .join(scene)
+            .join("scene.toml");
+        let (code, out, err) = guarded_yade(work.path(), &[], &[path(&check), path(&toml), "300"]);
+        assert_eq!(
+            code, 0,
+            "{scene}: ScGeom6D changed YADE's numbers\n{out}\n{err}"
+        );
+        assert!(
+            out.contains("identical bit for bit over 300 steps"),
+            "{out}"
+        );
+    }
+}
