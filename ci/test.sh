@@ -22,7 +22,8 @@ if ! "$vtk_env/bin/python" -c "import meshio" 2>/dev/null; then
   "$vtk_env/bin/pip" install -q meshio
 fi
 export RHEODEM_PYTHON="$vtk_env/bin/python"
-cargo test --release --locked
+# Tests that run YADE themselves (tests/yade_export.rs) wait for the live part below.
+RHEODEM_LIVE_YADE_TESTS=0 cargo test --release --locked
 # The API documentation builds without a warning (a unit in brackets reads as a broken link).
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --locked -q
 # The parity tests fail on deliberate faults (src/mutants.rs), and pass without one.
@@ -67,6 +68,8 @@ for s in "${small[@]}"; do
     drift=1
   fi
 done
+echo "== live YADE: yade_scripts/export.py on YADE's lubrication examples, bad input, ScGeom6D"
+cargo test --release --locked --test yade_export
 echo "== live YADE: the protocol parity point"
 for d in reference/protocol/*/; do
   name=$(basename "$d")

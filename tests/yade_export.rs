@@ -12,7 +12,7 @@
 //! 3. `ci/scgeom6d_identity.py`: YADE's numbers are the same with Ig2_Sphere_Sphere_ScGeom6D as
 //!    with Ig2_Sphere_Sphere_ScGeom, which the export relies on.
 //!
-//! Every YADE run goes through `ci/yade_guard.py`.
+//! Every YADE run goes through `ci/yade_guard.py`. `RHEODEM_LIVE_YADE_TESTS=0` skips the test too.
 
 #[path = "common/yade_examples.rs"]
 mod yade_examples;
@@ -27,6 +27,12 @@ fn root() -> PathBuf {
 }
 
 fn have_yade() -> bool {
+    if std::env::var("RHEODEM_LIVE_YADE_TESTS").as_deref() == Ok("0") {
+        eprintln!(
+            "yade_export: skipped, RHEODEM_LIVE_YADE_TESTS=0 (ci/test.sh runs it in its live part)"
+        );
+        return false;
+    }
     let found = Command::new("yade")
         .arg("--version")
         .output()
