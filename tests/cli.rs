@@ -282,6 +282,16 @@ fn bad_scenes_fail_with_one_line() {
             "coupled = given with integrator = \"leapfrog\": is read only by integrator = \"coupled\"",
         ),
         (
+            scene(h, "steps = 10\n[run.timestepper]\nmax_dt = 0.0"),
+            good_particles,
+            "run.timestepper.max_dt = 0: must be > 0",
+        ),
+        (
+            scene(h, "steps = 10\n[run.timestepper]\nfirst_dt = -1e-3"),
+            good_particles,
+            "run.timestepper.first_dt = -0.001: must be > 0",
+        ),
+        (
             scene(h, "dt = 0.01\nsteps = 10\nrecord = 3"),
             good_particles,
             "run.record = 3: is not a known key",
@@ -554,4 +564,57 @@ fn replicas_option_and_summary_versions() {
             && err.contains("reads \"rheodem summary\" version 2"),
         "{err}"
     );
+}
+
+/// `[run.timestepper]` first_dt, default_dt and max_dt, as YADE's O.dt before the run,
+/// GlobalStiffnessTimeStepper.defaultDt and maxDt: step 0 runs at first_dt; with no loaded
+/// interaction the stepper falls back to default_dt; once interactions carry force its dt never
+/// exceeds max_dt (here far below the stiffness limit, so it binds at every update).
+#[test]
+fn timestepper_first_default_and_max_dt() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |particles: &str, stepper: &str| -> Vec<f64> {
+        std::fs::write(dir.path().join("p.csv"), particles).unwrap();
+        let text = format!(
+            "[cell]\nh = [[20.0, 0.0, 0.0], [0.0, 20.0, 0.0], [0.0, 0.0, 20.0]]\n[material]\nyoung = 1.0\ndensity = 1.0\n[law]\ndetection_factor = 1.5\n[particles]\nfile = \"p.csv\"\n[run]\nsteps = 4\n[run.timestepper]\n{stepper}\n"
+        );
+        std::fs::write(dir.path().join("s.toml"), text).unwrap();
+        let out = dir.path().join("out");
+        let st = rheodem()
+            .args([
+                "run",
+                dir.path().join("s.toml").to_str().unwrap(),
+                "--force",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            st.status.success(),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+        let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        ts.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+            .collect()
+    };
+    // One sphere alone: no interaction, the fallback.
+    let alone = "id,x,y,z,radius\n0,1.0,1.0,1.0,1.0\n";
+    assert_eq!(
+        run(alone, "first_dt = 3e-3\ndefault_dt = 2e-4"),
+        [3e-3, 2e-4, 2e-4, 2e-4]
+    );
+    // A lubricated pair (gap 0.1): the stiffness limit is ~1, max_dt 1e-4 binds.
+    let pair = "id,x,y,z,radius\n0,1.0,1.0,1.0,1.0\n1,3.1,1.0,1.0,1.0\n";
+    assert_eq!(
+        run(pair, "first_dt = 1e-5\nmax_dt = 1e-4"),
+        [1e-5, 1e-4, 1e-4, 1e-4]
+    );
+    // Without max_dt the same pair's dt is the stiffness limit, far above it.
+    let free = run(pair, "first_dt = 1e-5");
+    assert_eq!(free[0], 1e-5);
+    assert!(free[1] > 1e-2, "{free:?}");
 }
