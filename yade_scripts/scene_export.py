@@ -170,9 +170,28 @@ def _read_collider(col, ex):
         )
     if col.allowBiggerThanPeriod:
         ex.note("InsertionSortCollider.allowBiggerThanPeriod = True not carried: rheodem checks the cell size itself")
-    if col.avoidSelfInteractionMask != 0:
-        ex.refuse(f"InsertionSortCollider.avoidSelfInteractionMask = {col.avoidSelfInteractionMask}: rheodem lets every pair interact")
     return enlarge
+
+
+def _read_masks(O, col, ex):
+    """YADE pairs two bodies only when their groupMasks share a bit and not both have a bit of
+    the collider's avoidSelfInteractionMask; rheodem pairs every two spheres."""
+    avoid = col.avoidSelfInteractionMask if col is not None else 0
+    count = {}
+    for b in O.bodies:
+        if b is not None:
+            count[b.groupMask] = count.get(b.groupMask, 0) + 1
+    masks = sorted(count)
+    for i, m1 in enumerate(masks):
+        for m2 in masks[i:]:
+            if m1 == m2 and count[m1] < 2:
+                continue
+            if (m1 & m2) == 0 or ((m1 & avoid) and (m2 & avoid)):
+                who = f"two bodies with groupMask {m1} ({count[m1]} bodies)" if m1 == m2 else f"bodies with groupMask {m1} and {m2}"
+                ex.refuse(
+                    f"{who} never interact in YADE"
+                    f" (InsertionSortCollider.avoidSelfInteractionMask = {avoid}): rheodem pairs every two spheres"
+                )
 
 
 def _read_loop(il, ex):
@@ -308,6 +327,7 @@ def export(O, source, out_dir, at_iter=None, steps=None, trajectory_every=None, 
     ex = Export()
     engines, stepper = _read_engines(O, ex)
     enlarge = _read_collider(engines["InsertionSortCollider"], ex) if "InsertionSortCollider" in engines else None
+    _read_masks(O, engines.get("InsertionSortCollider"), ex)
     ig2, ip2, law = _read_loop(engines["InteractionLoop"], ex) if "InteractionLoop" in engines else (None, None, None)
     if enlarge is not None and ig2 is not None and enlarge != ig2.interactionDetectionFactor:
         ex.refuse(
