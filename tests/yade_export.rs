@@ -11,6 +11,7 @@
 //!    damping, give one stderr line per offending item, exit 2, and write nothing.
 //! 3. `ci/scgeom6d_identity.py`: YADE's numbers are the same with Ig2_Sphere_Sphere_ScGeom6D as
 //!    with Ig2_Sphere_Sphere_ScGeom, which the export relies on.
+//! 4. An `O.save` file of SimpleShear_lubrication.py exports as the script does.
 //!
 //! Every YADE run goes through `ci/yade_guard.py`. `RHEODEM_LIVE_YADE_TESTS=0` skips the test too.
 
@@ -240,4 +241,59 @@ fn scgeom6d_gives_yade_the_same_numbers() {
             "{out}"
         );
     }
+}
+
+/// An `O.save` file exports as the script that made it: the same particle file, the same scene
+/// but for the header line naming the input.
+#[test]
+fn saved_simulation_exports_like_its_script() {
+    if !have_yade() {
+        return;
+    }
+    let name = "SimpleShear_lubrication";
+    let dir = root().join("reference/yade_examples").join(name);
+    let work = tempfile::tempdir().expect("tempdir");
+    let saver = work.path().join("save.py");
+    std::fs::write(
+        &saver,
+        "import sys\n\
+         type(O).run = lambda self, *a, **k: None\n\
+         exec(compile(open(sys.argv[1]).read(), sys.argv[1], 'exec'), globals())\n\
+         O.save(sys.argv[2])\n",
+    )
+    .expect("write");
+    let saved = work.path().join("saved.yade.gz");
+    let script = dir.join(format!("{name}.py"));
+    let (code, out, err) = guarded_yade(
+        work.path(),
+        &[],
+        &[path(&saver), path(&script), path(&saved)],
+    );
+    assert_eq!(code, 0, "O.save failed\n{out}\n{err}");
+    let export = work.path().join("export");
+    let exporter = root().join("yade_scripts/export.py");
+    let (code, out, err) = guarded_yade(
+        work.path(),
+        &[],
+        &[
+            path(&exporter),
+            path(&saved),
+            path(&export),
+            "--steps",
+            "1000",
+            "--trajectory-every",
+            "111",
+        ],
+    );
+    assert_eq!(code, 0, "export of the saved file failed\n{out}\n{err}");
+    let read = |p: PathBuf| std::fs::read_to_string(p).expect("read");
+    assert_eq!(
+        read(export.join("particles.csv")),
+        read(dir.join("particles.csv"))
+    );
+    let body = |t: String| t.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(
+        body(read(export.join("scene.toml"))),
+        body(read(dir.join("scene.toml")))
+    );
 }
