@@ -352,7 +352,7 @@ impl Scene {
                 let every = positive_int(&mut s, "every", 1, 1)?;
                 let mut positive = |key: &str| -> Result<Option<f64>, ConfigError> {
                     match s.f64_opt(key)? {
-                        Some(v) if !(v > 0.) => {
+                        Some(v) if v.is_nan() || v <= 0. => {
                             Err(ConfigError::new(s.field(key), v.to_string(), "must be > 0"))
                         }
                         v => Ok(v),
