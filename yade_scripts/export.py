@@ -15,7 +15,8 @@
 # are written; the PyRunners and notes are also printed on stdout. What cannot be ported is
 # refused: one line per item on stderr, exit status 2, nothing written. docs/porting-from-yade.md
 # is the user's page for all of this. Run it through ci/yade_guard.py (a user script can make
-# YADE recurse forever, see run.py).
+# YADE recurse forever, see run.py). Exit status: 0 written, 2 refused or bad arguments, 1 the
+# run to --at-iter N failed (e.g. a loaded file's PyRunner calls a function only its script had).
 import os
 import sys
 
@@ -100,7 +101,12 @@ if _opts["at_iter"] is not None:
         _usage_error(f"--at-iter {_opts['at_iter']}: the scene is already at iteration {O.iter}")  # noqa: F821
     if _n > 0:
         O.stopAtIter = _opts["at_iter"]  # noqa: F821
-        O.run(_n, True)  # noqa: F821
+        try:
+            O.run(_n, True)  # noqa: F821
+        except Exception as e:  # a PyRunner whose function a loaded file lacks, a blow-up, ...
+            sys.stderr.write(f"export.py: the run to iteration {_opts['at_iter']} failed at iteration {O.iter}: {e}\n")  # noqa: F821
+            sys.stderr.flush()
+            os._exit(1)
     if O.iter != _opts["at_iter"]:  # noqa: F821
         _usage_error(f"--at-iter {_opts['at_iter']}: the script stopped the run at iteration {O.iter}")  # noqa: F821
 
