@@ -77,7 +77,9 @@ enum Command {
         #[arg(long)]
         limit: Option<usize>,
     },
-    /// Gather the summary.json of every point directory under DIR into DIR/flowcurves.csv.
+    /// Gather the summary.json of every point directory under DIR into DIR/flowcurves.csv, and
+    /// what each point cost (integrator, steps, dt, iterations, CPU time, commit) into
+    /// DIR/costs.csv.
     Collect {
         /// The sweep directory.
         dir: PathBuf,
@@ -356,8 +358,9 @@ fn run(cli: Cli) -> Result<ExitCode, Error> {
                 return Ok(ExitCode::from(2));
             }
             println!(
-                "rheodem collect: {n} point(s) in {}",
-                dir.join("flowcurves.csv").display()
+                "rheodem collect: {n} point(s) in {} (what each cost: {})",
+                dir.join("flowcurves.csv").display(),
+                dir.join("costs.csv").display()
             );
             Ok(ExitCode::SUCCESS)
         }

@@ -457,10 +457,87 @@ fn flowcurve_row(s: &Summary) -> Vec<f64> {
     ]
 }
 
-/// Gather every `*/summary.json` under `dir` into `dir/flowcurves.csv` (sorted by φ then γ̇*);
-/// returns the number of points (none: nothing is written).
+/// The columns of `costs.csv`: what each point cost, with the means over its replicas.
+pub const COST_COLUMNS: [&str; 14] = [
+    "phi",
+    "gdot_star",
+    "integrator",
+    "replicas",
+    "steps",
+    "compression_steps",
+    "shear_steps",
+    "shear_dt_min",
+    "shear_dt_max",
+    "newton_per_step",
+    "cg_per_newton",
+    "wall_seconds",
+    "cpu_seconds",
+    "commit",
+];
+
+/// One point's row of `costs.csv` ([`COST_COLUMNS`]): steps, the shear's dt range and
+/// iterations (the coupled integrator's; empty for the others, whose dt is fixed: their dt in
+/// both dt columns), as means over the replicas, and the point's wall and CPU time.
+fn cost_row(s: &Summary) -> Vec<String> {
+    let runs: Vec<&serde_json::Value> = s.runs.iter().map(|r| &r.derived).collect();
+    let num = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    let mean = |f: &dyn Fn(&serde_json::Value) -> f64| -> String {
+        let xs: Vec<f64> = runs.iter().map(|r| f(r)).collect();
+        let m = xs.iter().sum::<f64>() / xs.len().max(1) as f64;
+        if m.is_finite() {
+            crate::drive::pair::fmt_f64(m)
+        } else {
+            String::new()
+        }
+    };
+    let fold = |f: &dyn Fn(&serde_json::Value) -> f64, min: bool| -> String {
+        let xs = runs.iter().map(|r| f(r));
+        let x = if min {
+            xs.fold(f64::INFINITY, f64::min)
+        } else {
+            xs.fold(f64::NEG_INFINITY, f64::max)
+        };
+        if x.is_finite() {
+            crate::drive::pair::fmt_f64(x)
+        } else {
+            String::new()
+        }
+    };
+    let coupled = |r: &serde_json::Value, k: &str| num(&r["coupled"][k]);
+    let shear_dt = |r: &serde_json::Value, k: &str| match r["coupled"].is_object() {
+        true => coupled(r, k),
+        false => num(&r["dt"]),
+    };
+    let integrator = runs
+        .first()
+        .and_then(|r| r["integrator"].as_str())
+        .unwrap_or("")
+        .to_string();
+    let opt = |x: Option<f64>| x.map(crate::drive::pair::fmt_f64).unwrap_or_default();
+    vec![
+        crate::drive::pair::fmt_f64(s.phi()),
+        crate::drive::pair::fmt_f64(s.gdot_star()),
+        integrator,
+        s.replicas.to_string(),
+        mean(&|r| num(&r["steps"])),
+        mean(&|r| num(&r["switch_step"])),
+        mean(&|r| num(&r["steps"]) - num(&r["switch_step"])),
+        fold(&|r| shear_dt(r, "dt_min_used"), true),
+        fold(&|r| shear_dt(r, "dt_max_used"), false),
+        mean(&|r| coupled(r, "newton_iterations") / coupled(r, "steps")),
+        mean(&|r| coupled(r, "cg_iterations") / coupled(r, "newton_iterations")),
+        crate::drive::pair::fmt_f64(s.wall_seconds),
+        opt(s.cpu_seconds),
+        s.commit.clone().unwrap_or_default(),
+    ]
+}
+
+/// Gather every `*/summary.json` under `dir` into `dir/flowcurves.csv` and what each point
+/// cost into `dir/costs.csv` (both sorted by φ then γ̇*); returns the number of points (none:
+/// nothing is written).
 pub fn collect(dir: &Path) -> Result<usize, Error> {
     let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut costs: Vec<(f64, f64, Vec<String>)> = Vec::new();
     let entries = std::fs::read_dir(dir).map_err(|source| Error::Io {
         path: dir.display().to_string(),
         source,
@@ -470,8 +547,15 @@ pub fn collect(dir: &Path) -> Result<usize, Error> {
         if !f.exists() {
             continue;
         }
-        rows.push(flowcurve_row(&Summary::read(&f)?));
+        let summary = Summary::read(&f)?;
+        rows.push(flowcurve_row(&summary));
+        costs.push((summary.phi(), summary.gdot_star(), cost_row(&summary)));
     }
+    costs.sort_by(|a, b| {
+        (a.0, a.1)
+            .partial_cmp(&(b.0, b.1))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     rows.sort_by(|a, b| {
         (a[0], a[1])
             .partial_cmp(&(b[0], b[1]))
@@ -490,6 +574,16 @@ pub fn collect(dir: &Path) -> Result<usize, Error> {
         text += "\n";
     }
     let out = dir.join("flowcurves.csv");
+    std::fs::write(&out, text).map_err(|source| Error::Io {
+        path: out.display().to_string(),
+        source,
+    })?;
+    let mut text = COST_COLUMNS.join(",") + "\n";
+    for (_, _, r) in &costs {
+        text += &r.join(",");
+        text += "\n";
+    }
+    let out = dir.join("costs.csv");
     std::fs::write(&out, text).map_err(|source| Error::Io {
         path: out.display().to_string(),
         source,
