@@ -42,6 +42,10 @@ use libtest_mimic::{Arguments, Failed, Trial};
 use rheodem::config::scene::Scene;
 use rheodem::drive::compare::{compare_column, read_table, same_bits, Table, DEFAULT_FLOOR};
 
+#[path = "common/series.rs"]
+mod series;
+use series::{column, running_max};
+
 /// Steps of the early window (checks 1 and 3).
 const EARLY_STEPS: u64 = 100;
 /// Check 3: stresses in the early window, relative to their part's largest magnitude.
@@ -80,27 +84,6 @@ fn yade_dirs(name: &str) -> (PathBuf, PathBuf) {
         .map(PathBuf::from)
         .unwrap_or_else(scenes_dir);
     (root.join(name).join("yade"), root.join(name))
-}
-
-fn column(t: &Table, name: &str, what: &str) -> Result<Vec<f64>, String> {
-    t.column(name)
-        .ok_or_else(|| format!("{what} has no column `{name}`"))
-}
-
-/// The running maximum of a series (NaN propagates, and a NaN divergence then allows only the
-/// floor).
-fn running_max(v: &[f64]) -> Vec<f64> {
-    let mut m = 0.0f64;
-    v.iter()
-        .map(|&x| {
-            m = if x.is_nan() || m.is_nan() {
-                f64::NAN
-            } else {
-                m.max(x)
-            };
-            m
-        })
-        .collect()
 }
 
 /// Whether `diff` is within the divergence rule: `diff ≤ max(floor, factor × envelope)`. NaN

@@ -176,21 +176,8 @@ pub fn cell_list_candidates(
     };
     let flat = |b: [usize; 3]| (b[0] * nb[1] + b[1]) * nb[2] + b[2];
     let nbins = nb[0] * nb[1] * nb[2];
-    // Counting sort of bodies into bins (bodies keep increasing id order within a bin).
     let bins: Vec<usize> = red.iter().map(|(_, w)| flat(bin_of(w))).collect();
-    let mut start = vec![0usize; nbins + 1];
-    for &b in &bins {
-        start[b + 1] += 1;
-    }
-    for b in 0..nbins {
-        start[b + 1] += start[b];
-    }
-    let mut fill = start.clone();
-    let mut members = vec![0u32; n];
-    for (i, &b) in bins.iter().enumerate() {
-        members[fill[b]] = i as u32;
-        fill[b] += 1;
-    }
+    let (start, members) = bin_members(&bins, nbins);
     let per_body: Vec<Vec<Candidate>> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -325,19 +312,7 @@ pub fn open_cell_list_candidates(
     let flat = |b: [usize; 3]| (b[0] * nb[1] + b[1]) * nb[2] + b[2];
     let nbins = nb[0] * nb[1] * nb[2];
     let bins: Vec<usize> = pos.iter().map(|x| flat(bin_of(x))).collect();
-    let mut start = vec![0usize; nbins + 1];
-    for &b in &bins {
-        start[b + 1] += 1;
-    }
-    for b in 0..nbins {
-        start[b + 1] += start[b];
-    }
-    let mut fill = start.clone();
-    let mut members = vec![0u32; n];
-    for (i, &b) in bins.iter().enumerate() {
-        members[fill[b]] = i as u32;
-        fill[b] += 1;
-    }
+    let (start, members) = bin_members(&bins, nbins);
     let per_body: Vec<Vec<Candidate>> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -500,6 +475,26 @@ impl NeighborList {
             false
         }
     }
+}
+
+/// A counting sort of bodies into `nbins` bins (`bins[i]` the bin of body i): the start of
+/// each bin's members (`nbins + 1` offsets) and the members, bodies keeping increasing id
+/// order within a bin.
+fn bin_members(bins: &[usize], nbins: usize) -> (Vec<usize>, Vec<u32>) {
+    let mut start = vec![0usize; nbins + 1];
+    for &b in bins {
+        start[b + 1] += 1;
+    }
+    for b in 0..nbins {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut members = vec![0u32; bins.len()];
+    for (i, &b) in bins.iter().enumerate() {
+        members[fill[b]] = i as u32;
+        fill[b] += 1;
+    }
+    (start, members)
 }
 
 #[cfg(test)]

@@ -15,6 +15,10 @@ use std::path::Path;
 
 use rheodem::drive::compare::{read_table, same_bits, Table};
 
+#[path = "series.rs"]
+mod series;
+use series::{column as col, running_max};
+
 /// Relative agreement asked for.
 pub const RTOL: f64 = 1e-8;
 /// How many times YADE's own divergence a row may differ by once the strict window is over.
@@ -24,25 +28,6 @@ const AXES: [&str; 9] = ["xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"];
 
 fn read(p: &Path) -> Result<Table, String> {
     read_table(p).map_err(|e| format!("{}: {e}", p.display()))
-}
-
-fn col(t: &Table, name: &str, what: &str) -> Result<Vec<f64>, String> {
-    t.column(name)
-        .ok_or_else(|| format!("{what} has no column `{name}`"))
-}
-
-fn running_max(v: &[f64]) -> Vec<f64> {
-    let mut m = 0.0f64;
-    v.iter()
-        .map(|&x| {
-            m = if x.is_nan() || m.is_nan() {
-                f64::NAN
-            } else {
-                m.max(x)
-            };
-            m
-        })
-        .collect()
 }
 
 fn diff(a: f64, b: f64) -> f64 {
