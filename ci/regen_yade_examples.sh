@@ -14,6 +14,8 @@
 #   3. the same on a copy whose positions were moved by 1e-13 a (ci/perturb_scene.py, a the
 #      example's radius), and ci/divergence.py of the two runs
 #      -> OUTDIR/NAME/divergence.csv, divergence_stress.csv (YADE's own sensitivity to round-off)
+# Then checkLubrication and checkLubricationWithRoughness (YADE's checks of the law) are exported
+# the same way, without --steps (their O.run(100000) is the run): OUTDIR/NAME/{scene.toml,...}.
 # OUTDIR defaults to reference/yade_examples (in place). Every YADE run goes through
 # ci/yade_guard.py. Prints "ok NAME" or "failed NAME" per example; exits 1 if any failed.
 set -euo pipefail
@@ -46,6 +48,22 @@ for name in shearFlowTwoSpheres SimpleShear_lubrication; do
     echo "ok $name"
   else
     echo "failed $name (logs in $dst/*.log)"
+    bad=1
+  fi
+  rm -rf "$work"
+done
+# YADE's checks of the law: the export only (python/tests/test_yade_checks.py runs it with the
+# script's check()).
+for name in checkLubrication checkLubricationWithRoughness; do
+  src="$root/reference/yade_examples/$name"
+  dst="$out/$name"
+  mkdir -p "$dst"
+  work=$(mktemp -d)
+  if (cd "$work" && guard --log "$dst/export.log" -- yade -n -x "$root/yade_scripts/export.py" "$src/$name.py" "$dst"); then
+    sed -i "s|$root/||g" "$dst/export.log"
+    echo "ok $name"
+  else
+    echo "failed $name (log in $dst/export.log)"
     bad=1
   fi
   rm -rf "$work"

@@ -12,6 +12,8 @@
 //! 3. `ci/scgeom6d_identity.py`: YADE's numbers are the same with Ig2_Sphere_Sphere_ScGeom6D as
 //!    with Ig2_Sphere_Sphere_ScGeom, which the export relies on.
 //! 4. An `O.save` file of SimpleShear_lubrication.py exports as the script does.
+//! 5. YADE's `checkLubrication.py` and `checkLubricationWithRoughness.py` pass their own check in
+//!    YADE, and export to the committed files byte for byte.
 //!
 //! Every YADE run goes through `ci/yade_guard.py`. `RHEODEM_LIVE_YADE_TESTS=0` skips the test too.
 
@@ -147,6 +149,48 @@ fn shear_flow_two_spheres() {
 fn simple_shear_lubrication() {
     if have_yade() {
         example("SimpleShear_lubrication");
+    }
+}
+
+/// YADE's checks of the law (`reference/yade_examples/NAME/`, as Debian ships them): YADE passes
+/// each as it is (exit 0; a failing `check()` exits 1), and the live export is the committed one
+/// byte for byte (`python/tests/test_yade_checks.py` runs that export with the script's
+/// `check()`).
+fn yade_check(name: &str) {
+    let dir = root().join("reference/yade_examples").join(name);
+    let work = tempfile::tempdir().expect("tempdir");
+    let script = dir.join(format!("{name}.py"));
+    let (code, out, err) = guarded_yade(work.path(), &[], &[path(&script)]);
+    assert_eq!(code, 0, "{name}: YADE fails its own check\n{out}\n{err}");
+    let export = work.path().join("export");
+    let exporter = root().join("yade_scripts/export.py");
+    let (code, out, err) = guarded_yade(
+        work.path(),
+        &[],
+        &[path(&exporter), path(&script), path(&export)],
+    );
+    assert_eq!(code, 0, "{name}: export failed\n{out}\n{err}");
+    for f in ["scene.toml", "particles.csv", "pyrunners.txt", "notes.txt"] {
+        let live = std::fs::read(export.join(f)).expect("export wrote it");
+        let committed = std::fs::read(dir.join(f)).expect("committed");
+        assert!(
+            live == committed,
+            "{name}: the live export's {f} differs from the committed one"
+        );
+    }
+}
+
+#[test]
+fn check_lubrication() {
+    if have_yade() {
+        yade_check("checkLubrication");
+    }
+}
+
+#[test]
+fn check_lubrication_with_roughness() {
+    if have_yade() {
+        yade_check("checkLubricationWithRoughness");
     }
 }
 
