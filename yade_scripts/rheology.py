@@ -51,6 +51,9 @@ import json
 
 HERE = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] else __file__))
 sys.path.insert(0, os.path.join(HERE, "..", "ci"))
+# run.py's scene keys (yade_scripts/scene_keys.py): load_run_py keeps run.py's imports but not
+# its own sys.path line.
+sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True  # no ci/__pycache__ left in the work tree by every run
 
 PROTOCOL_KEYS = ["phi", "phi_init", "gdot", "compression_gain", "switch_tolerance", "strain", "average_strain"]
