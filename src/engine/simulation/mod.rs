@@ -4,10 +4,10 @@
 //!
 //! An aperiodic scene has no cell: stage 1 does nothing, the neighbour search bins the spheres
 //! over their bounding box ([`crate::engine::neighbors::open_cell_list_candidates`]), every
-//! interaction has `cell_dist` zero (its image shift and velocity are zero, as YADE's
-//! `InteractionLoop` and Law2 use `Vector3r::Zero()` there), the integrator has no homothetic
-//! or convective term (YADE's `NewtonIntegrator` applies them only `if scene->isPeriodic`), and
-//! positions are never wrapped. [`Simulation::cell`] is then an inert placeholder with `h` = 0.
+//! interaction has `cell_dist` zero (no image shift and no image velocity, as in YADE's
+//! `InteractionLoop` and Law2 without a cell), the integrator has no homothetic or convective
+//! term (YADE's `NewtonIntegrator` applies them in periodic scenes only), and positions are
+//! never wrapped. [`Simulation::cell`] is then an inert placeholder with `h` = 0.
 //!
 //! | stage | file | what | YADE |
 //! |---|---|---|---|
