@@ -6,6 +6,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
+use plotters::coord::combinators::{BindKeyPoints, LogCoord, WithKeyPoints};
 use plotters::coord::Shift;
 use plotters::element::{ErrorBar, ErrorBarOrientH, ErrorBarOrientV};
 use plotters::prelude::*;
@@ -275,6 +276,44 @@ impl LogTicks {
             String::new()
         }
     }
+}
+
+impl LogTicks {
+    /// The tick positions of a logarithmic axis over `range`: the labelled ones (bold grid
+    /// lines) and the other m × 10ⁿ, m = 1 … 9 (light ones). plotters' own logarithmic key
+    /// points start at the first power of ten inside the range, so that a range of less than a
+    /// decade that holds one power (12 … 100) got a single tick; these cover the whole range.
+    pub fn points(&self, range: &Range<f64>) -> (Vec<f64>, Vec<f64>) {
+        let (lo, hi) = (range.start.min(range.end), range.start.max(range.end));
+        let (mut bold, mut light) = (Vec::new(), Vec::new());
+        if !(lo > 0.0 && hi.is_finite()) {
+            return (bold, light);
+        }
+        for e in (lo.log10().floor() as i32)..=(hi.log10().ceil() as i32) {
+            for m in 1..=9 {
+                let v = f64::from(m) * 10f64.powi(e);
+                if v < lo * (1.0 - 1e-12) || v > hi * (1.0 + 1e-12) {
+                    continue;
+                }
+                if self.label(v).is_empty() {
+                    light.push(v);
+                } else {
+                    bold.push(v);
+                }
+            }
+        }
+        (bold, light)
+    }
+}
+
+/// A logarithmic axis over `range` with [`LogTicks::points`] as its ticks (label them with
+/// [`LogTicks::label`]).
+pub fn log_axis(range: Range<f64>) -> WithKeyPoints<LogCoord<f64>> {
+    let (bold, light) = LogTicks::new(&range).points(&range);
+    range
+        .log_scale()
+        .with_key_points(bold)
+        .with_light_points(light)
 }
 
 /// A tick value 1, 2 or 5 × 10ⁿ as written on an axis: a decimal between 10⁻³ and 10⁴
@@ -651,6 +690,19 @@ mod tests {
         assert_eq!(sci_sup(-2.5e4), "−2.5×10⁴");
         assert_eq!(sci_sup(1.0), "10⁰");
         assert_eq!(sci_sup(0.0), "0");
+    }
+
+    #[test]
+    fn log_ticks_cover_a_range_of_less_than_a_decade() {
+        // Fig. 1's shear viscosity spans 12 … 100: 20, 50 and 100 labelled, the rest light.
+        let r = 12.0..100.0;
+        let (bold, light) = LogTicks::new(&r).points(&r);
+        assert_eq!(bold, vec![20.0, 50.0, 100.0]);
+        assert_eq!(light, vec![30.0, 40.0, 60.0, 70.0, 80.0, 90.0]);
+        let wide = 1e-9..1e-2;
+        let (bold, light) = LogTicks::new(&wide).points(&wide);
+        assert_eq!(bold.len(), 8);
+        assert_eq!(light.len(), 7 * 8);
     }
 
     #[test]

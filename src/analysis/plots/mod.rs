@@ -42,7 +42,8 @@ pub use rigid::{friction, viscosity};
 pub use sgr::{sgr_collapse, sgr_predictions};
 
 use crate::figure::{
-    axis_titles, legend, render, sci_sup, x_bar, y_bar, FigureOptions, LogTicks, Mark, FONT,
+    axis_titles, legend, log_axis, render, sci_sup, x_bar, y_bar, FigureOptions, LogTicks, Mark,
+    FONT,
 };
 
 fn lerp_stops(stops: &[(f64, (u8, u8, u8))], t: f64) -> RGBColor {

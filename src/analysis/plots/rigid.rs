@@ -44,7 +44,7 @@ where
         .margin(15)
         .x_label_area_size(60)
         .y_label_area_size(95)
-        .build_cartesian_2d(xr.clone(), yr.clone().log_scale())?;
+        .build_cartesian_2d(xr.clone(), log_axis(yr.clone()))?;
     chart
         .configure_mesh()
         .label_style((FONT, 18))
