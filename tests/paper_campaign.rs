@@ -19,7 +19,11 @@ fn campaign() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("campaigns/paper_coarse")
 }
 
+/// The parts of the N = 250 set, which the analysis reads.
 const PARTS: [&str; 2] = ["high_rate", "low_rate"];
+
+/// Every part, the N = 1000 check (compared with the others point by point) among them.
+const ALL_PARTS: [&str; 3] = ["high_rate", "low_rate", "finite_size"];
 
 /// The point folders of a part that hold a committed summary.
 fn points(part: &str) -> Vec<PathBuf> {
@@ -42,7 +46,7 @@ fn read(p: &Path) -> String {
 #[test]
 fn collect_rebuilds_each_part_from_its_summaries() {
     let mut parts = 0;
-    for part in PARTS {
+    for part in ALL_PARTS {
         let pts = points(part);
         if pts.is_empty() {
             continue;
@@ -86,7 +90,7 @@ fn collect_rebuilds_each_part_from_its_summaries() {
 
 #[test]
 fn every_point_records_what_computed_it() {
-    for part in PARTS {
+    for part in ALL_PARTS {
         for p in points(part) {
             let s: Value = serde_json::from_str(&read(&p.join("summary.json"))).unwrap();
             let name = p.display();

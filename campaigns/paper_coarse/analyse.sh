@@ -3,7 +3,7 @@
 #
 #   bash campaigns/paper_coarse/analyse.sh
 #
-# 1. `rheodem collect` on each part folder that has points (flowcurves.csv, costs.csv rebuilt
+# 1. `rheodem collect` on each part folder that has points (N = 1000's finite_size among them) (flowcurves.csv, costs.csv rebuilt
 #    from the committed summary.json files alone);
 # 2. analysis/flowcurves.csv: both parts' state points in one file (φ, then γ̇*);
 # 3. the fits: `fit scaling --scan` (Eq. (5), jackknife errors, χ²/DOF against γ̇*_max),
@@ -28,12 +28,14 @@ out=$camp/analysis
 mkdir -p "$out"
 rm -f "$out"/*.error.txt
 
+# The N = 250 parts go into the analysis; the N = 1000 check (finite_size) is compared with
+# them point by point on the page.
 parts=()
-for part in high_rate low_rate; do
+for part in high_rate low_rate finite_size; do
   dir=$camp/${part}_points
   if compgen -G "$dir/*/summary.json" > /dev/null; then
     "$bin" collect "$dir" > /dev/null
-    parts+=("$dir")
+    [ "$part" = finite_size ] || parts+=("$dir")
   fi
 done
 [ ${#parts[@]} -gt 0 ] || { echo "analyse.sh: no point of the campaign is done yet" >&2; exit 1; }

@@ -202,6 +202,40 @@ def main():
     lines += ["", f"Total so far: {total_cpu / 3600:.2f} CPU hours with rheodem; the same points "
               f"with YADE, projected: {total_yade / 3600:.0f} CPU hours.", ""]
 
+    # N = 1000 against N = 250 at the same state points.
+    fs = read_csv(os.path.join(CAMP, "finite_size_points", "flowcurves.csv"))
+    small = {(float(r["phi"]), float(r["gdot_star"])): r
+             for p, _ in PARTS for r in read_csv(os.path.join(CAMP, f"{p}_points", "flowcurves.csv"))}
+    lines += [
+        "## Finite size: N = 1000 against N = 250",
+        "",
+        "The paper used N = 1000. `finite_size.toml` runs a few of the high-rate points at",
+        "N = 1000 (3 replicas each); each quantity's difference from N = 250 is given in combined",
+        "replica standard errors (σ).",
+        "",
+    ]
+    if not fs:
+        lines += ["No N = 1000 point is done yet (`bash campaigns/paper_coarse/slice.sh finite_size`).", ""]
+    else:
+        lines += ["| φ | γ̇* | η_τ (250) | η_τ (1000) | η_p (250) | η_p (1000) | μ (250) | μ (1000) | Z (250) | Z (1000) |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in sorted(fs, key=lambda r: (float(r["phi"]), float(r["gdot_star"]))):
+            key = (float(r["phi"]), float(r["gdot_star"]))
+            s_ = small.get(key)
+            cells = [f"{key[0]:g}", f"{key[1]:.2e}"]
+            for q, e in [("eta_tau", "eta_tau_sem"), ("eta_p", "eta_p_sem"), ("mu", "mu_sem"), ("z", "z_sem")]:
+                big = f"{float(r[q]):.4g} ± {float(r[e]):.2g}"
+                if s_ is None:
+                    cells += ["—", big]
+                    continue
+                a, sa, b, sb = float(s_[q]), float(s_[e]), float(r[q]), float(r[e])
+                sig = math.hypot(sa, sb)
+                dev = f" ({abs(b - a) / sig:.1f} σ)" if sig > 0 else ""
+                cells += [f"{a:.4g} ± {sa:.2g}", big + dev]
+            lines.append("| " + " | ".join(cells) + " |")
+        cpu = sum(float(r["cpu_seconds"]) for r in read_csv(os.path.join(CAMP, "finite_size_points", "costs.csv")))
+        lines += ["", f"The N = 1000 points took {cpu / 3600:.2f} CPU hours.", ""]
+
     notes = os.path.join(CAMP, "notes.md")
     if os.path.exists(notes):
         lines += ["## Notes", ""] + open(notes).read().rstrip().splitlines() + [""]

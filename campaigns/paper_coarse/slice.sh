@@ -5,14 +5,14 @@
 # (a few kB) as soon as it lands, so that the next slice, on this or any other machine,
 # continues where this one stopped.
 #
-#   bash campaigns/paper_coarse/slice.sh high_rate|low_rate [--hours H] [--parallel P] [--commit]
+#   bash campaigns/paper_coarse/slice.sh high_rate|low_rate|finite_size [--hours H] [--parallel P] [--commit]
 #
 # The points land in campaigns/paper_coarse/<part>_points/; their raw outputs stay out of git
 # (.gitignore). The binary is copied before the slice starts, so a rebuild during it changes
 # nothing; each summary.json records the commit it was built from.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-part=${1:?usage: slice.sh high_rate|low_rate [--hours H] [--parallel P] [--commit]}
+part=${1:?usage: slice.sh high_rate|low_rate|finite_size [--hours H] [--parallel P] [--commit]}
 shift
 hours=1e9
 parallel=$(nproc)
