@@ -14,8 +14,13 @@
 #   3. the same on a copy whose positions were moved by 1e-13 a (ci/perturb_scene.py, a the
 #      example's radius), and ci/divergence.py of the two runs
 #      -> OUTDIR/NAME/divergence.csv, divergence_stress.csv (YADE's own sensitivity to round-off)
-# Then checkLubrication and checkLubricationWithRoughness (YADE's checks of the law) are exported
-# the same way, without --steps (their O.run(100000) is the run): OUTDIR/NAME/{scene.toml,...}.
+# Then SimpleShear_lubrication's compression -> shear switch, run as the original script (its
+# PyRunner switches O.cell.velGrad) by its run_shear.py for 3000 iterations, and four copies
+# moved by 1e-13 a (seeds default, 1, 2, 3): OUTDIR/SimpleShear_lubrication/shear/{yade.json,
+# yade_positions.csv,twin0..3.json}, what python/tests/test_simple_shear_switch.py holds
+# rheodem to. Then checkLubrication and checkLubricationWithRoughness (YADE's checks of the
+# law) are exported the same way, without --steps (their O.run(100000) is the run):
+# OUTDIR/NAME/{scene.toml,...}.
 # OUTDIR defaults to reference/yade_examples (in place). Every YADE run goes through
 # ci/yade_guard.py. Prints "ok NAME" or "failed NAME" per example; exits 1 if any failed.
 set -euo pipefail
@@ -52,6 +57,30 @@ for name in shearFlowTwoSpheres SimpleShear_lubrication; do
   fi
   rm -rf "$work"
 done
+# The compression -> shear switch, as the original script runs it, and its perturbed copies.
+src="$root/reference/yade_examples/SimpleShear_lubrication"
+dst="$out/SimpleShear_lubrication/shear"
+mkdir -p "$dst"
+work=$(mktemp -d)
+ok=1
+(cd "$work" && guard --log "$work/base.log" -- yade -n -x "$src/run_shear.py" "$src/SimpleShear_lubrication.py" \
+  3000 "$dst/yade.json" --positions "$dst/yade_positions.csv") || ok=0
+for k in 0 1 2 3; do
+  [ $ok = 1 ] || break
+  seed=()
+  [ $k = 0 ] || seed=(--seed $k)
+  (cd "$work" && guard --log "$work/twin$k.log" -- yade -n -x "$src/run_shear.py" "$src/SimpleShear_lubrication.py" \
+    3000 "$dst/twin$k.json" --perturb 1e-13 --a 0.1 "${seed[@]}" --against "$dst/yade_positions.csv") || ok=0
+done
+if [ $ok = 1 ]; then
+  sed -i "s|$root/||g" "$dst"/*.json
+  echo "ok SimpleShear_lubrication/shear"
+else
+  echo "failed SimpleShear_lubrication/shear (logs in $work)"
+  bad=1
+fi
+[ $ok = 1 ] && rm -rf "$work"
+
 # YADE's checks of the law: the export only (python/tests/test_yade_checks.py runs it with the
 # script's check()).
 for name in checkLubrication checkLubricationWithRoughness; do
