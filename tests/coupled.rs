@@ -23,6 +23,7 @@ fn scene(h: Mat3, spheres: Vec<Sphere>, vel_grad: Mat3, material: Material, dt: 
             flip: false,
         },
         material,
+        materials: Vec::new(),
         fluid: FluidParams {
             eta: 1.0,
             eps: 1e-3,
@@ -81,6 +82,7 @@ fn a_squeeze_film_stops_at_the_gap_of_the_lubrication_ode() {
         vel: Vec3::new(vx, 0.0, 0.0),
         ang_vel: Vec3::zeros(),
         blocked: Default::default(),
+        material: None,
     };
     let spheres = vec![
         sphere(9.0 - u0 / 2.0, -v0 / 2.0),
@@ -311,6 +313,7 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
         vel: Vec3::zeros(),
         ang_vel: Vec3::zeros(),
         blocked: BlockedDofs::parse(blocked).unwrap(),
+        material: None,
     };
     let spheres = vec![sphere(9.0, "xyzXYZ"), sphere(11.0 + u0, "")];
     let mut errors = Vec::new();

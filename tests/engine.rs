@@ -41,6 +41,7 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
             density: 5.0,
             friction_angle: 0.2,
         },
+        materials: Vec::new(),
         fluid: FluidParams {
             eta: 1.0,
             eps: 1e-3,

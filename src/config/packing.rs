@@ -137,6 +137,7 @@ pub fn random_cloud(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigEr
             vel: Vec3::zeros(),
             ang_vel: Vec3::zeros(),
             blocked: BlockedDofs::FREE,
+            material: None,
         })
         .collect();
     sort_spatially(side, &mut spheres);
@@ -214,6 +215,7 @@ pub fn dense_packing(spec: &CloudSpec) -> Result<(Mat3, Vec<SphereRow>), ConfigE
                     vel: Vec3::zeros(),
                     ang_vel: Vec3::zeros(),
                     blocked: BlockedDofs::FREE,
+                    material: None,
                 })
                 .collect();
             sort_spatially(side, &mut spheres);

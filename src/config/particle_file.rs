@@ -1,5 +1,5 @@
 //! The particle file of a scene: one sphere a row, `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz]`,
-//! optionally with a `blocked` column (docs/scene-format.md).
+//! optionally with a `blocked` and a `material` column (docs/scene-format.md).
 
 use std::path::Path;
 
@@ -20,13 +20,18 @@ pub struct SphereRow {
     pub ang_vel: Vec3,
     /// Blocked degrees of freedom (YADE `state.blockedDOFs`; none by default).
     pub blocked: BlockedDofs,
+    /// The id of its material among the scene's `[[materials]]` (YADE `b.material.id`);
+    /// `None` without a `material` column.
+    pub material: Option<i64>,
 }
 
-/// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz][,blocked]`; ids must be 0, 1, 2, … in order;
-/// `blocked` holds YADE's spelling of blocked degrees of freedom (`xyzXYZ`, `xz`, empty).
+/// Read `id,x,y,z,radius[,vx,vy,vz,wx,wy,wz][,blocked][,material]`; ids must be 0, 1, 2, … in
+/// order; `blocked` holds YADE's spelling of blocked degrees of freedom (`xyzXYZ`, `xz`,
+/// empty); `material` an integer, the id of one of the scene's `[[materials]]` (checked
+/// against them by the scene).
 pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
-    let (table, texts) = super::table::read_table_with_text(path, &["blocked"])?;
-    let blocked = &texts[0];
+    let (table, texts) = super::table::read_table_with_text(path, &["blocked", "material"])?;
+    let (blocked, material) = (&texts[0], &texts[1]);
     let p = path.display().to_string();
     let col = |name: &str| table.header.iter().position(|h| h == name);
     let bad = |message: String| Error::Config {
@@ -45,6 +50,7 @@ pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
     for h in &table.header {
         if ![
             "id", "x", "y", "z", "radius", "vx", "vy", "vz", "wx", "wy", "wz", "blocked",
+            "material",
         ]
         .contains(&h.as_str())
         {
@@ -84,12 +90,21 @@ pub fn read_particles(path: &Path) -> Result<Vec<SphereRow>, Error> {
                 .map_err(|e| bad(format!("line {line}: blocked = {s:?}: {e}")))?,
             None => BlockedDofs::FREE,
         };
+        let material = match material.get(k) {
+            Some(s) => Some(s.parse::<i64>().map_err(|_| {
+                bad(format!(
+                    "line {line}: material = {s:?} is not an integer (a [[materials]] id)"
+                ))
+            })?),
+            None => None,
+        };
         out.push(SphereRow {
             pos,
             radius,
             vel,
             ang_vel,
             blocked,
+            material,
         });
     }
     Ok(out)

@@ -9,6 +9,7 @@ use crate::config::coupled::CoupledKeys;
 use crate::engine::cell::PeriodicCell;
 use crate::engine::coupled::CoupledSettings;
 use crate::engine::integrator::{Integrator, Newton};
+use crate::engine::materials::BodyMaterials;
 use crate::engine::neighbors::{cell_list_candidates, open_cell_list_candidates};
 use crate::engine::particles::Particles;
 use crate::engine::simulation::{Setup, Simulation};
@@ -148,13 +149,26 @@ pub struct ProtocolSpec {
     pub average_strain: f64,
 }
 
+/// One of a scene's `[[materials]]`: a `FrictMat` and its YADE `Material.id`, which the
+/// particle file's `material` column names.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneMaterial {
+    /// YADE's `Material.id` (an integer >= 0, unique in the scene).
+    pub id: i64,
+    /// Its properties.
+    pub material: Material,
+}
+
 /// A whole scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
     /// The periodic cell.
     pub cell: CellSpec,
-    /// The one material of all spheres.
+    /// The one material of all spheres (`[material]`); with `[[materials]]`, the first of them.
     pub material: Material,
+    /// The `[[materials]]`, each sphere with the one its `material` column names; empty with
+    /// the one `[material]` (or none: YADE's `FrictMat` defaults), which every sphere then has.
+    pub materials: Vec<SceneMaterial>,
     /// Fluid parameters (Ip2).
     pub fluid: FluidParams,
     /// Law2 settings.
@@ -169,6 +183,42 @@ pub struct Scene {
     pub run: RunSpec,
     /// The compress-then-shear protocol, for derived suspension scenes (`docs/protocol.md`).
     pub protocol: Option<ProtocolSpec>,
+}
+
+/// The `[[materials]]` tables: each a `FrictMat` (the keys of `[material]`) with an `id`, an
+/// integer >= 0 that no other of them has; at least one.
+fn read_materials(tables: Vec<TableReader<'_>>) -> Result<Vec<SceneMaterial>, ConfigError> {
+    if tables.is_empty() {
+        return Err(ConfigError::new(
+            "materials",
+            "[]",
+            "needs at least one [[materials]] table",
+        ));
+    }
+    let mut out: Vec<SceneMaterial> = Vec::with_capacity(tables.len());
+    for (k, t) in tables.into_iter().enumerate() {
+        let mut t = t.allow_only(&["id", "young", "poisson", "density", "friction_angle"])?;
+        let id = t.i64_req("id")?;
+        if id < 0 {
+            return Err(ConfigError::new(
+                t.field("id"),
+                id.to_string(),
+                "must be >= 0 (YADE's Material.id)",
+            ));
+        }
+        if let Some(j) = out.iter().position(|m| m.id == id) {
+            return Err(ConfigError::new(
+                t.field("id"),
+                id.to_string(),
+                format!("repeats materials[{j}].id: each material needs its own id"),
+            ));
+        }
+        let material = read_material(&mut t)?;
+        t.finish()?;
+        debug_assert_eq!(out.len(), k);
+        out.push(SceneMaterial { id, material });
+    }
+    Ok(out)
 }
 
 fn m3(rows: [[f64; 3]; 3]) -> Mat3 {
@@ -193,11 +243,91 @@ fn positive_int(
 }
 
 impl Scene {
-    /// The spheres as the engine holds them (struct-of-arrays, masses from the density).
+    /// The index into [`Scene::materials`] of sphere `s`'s material (its `material` id; the
+    /// only one when there is one and the particle file has no `material` column); `None`
+    /// with the one `[material]`, and an error message when the sphere names none of them.
+    fn material_index(&self, s: &SphereRow) -> Result<Option<usize>, String> {
+        if self.materials.is_empty() {
+            return match s.material {
+                None => Ok(None),
+                Some(id) => Err(format!(
+                    "material = {id}: the particle file's material column names [[materials]] \
+                     ids, and this scene has none (one [material] for every sphere): drop the \
+                     column or give the materials as [[materials]] with an id"
+                )),
+            };
+        }
+        match s.material {
+            None if self.materials.len() == 1 => Ok(Some(0)),
+            None => Err(format!(
+                "has no column `material`, which {} [[materials]] (ids {}) need: each sphere's \
+                 material id",
+                self.materials.len(),
+                self.material_ids()
+            )),
+            Some(id) => self
+                .materials
+                .iter()
+                .position(|m| m.id == id)
+                .map(Some)
+                .ok_or_else(|| {
+                    format!(
+                        "material = {id} is not the id of any [[materials]] (ids {})",
+                        self.material_ids()
+                    )
+                }),
+        }
+    }
+
+    /// The ids of the `[[materials]]`, comma-separated.
+    fn material_ids(&self) -> String {
+        let ids: Vec<String> = self.materials.iter().map(|m| m.id.to_string()).collect();
+        ids.join(", ")
+    }
+
+    /// Sphere `s`'s material.
+    ///
+    /// # Panics
+    /// If it names no material of the scene (a scene read from a file has been checked:
+    /// [`Scene::validate_spheres`]).
+    pub fn material_of(&self, s: &SphereRow) -> &Material {
+        match self.material_index(s) {
+            Ok(None) => &self.material,
+            Ok(Some(k)) => &self.materials[k].material,
+            Err(e) => panic!("sphere with an unknown material: {e}"),
+        }
+    }
+
+    /// The spheres' materials for the engine: `None` when every sphere has the same one (by
+    /// value: the engine's one-material path, bit for bit what it always ran), else each
+    /// sphere's among all of the `[[materials]]`.
+    pub fn body_materials(&self) -> Option<BodyMaterials> {
+        let first = self.spheres.first().map(|s| self.material_of(s))?;
+        if self.spheres.iter().all(|s| self.material_of(s) == first) {
+            return None;
+        }
+        let of_body = self
+            .spheres
+            .iter()
+            .map(|s| match self.material_index(s) {
+                Ok(Some(k)) => k as u32,
+                _ => unreachable!("several materials are [[materials]]"),
+            })
+            .collect();
+        Some(BodyMaterials::new(
+            self.materials.iter().map(|m| m.material).collect(),
+            self.materials.iter().map(|m| m.id).collect(),
+            of_body,
+        ))
+    }
+
+    /// The spheres as the engine holds them (struct-of-arrays, masses and inertia from each
+    /// sphere's material's density, as `yade.utils.sphere` makes them).
     pub fn particles(&self) -> Particles {
         let mut particles = Particles::default();
         for (k, s) in self.spheres.iter().enumerate() {
-            particles.push(s.pos, s.radius, self.material.density, s.vel, s.ang_vel);
+            let density = self.material_of(s).density;
+            particles.push(s.pos, s.radius, density, s.vel, s.ang_vel);
             particles.set_blocked(k, s.blocked);
         }
         particles
@@ -211,7 +341,11 @@ impl Scene {
             particles: self.particles(),
             law: self.law,
             fluid: self.fluid,
-            material: self.material,
+            material: self
+                .spheres
+                .first()
+                .map_or(self.material, |s| *self.material_of(s)),
+            materials: self.body_materials(),
             detection_factor: self.detection_factor,
             flip: self.cell.flip,
             newton: Newton::new(self.cell.homo_deform).with_gravity(self.run.gravity),
@@ -222,7 +356,8 @@ impl Scene {
     }
 
     /// The time stepper's fallback dt before any loaded contact: safety · `PWaveTimeStep`
-    /// (`GlobalStiffnessTimeStepper::defaultDt`; safety 1 with a fixed dt).
+    /// (`GlobalStiffnessTimeStepper::defaultDt`; safety 1 with a fixed dt), each sphere with
+    /// its own material's Young's modulus.
     pub fn stepper_fallback_dt(&self) -> f64 {
         let safety = match self.run.time_step {
             TimeStep::Stiffness {
@@ -233,7 +368,12 @@ impl Scene {
             TimeStep::Fixed(_) => 1.0,
         };
         let p = self.particles();
-        safety * pwave_time_step(self.material.young, &p.radius, &p.mass)
+        let young: Vec<f64> = self
+            .spheres
+            .iter()
+            .map(|s| self.material_of(s).young)
+            .collect();
+        safety * pwave_time_step(&young, &p.radius, &p.mass)
     }
 
     /// Read and validate a scene file; the particle file is resolved relative to it.
@@ -269,6 +409,7 @@ impl Scene {
         let mut r = TableReader::new("", &root).allow_only(&[
             "cell",
             "material",
+            "materials",
             "law",
             "particles",
             "run",
@@ -301,14 +442,32 @@ impl Scene {
         };
         c.finish()?;
 
-        let material = match r.table_opt("material")? {
-            Some(t) => {
+        let single = r.table_opt("material")?;
+        let several = if r.has("materials") {
+            Some(r.table_array("materials")?)
+        } else {
+            None
+        };
+        let (material, materials) = match (single, several) {
+            (Some(_), Some(_)) => {
+                return Err(ConfigError::new(
+                    "materials",
+                    "given with [material]",
+                    "give one of them: [material] for one material of every sphere, \
+                     [[materials]] (each with an id) for several",
+                ))
+            }
+            (Some(t), None) => {
                 let mut t = t.allow_only(&["young", "poisson", "density", "friction_angle"])?;
                 let m = read_material(&mut t)?;
                 t.finish()?;
-                m
+                (m, Vec::new())
             }
-            None => Material::default(),
+            (None, None) => (Material::default(), Vec::new()),
+            (None, Some(tables)) => {
+                let materials = read_materials(tables)?;
+                (materials[0].material, materials)
+            }
         };
 
         let (fluid, law, detection_factor) = match r.table_opt("law")? {
@@ -511,6 +670,7 @@ impl Scene {
             Scene {
                 cell,
                 material,
+                materials,
                 fluid,
                 law,
                 detection_factor,
@@ -533,9 +693,9 @@ impl Scene {
         ))
     }
 
-    /// Checks that need the spheres: at least one, the cell larger than the interaction range,
-    /// (resolution 0) no overlapping surfaces at the start, and blocked degrees of freedom only
-    /// with the leapfrog or the coupled integrator.
+    /// Checks that need the spheres: at least one, each with a material of the scene, the
+    /// cell larger than the interaction range, (resolution 0) no overlapping surfaces at the
+    /// start, and blocked degrees of freedom only with the leapfrog or the coupled integrator.
     pub fn validate_spheres(&self) -> Result<(), ConfigError> {
         if self.spheres.is_empty() {
             return Err(ConfigError::new(
@@ -543,6 +703,20 @@ impl Scene {
                 self.particle_file.display().to_string(),
                 "has no spheres",
             ));
+        }
+        for (k, s) in self.spheres.iter().enumerate() {
+            if let Err(e) = self.material_index(s) {
+                let e = if s.material.is_some() {
+                    format!("line {}: {e}", k + 2)
+                } else {
+                    e
+                };
+                return Err(ConfigError::new(
+                    "particles.file",
+                    self.particle_file.display().to_string(),
+                    e,
+                ));
+            }
         }
         if self.run.integrator == Integrator::Implicit {
             if let Some(k) = self.spheres.iter().position(|s| !s.blocked.is_free()) {

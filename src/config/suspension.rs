@@ -481,6 +481,7 @@ impl Suspension {
                 density: self.density(),
                 friction_angle: self.spec.friction.atan(),
             },
+            materials: Vec::new(),
             fluid: FluidParams {
                 eta: 1.0,
                 eps: self.spec.eps,

@@ -19,8 +19,9 @@ use crate::error::Error;
 /// outputs last; 4: it keeps only kn, ks and ln a of the pair parameters; 5: the normal force
 /// among the observer-only outputs; 6: those outputs in an array of their own beside the
 /// records; 7: the coupled integrator's settings and counters; 8: the bodies' blocked degrees
-/// of freedom and the integrator's gravity; 9: whether the scene is periodic).
-const CHECKPOINT_FORMAT: u32 = 9;
+/// of freedom and the integrator's gravity; 9: whether the scene is periodic; 10: the per-body
+/// materials).
+const CHECKPOINT_FORMAT: u32 = 10;
 
 /// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {

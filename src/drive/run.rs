@@ -332,8 +332,11 @@ fn stability_hint(sim: &Simulation) -> String {
     let eta = sim.fluid.eta.max(f64::MIN_POSITIVE);
     let inertia = p.inertia.get(b).copied().unwrap_or(0.0);
     let t_rot = crate::law::formulas::rotational_time(inertia, r, eta, sim.fluid.eps);
-    // kn of two equal spheres of radius r: E r.
-    let t_contact = (p.mass.get(b).copied().unwrap_or(0.0) / (sim.material.young * r)).sqrt();
+    // kn of two equal spheres of radius r: E r (E of that sphere's own material).
+    let young = sim
+        .body_materials()
+        .map_or(sim.material.young, |m| m.of(b).young);
+    let t_contact = (p.mass.get(b).copied().unwrap_or(0.0) / (young * r)).sqrt();
     // dt = 0.15 t_rot, as a suspension derives it, is within the limit (not 0.150… above it).
     let above_limit = sim.dt / t_rot > STABLE_DT_OVER_T_ROT * (1.0 + 1e-9);
     match sim.integrator {

@@ -13,6 +13,7 @@
 use super::cell::PeriodicCell;
 use super::geometry::{self, BodyMotion};
 use super::interactions::{Interaction, PairForces};
+use super::materials::BodyMaterials;
 use super::particles::Particles;
 use crate::law::batch::{
     get, logarithms, normal_theta_step, put, tangential_and_torques, Lanes, BATCH,
@@ -30,6 +31,9 @@ pub struct BatchContext<'a> {
     pub law: &'a LubricationLaw,
     /// The parameters every pair shares.
     pub shared: &'a SharedParams,
+    /// Per-body materials: each pair's friction coefficient from its bodies' (`None`: one
+    /// material, `shared`'s).
+    pub materials: Option<&'a BodyMaterials>,
     /// The bodies.
     pub particles: &'a Particles,
     /// The cell.
@@ -189,7 +193,7 @@ fn step_body<const T: bool, const R: bool, const W: bool, const F: bool, const L
 /// batch cannot take (ended, new, or never integrated) is marked off the common path.
 #[inline(always)]
 fn gather(l: &mut Lanes, inter: &[Interaction], cx: &BatchContext<'_>) {
-    let (p, cell, shared) = (cx.particles, cx.cell, cx.shared);
+    let (p, cell, shared, materials) = (cx.particles, cx.cell, cx.shared, cx.materials);
     for (k, it) in inter.iter().enumerate() {
         let on_path = !it.ended && it.normal.is_some() && it.state.u != -1.;
         l.on_path[k] = on_path;
@@ -226,7 +230,10 @@ fn gather(l: &mut Lanes, inter: &[Interaction], cx: &BatchContext<'_>) {
         l.nun[k] = PI * shared.eta * a * a;
         l.eta[k] = shared.eta;
         l.eps[k] = shared.eps;
-        l.mum[k] = shared.mum;
+        l.mum[k] = match materials {
+            None => shared.mum,
+            Some(m) => m.friction(it.i, it.j),
+        };
         l.ln_a[k] = q.ln_a;
     }
     for k in inter.len()..BATCH {

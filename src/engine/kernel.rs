@@ -28,7 +28,10 @@
 //! friction angle once, when a [`crate::engine::simulation::Simulation`] is built from a scene or a snapshot,
 //! and returns the kernel with exactly the terms the scene uses ([`Terms::of_scene`]). The
 //! parallel pair loop then calls that one function for every interaction. Anything outside the
-//! cases the kernels cover (η not a number) selects the full kernel.
+//! cases the kernels cover (η not a number) selects the full kernel. A scene of several
+//! materials ([`crate::engine::materials`]) has friction compiled in when any pair of its
+//! materials has μ ≠ +0 ([`Kernel::select_materials`]); its pairs of μ = 0 then go through the
+//! cap as the full kernel takes them (μ · |F_n,contact| with μ = 0).
 //!
 //! **The full kernel** ([`Kernel::full`]) is [`geometry::sc_geom`] followed by
 //! [`LubricationLaw::apply`], every term switched at run time: the port of YADE that the YADE
@@ -123,6 +126,18 @@ impl Kernel {
     /// where none applies ([`Terms::of_scene`]).
     pub fn select(law: &LubricationLaw, fluid: &FluidParams, material: &Material) -> Self {
         match Terms::of_scene(law, fluid, material) {
+            Some(t) => Self::specialised(t),
+            None => Self::full(),
+        }
+    }
+
+    /// The kernel for a scene of several materials ([`Terms::of_materials`]).
+    pub fn select_materials(
+        law: &LubricationLaw,
+        fluid: &FluidParams,
+        materials: &[Material],
+    ) -> Self {
+        match Terms::of_materials(law, fluid, materials) {
             Some(t) => Self::specialised(t),
             None => Self::full(),
         }

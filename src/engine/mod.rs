@@ -8,6 +8,7 @@ pub mod geometry;
 pub mod integrator;
 pub mod interactions;
 pub mod kernel;
+pub mod materials;
 pub mod neighbors;
 pub mod par;
 pub mod particles;

@@ -46,14 +46,16 @@ impl fmt::Display for Constraint {
 /// YADE's default `Scene.dt`, the step 0 of a run whose dt is left to the time stepper.
 pub const YADE_DEFAULT_DT: f64 = 1e-8;
 
-/// `Shop::PWaveTimeStep`: min over spheres of r / √(E/ρ), ρ recomputed from the mass.
-pub fn pwave_time_step(young: f64, radius: &[f64], mass: &[f64]) -> f64 {
+/// `Shop::PWaveTimeStep`: min over spheres of r / √(E/ρ), each sphere with its own material's
+/// Young's modulus E (`young`, per sphere) and ρ recomputed from its mass.
+pub fn pwave_time_step(young: &[f64], radius: &[f64], mass: &[f64]) -> f64 {
     radius
         .iter()
         .zip(mass)
-        .map(|(r, m)| {
+        .zip(young)
+        .map(|((r, m), e)| {
             let density = m / ((4. / 3.) * std::f64::consts::PI * r.powf(3.));
-            r / (young / density).sqrt()
+            r / (e / density).sqrt()
         })
         .fold(f64::INFINITY, f64::min)
 }

@@ -49,6 +49,18 @@ impl Terms {
         fluid: &FluidParams,
         material: &Material,
     ) -> Option<Self> {
+        Self::of_materials(law, fluid, std::slice::from_ref(material))
+    }
+
+    /// The terms a scene of several materials uses (per-body materials,
+    /// [`crate::engine::materials`]): as [`Terms::of_scene`], with friction on when the
+    /// friction coefficient of any pair of the materials (a material with itself included) is
+    /// not exactly +0. With one material, [`Terms::of_scene`]'s.
+    pub fn of_materials(
+        law: &LubricationLaw,
+        fluid: &FluidParams,
+        materials: &[Material],
+    ) -> Option<Self> {
         let with_fluid = if fluid.eta > 0. {
             true
         } else if fluid.eta <= 0. {
@@ -56,13 +68,18 @@ impl Terms {
         } else {
             return None;
         };
-        let mu = material.friction_angle.min(material.friction_angle).tan();
+        let friction = materials.iter().any(|a| {
+            materials.iter().any(|b| {
+                let mu = a.friction_angle.min(b.friction_angle).tan();
+                mu.to_bits() != 0f64.to_bits()
+            })
+        });
         Some(
             Terms {
                 tangential: law.tangential,
                 roll: law.roll,
                 twist: law.twist,
-                friction: mu.to_bits() != 0f64.to_bits(),
+                friction,
                 fluid: with_fluid,
             }
             .normalised(),

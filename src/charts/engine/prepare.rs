@@ -153,6 +153,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
             density: s.density(),
             friction_angle: s.spec.friction.atan(),
         },
+        materials: Vec::new(),
         fluid: FluidParams {
             eta: 1.0,
             eps: s.spec.eps,

@@ -36,7 +36,7 @@ impl Simulation {
             self.pending.built_with = Some(self.neighbors.builds);
         }
         let (p, cell, factor) = (&self.particles, &self.cell, self.detection_factor);
-        let (material, fluid) = (&self.material, &self.fluid);
+        let (material, materials, fluid) = (&self.material, self.materials.as_ref(), &self.fluid);
         let pending = &self.pending.pairs;
         // Which pending pairs are within the detection distance (in key order), then their
         // interactions, written in parallel straight into one vector of the right length.
@@ -57,7 +57,10 @@ impl Simulation {
             .map(|&k| {
                 let c = &pending[k as usize];
                 let (ri, rj) = (p.radius[c.i as usize], p.radius[c.j as usize]);
-                let params = StoredParams::of(material, ri, rj, fluid);
+                let params = match materials {
+                    None => StoredParams::of(material, ri, rj, fluid),
+                    Some(m) => m.stored(c.i, c.j, ri, rj, fluid),
+                };
                 Interaction::new(c.i, c.j, c.cell_dist, params)
             })
             .collect();

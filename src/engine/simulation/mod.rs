@@ -30,6 +30,7 @@ use crate::engine::coupled::{CoupledSettings, CoupledStats};
 use crate::engine::integrator::{Integrator, Newton};
 use crate::engine::interactions::Interaction;
 use crate::engine::kernel::Kernel;
+use crate::engine::materials::BodyMaterials;
 use crate::engine::neighbors::NeighborList;
 use crate::engine::particles::Particles;
 use crate::engine::self_coupling::{PairCoupling, SelfBlock};
@@ -77,8 +78,12 @@ pub struct Setup {
     pub law: LubricationLaw,
     /// Fluid parameters (Ip2).
     pub fluid: FluidParams,
-    /// Material of every sphere.
+    /// Material of every sphere; with per-body materials, the first of them (whose fluid-free
+    /// parts nothing reads then).
     pub material: Material,
+    /// Per-body materials, when the bodies do not all share `material`
+    /// ([`crate::engine::materials`]); `None`: one material.
+    pub materials: Option<BodyMaterials>,
     /// Detection factor (`interactionDetectionFactor`).
     pub detection_factor: f64,
     /// Whether the cell flips automatically.
@@ -105,6 +110,7 @@ pub struct Snapshot {
     law: LubricationLaw,
     fluid: FluidParams,
     material: Material,
+    materials: Option<BodyMaterials>,
     detection_factor: f64,
     flip: bool,
     skin: f64,
@@ -129,6 +135,15 @@ fn skin(r_min: f64) -> f64 {
 }
 
 impl Snapshot {
+    /// The same state with other per-body materials (`None`: every body has the snapshot's
+    /// one material). The interactions keep the parameters they were made with; those made
+    /// afterwards take the new materials. For checks of the several-material path against the
+    /// one-material one (`tests/materials.rs`).
+    pub fn with_materials(mut self, materials: Option<BodyMaterials>) -> Self {
+        self.materials = materials;
+        self
+    }
+
     /// The same state continued by another integrator, from time step `dt` (the coupled
     /// integrator with `coupled`); the neighbour list is rebuilt.
     pub fn with_integrator(
@@ -172,8 +187,11 @@ pub struct Simulation {
     pub kernel: Kernel,
     /// Fluid parameters (Ip2).
     pub fluid: FluidParams,
-    /// Material of every sphere.
+    /// Material of every sphere; with per-body materials (`materials`), the first of them.
     pub material: Material,
+    /// Per-body materials, when the bodies do not all share `material`; fixed when the
+    /// simulation is built (the kernel is selected from them).
+    materials: Option<BodyMaterials>,
     /// Detection factor.
     pub detection_factor: f64,
     /// Whether the cell flips automatically.
@@ -222,6 +240,7 @@ impl Simulation {
             law,
             fluid,
             material,
+            materials,
             detection_factor,
             flip,
             newton,
@@ -252,6 +271,7 @@ impl Simulation {
             law,
             fluid,
             material,
+            materials,
             detection_factor,
             flip,
             skin,
@@ -295,6 +315,7 @@ impl Simulation {
             law: self.law,
             fluid: self.fluid,
             material: self.material,
+            materials: self.materials.clone(),
             detection_factor: self.detection_factor,
             flip: self.flip,
             skin: self.neighbors.skin,
@@ -322,9 +343,13 @@ impl Simulation {
             pending: Pending::default(),
             neighbors: NeighborList::new(s.detection_factor, s.skin),
             law: s.law,
-            kernel: Kernel::select(&s.law, &s.fluid, &s.material),
+            kernel: match &s.materials {
+                None => Kernel::select(&s.law, &s.fluid, &s.material),
+                Some(m) => Kernel::select_materials(&s.law, &s.fluid, m.materials()),
+            },
             fluid: s.fluid,
             material: s.material,
+            materials: s.materials,
             detection_factor: s.detection_factor,
             flip: s.flip,
             newton: s.newton,
@@ -380,6 +405,11 @@ impl Simulation {
     /// Fold the fresh interactions into the sorted storage and drop the dead slots.
     pub fn compact(&mut self) {
         self.store.compact();
+    }
+
+    /// The per-body materials, `None` when every body has [`Simulation::material`].
+    pub fn body_materials(&self) -> Option<&BodyMaterials> {
+        self.materials.as_ref()
     }
 
     /// Whether the scene is periodic (YADE `O.periodic`).

@@ -9,6 +9,7 @@ use crate::engine::geometry::BodyMotion;
 use crate::engine::integrator::Integrator;
 use crate::engine::interactions::{Interaction, PairForces};
 use crate::engine::kernel::{Kernel, PairInput};
+use crate::engine::materials::BodyMaterials;
 use crate::engine::particles::Particles;
 use crate::error::{Error, LawError};
 use crate::law::batch::{Lanes, BATCH};
@@ -69,6 +70,9 @@ struct PairContext<'a> {
     cell: &'a PeriodicCell,
     law: &'a LubricationLaw,
     shared: &'a SharedParams,
+    /// Per-body materials: each pair's friction coefficient from its bodies' (`None`: one
+    /// material, every pair with `shared`'s).
+    materials: Option<&'a BodyMaterials>,
     kernel: &'a Kernel,
     dt: f64,
     observe: bool,
@@ -137,6 +141,7 @@ impl Simulation {
             cell: &self.cell,
             law: &self.law,
             shared: &shared,
+            materials: self.materials.as_ref(),
             kernel: &self.kernel,
             dt: self.dt,
             observe: self.observe_parts || self.integrator != Integrator::Leapfrog,
@@ -325,6 +330,7 @@ fn pair_forces_batched(
     let bcx = BatchContext {
         law: cx.law,
         shared: cx.shared,
+        materials: cx.materials,
         particles: cx.particles,
         cell: cx.cell,
         dt: cx.dt,
@@ -400,7 +406,10 @@ fn pair_step(
         cell_dist: it.cell_dist,
         dt: cx.dt,
     };
-    let params = PairParams::of_pair(&it.params, input.radius1, input.radius2, cx.shared);
+    let mut params = PairParams::of_pair(&it.params, input.radius1, input.radius2, cx.shared);
+    if let Some(m) = cx.materials {
+        params.mum = m.friction(it.i, it.j);
+    }
     // The law works on its whole state: the record's history joined with the outputs.
     let mut state = LubricationState::join(&it.state, obs);
     let outcome = cx
