@@ -164,7 +164,9 @@ from scene_keys import (  # noqa: E402
     CELL_KEYS,
     DOF_LETTERS,
     LAW_KEYS,
+    MATERIAL_COLUMN,
     MATERIAL_KEYS,
+    MATERIALS_KEYS,
     PARTICLE_KEYS,
     PERIODIC_CELL_KEYS,
     RUN_KEYS,
@@ -223,15 +225,36 @@ def read_scene(path):
             if k in cell_t:
                 die(f"'cell.{k}' = {cell_t[k]!r} is a property of the periodic cell: an aperiodic scene (cell.periodic = false) has none; remove it")
         s["cell"] = {"periodic": False}
-    s["material"] = {
-        "young": number(mat_t, "young", "material", 1e9),
-        "poisson": number(mat_t, "poisson", "material", 0.25),
-        "density": number(mat_t, "density", "material", 1000.0),
-        "friction_angle": number(mat_t, "friction_angle", "material", 0.5),
-    }
-    for k in ["young", "density"]:
-        if not s["material"][k] > 0:
-            die(f"'material.{k}' must be > 0, got {s['material'][k]!r}")
+    def frict_mat(t, where):
+        m = {
+            "young": number(t, "young", where, 1e9),
+            "poisson": number(t, "poisson", where, 0.25),
+            "density": number(t, "density", where, 1000.0),
+            "friction_angle": number(t, "friction_angle", where, 0.5),
+        }
+        for k in ["young", "density"]:
+            if not m[k] > 0:
+                die(f"'{where}.{k}' must be > 0, got {m[k]!r}")
+        return m
+
+    # [material] (one FrictMat for every sphere, YADE id 0) or [[materials]] (several, each with
+    # its Material.id, which the particle file's material column names).
+    if "materials" in raw:
+        if "material" in raw:
+            die("'materials' given with [material]: give one of them")
+        mats_t = raw["materials"]
+        if not isinstance(mats_t, list) or not mats_t or not all(isinstance(t, dict) for t in mats_t):
+            die("'materials' must be a non-empty array of tables [[materials]]")
+        s["materials"] = []
+        for k, t in enumerate(mats_t):
+            where = f"materials[{k}]"
+            check_keys(t, MATERIALS_KEYS, where)
+            mid = integer(t, "id", where, required=True, minimum=0)
+            if any(m["id"] == mid for m in s["materials"]):
+                die(f"'{where}.id' = {mid} repeats an earlier id")
+            s["materials"].append(dict(frict_mat(t, where), id=mid))
+    else:
+        s["material"] = frict_mat(mat_t, "material")
     s["law"] = {
         "detection_factor": number(law_t, "detection_factor", "law", 1.0),
         "eta": number(law_t, "eta", "law", 1.0),
@@ -325,13 +348,14 @@ def read_particles(path):
     if not rows:
         die(f"{path}: empty particle file")
     header = [c.strip() for c in rows[0]]
-    has_blocked = bool(header) and header[-1] == BLOCKED_COLUMN
-    numeric = header[:-1] if has_blocked else header
-    if numeric not in (BASE_COLUMNS, BASE_COLUMNS + VEL_COLUMNS):
+    texts = [c for c in header if c in (BLOCKED_COLUMN, MATERIAL_COLUMN)]
+    numeric = [c for c in header if c not in texts]
+    if numeric not in (BASE_COLUMNS, BASE_COLUMNS + VEL_COLUMNS) or header[: len(numeric)] != numeric or len(set(texts)) != len(texts):
         die(
             f"{path}: header must be '{','.join(BASE_COLUMNS)}' optionally followed by '{','.join(VEL_COLUMNS)}'"
-            f" and then by '{BLOCKED_COLUMN}', got '{','.join(header)}'"
+            f" and then by '{BLOCKED_COLUMN}' and/or '{MATERIAL_COLUMN}', got '{','.join(header)}'"
         )
+    has_blocked = BLOCKED_COLUMN in texts
     out = []
     for n, row in enumerate(rows[1:]):
         line = n + 2
@@ -353,7 +377,13 @@ def read_particles(path):
             p["vel"] = vals[4:7]
             p["ang_vel"] = vals[7:10]
         if has_blocked:
-            p["blocked"] = blocked_dofs(row[-1].strip(), f"{path}:{line}")
+            p["blocked"] = blocked_dofs(row[header.index(BLOCKED_COLUMN)].strip(), f"{path}:{line}")
+        if MATERIAL_COLUMN in texts:
+            text = row[header.index(MATERIAL_COLUMN)].strip()
+            try:
+                p["material"] = int(text)
+            except ValueError:
+                die(f"{path}:{line}: material = {text!r} is not an integer (a [[materials]] id)")
         out.append(p)
     if not out:
         die(f"{path}: no particles")
@@ -375,7 +405,7 @@ particle_path = os.path.join(os.path.dirname(scene_path), S["particles"]["file"]
 particles = read_particles(particle_path)
 os.makedirs(out_dir, exist_ok=True)
 
-C, M, L, R = S["cell"], S["material"], S["law"], S["run"]
+C, L, R = S["cell"], S["law"], S["run"]
 
 
 def mat3(rows):
@@ -383,10 +413,38 @@ def mat3(rows):
 
 
 O.reset()
-mat = FrictMat(young=M["young"], poisson=M["poisson"], density=M["density"], frictionAngle=M["friction_angle"])
-O.materials.append(mat)
+
+
+def frict_mat(m):
+    return FrictMat(young=m["young"], poisson=m["poisson"], density=m["density"], frictionAngle=m["friction_angle"])
+
+
+if "materials" not in S:
+    mat = frict_mat(S["material"])
+    O.materials.append(mat)
+    if any("material" in p for p in particles):
+        die(f"{particle_path}: the material column names [[materials]] ids, and this scene has one [material]")
+    body_mat = [mat] * len(particles)
+else:
+    # O.materials in the scene's order (O.materials.append numbers them 0, 1, ...: Material.id is
+    # read-only, so a scene's ids other than those only name the materials here).
+    by_id = {}
+    for m in S["materials"]:
+        fm = frict_mat(m)
+        O.materials.append(fm)
+        by_id[m["id"]] = fm
+    body_mat = []
+    for k, p in enumerate(particles):
+        if "material" not in p:
+            if len(by_id) != 1:
+                die(f"{particle_path}: has no column 'material', which {len(by_id)} [[materials]] need")
+            body_mat.append(next(iter(by_id.values())))
+        elif p["material"] not in by_id:
+            die(f"{particle_path}:{k + 2}: material = {p['material']} is not the id of any [[materials]] ({sorted(by_id)})")
+        else:
+            body_mat.append(by_id[p["material"]])
 for k, p in enumerate(particles):
-    b = sphere(tuple(p["pos"]), p["radius"], material=mat)
+    b = sphere(tuple(p["pos"]), p["radius"], material=body_mat[k])
     bid = O.bodies.append(b)
     assert bid == k
     if "vel" in p:

@@ -5,17 +5,21 @@
 # -> scene), so the two directions cannot drift apart. Plain Python: importable without YADE.
 # docs/scene-format.md is the spec.
 
-TOP_KEYS = ["cell", "material", "law", "particles", "run"]
+TOP_KEYS = ["cell", "material", "materials", "law", "particles", "run"]
 CELL_KEYS = ["periodic", "h", "vel_grad", "homo_deform", "flip"]
 # The keys only a periodic cell takes (`periodic = false` refuses them).
 PERIODIC_CELL_KEYS = ["h", "vel_grad", "homo_deform", "flip"]
 MATERIAL_KEYS = ["young", "poisson", "density", "friction_angle"]
+# One [[materials]] table: a FrictMat with its Material.id, which the particle file's
+# MATERIAL_COLUMN names.
+MATERIALS_KEYS = ["id"] + MATERIAL_KEYS
 PARTICLE_KEYS = ["file"]
 RUN_KEYS = ["dt", "steps", "record_every", "trajectory_every", "timestepper", "integrator", "interactions_until", "gravity"]
 TIMESTEPPER_KEYS = ["safety", "visc_el", "every", "default_dt", "max_dt", "first_dt"]
 BASE_COLUMNS = ["id", "x", "y", "z", "radius"]
 VEL_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]
 BLOCKED_COLUMN = "blocked"
+MATERIAL_COLUMN = "material"
 DOF_LETTERS = "xyzXYZ"
 
 # [material] key -> FrictMat attribute.
