@@ -247,6 +247,7 @@ def _read_materials(O, ex):
         ex.refuse("no body has a material")
         return None
     params = {}
+    refused = len(ex.refused)
     for key, (m, ids) in used.items():
         if not isinstance(m, W.FrictMat):
             ex.refuse(f"material {_cls(m)} (id {m.id}) of {_ids(ids)}: Ip2_FrictMat_FrictMat_LubricationPhys needs a FrictMat")
@@ -257,17 +258,29 @@ def _read_materials(O, ex):
                 " poisson and frictionAngle; density makes the masses); its other attributes are unused by this law"
             )
         params[key] = tuple(float(getattr(m, a)) for _, a in K.MATERIAL_ATTRS)
-    distinct = sorted(set(params.values()))
-    if len(distinct) > 1:
-        desc = "; ".join(
-            f"id {used[k][0].id}: " + ", ".join(f"{a}={v!r}" for (_, a), v in zip(K.MATERIAL_ATTRS, p)) for k, p in params.items()
-        )
-        ex.refuse(
-            f"{len(distinct)} materials with different parameters ({desc}): rheodem's [material] is one FrictMat for every"
-            " sphere (per-body materials are not supported yet)"
-        )
+    if len(ex.refused) > refused:
         return None
-    return dict(zip([k for k, _ in K.MATERIAL_ATTRS], distinct[0])) if distinct else None
+    distinct = sorted(set(params.values()))
+    names = [k for k, _ in K.MATERIAL_ATTRS]
+    if len(distinct) == 1:
+        # One FrictMat for every sphere (however many Material objects carry it): [material].
+        return {"single": dict(zip(names, distinct[0]))}
+    # Several: [[materials]], each with its Material.id (a material not in O.materials, id -1,
+    # gets the next free id), and the particle file's material column.
+    shared = sorted(k for k in params if used[k][0].id >= 0)
+    free = max(shared, default=-1) + 1
+    ids = {}
+    for key in shared + [k for k in params if used[k][0].id < 0]:
+        if key in shared:
+            ids[key] = key
+        else:
+            ids[key] = free
+            ex.note(f"a material of {_ids(used[key][1])} is not in O.materials (id -1): exported as [[materials]] id {free}")
+            free += 1
+    materials = sorted((ids[k], dict(zip(names, params[k]))) for k in params)
+    of_body = {bid: ids[k] for k, (_, bids) in used.items() for bid in bids}
+    ex.note(f"{len(materials)} materials with different parameters: [[materials]] ids {[i for i, _ in materials]} and a material column")
+    return {"several": materials, "of_body": of_body}
 
 
 def _read_bodies(O, ex, material, prev_vel_grad):
@@ -289,10 +302,14 @@ def _read_bodies(O, ex, material, prev_vel_grad):
         st = b.state
         r = float(b.shape.radius)
         if material is not None:
-            # utils.sphere's mass and inertia, the rule rheodem applies to [material] density.
+            # utils.sphere's mass and inertia, the rule rheodem applies to each sphere's material's density.
+            if "single" in material:
+                density = material["single"]["density"]
+            else:
+                density = dict(material["several"])[material["of_body"][b.id]]["density"]
             v = (4.0 / 3.0) * math.pi * r**3
-            mass = v * material["density"]
-            inertia = (2.0 / 5.0) * v * r**2 * material["density"]
+            mass = v * density
+            inertia = (2.0 / 5.0) * v * r**2 * density
             if st.mass != mass or any(st.inertia[k] != inertia for k in range(3)):
                 bad_mass.append(b.id)
         pos = [float(st.pos[k]) for k in range(3)]
@@ -314,7 +331,7 @@ def _read_bodies(O, ex, material, prev_vel_grad):
     if bad_mass:
         ex.refuse(
             f"state.mass or state.inertia of {_ids(bad_mass)} differ from utils.sphere's for the material's density:"
-            " rheodem derives both from [material] density"
+            " rheodem derives both from each sphere's material's density"
         )
     if holes:
         ex.refuse(f"body ids are not 0, 1, 2, … (erased bodies before {_ids(holes)}): rheodem's ids are the rows of its particle file")
@@ -428,10 +445,16 @@ def export(O, source, out_dir, at_iter=None, steps=None, trajectory_every=None, 
         kv("flip", bool(c.flipFlippable), False)
     else:
         lines.append("periodic = false  # O.periodic = False")
-    lines += ["", "[material]"]
     mdefault = W.FrictMat()
-    for key, attr in K.MATERIAL_ATTRS:
-        kv(key, float(material[key]), float(getattr(mdefault, attr)))
+    if "single" in material:
+        lines += ["", "[material]"]
+        for key, attr in K.MATERIAL_ATTRS:
+            kv(key, float(material["single"][key]), float(getattr(mdefault, attr)))
+    else:
+        for mid, m in material["several"]:
+            lines += ["", "[[materials]]", f"id = {mid}"]
+            for key, attr in K.MATERIAL_ATTRS:
+                kv(key, float(m[key]), float(getattr(mdefault, attr)))
     lines += ["", "[law]"]
     objs = {"Ig2": ig2, "Ip2": ip2, "Law2": law}
     defaults = {"Ig2": W.Ig2_Sphere_Sphere_ScGeom(), "Ip2": W.Ip2_FrictMat_FrictMat_LubricationPhys(), "Law2": W.Law2_ScGeom_ImplicitLubricationPhys()}
@@ -475,9 +498,11 @@ def export(O, source, out_dir, at_iter=None, steps=None, trajectory_every=None, 
     with open(os.path.join(out_dir, "scene.toml"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
     with open(os.path.join(out_dir, "particles.csv"), "w") as fh:
-        fh.write(",".join(K.BASE_COLUMNS + K.VEL_COLUMNS + [K.BLOCKED_COLUMN]) + "\n")
+        several = "several" in material
+        fh.write(",".join(K.BASE_COLUMNS + K.VEL_COLUMNS + [K.BLOCKED_COLUMN] + ([K.MATERIAL_COLUMN] if several else [])) + "\n")
         for k, (bid, pos, r, vel, ang, blocked) in enumerate(rows):
-            fh.write(",".join([str(k)] + [_f(x) for x in pos] + [_f(r)] + [_f(x) for x in vel + ang] + [blocked]) + "\n")
+            mat = [str(material["of_body"][bid])] if several else []
+            fh.write(",".join([str(k)] + [_f(x) for x in pos] + [_f(r)] + [_f(x) for x in vel + ang] + [blocked] + mat) + "\n")
     with open(os.path.join(out_dir, "pyrunners.txt"), "w") as fh:
         fh.write("".join(p + "\n" for p in ex.pyrunners))
     with open(os.path.join(out_dir, "notes.txt"), "w") as fh:
