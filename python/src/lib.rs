@@ -523,6 +523,19 @@ impl PySimulation {
         scalars(py, self.sim.particles.mass.clone())
     }
 
+    /// Each body's material id, `(N,)` int64 (`b.material.id`): the particle file's `material`
+    /// column where the bodies have several materials (`[[materials]]`), 0 for every body of a
+    /// one-material scene (the id of the one material `yade_scripts/run.py` appends).
+    #[getter]
+    fn material_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let n = self.sim.particles.len();
+        let ids: Vec<i64> = match self.sim.body_materials() {
+            Some(m) => (0..n).map(|b| m.id_of(b)).collect(),
+            None => vec![0; n],
+        };
+        PyArray1::from_vec(py, ids)
+    }
+
     /// The cell vectors as columns, `(3, 3)` (`O.cell.hSize`) \[m\].
     #[getter]
     fn get_h<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

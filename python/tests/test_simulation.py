@@ -367,3 +367,36 @@ def test_stress_for_each_body(tmp_path):
         loaded.stress_for_each_body()
     loaded.step()
     assert loaded.stress_for_each_body()[0].shape == (len(sim), 3, 3)
+
+
+def test_several_materials(rheodem_bin, tmp_path):
+    """A scene with [[materials]] loads with each body's material id and density, and steps to
+    the bits of `rheodem run`, also across a save and load half way (`O.save`/`O.load`)."""
+    scene = SMALL / "r64_phi062_materials3_shear_compress" / "scene.toml"
+    rheodem_run(rheodem_bin, scene, tmp_path / "cli")
+    frames = {}
+    for line in (tmp_path / "cli" / "trajectory.csv").read_text().splitlines()[1:]:
+        f = line.split(",")
+        frames.setdefault(int(f[0]), []).append([float(x) for x in f[2:5]])
+    sim = rheodem.Simulation(str(scene))
+    ids = sim.material_ids
+    assert ids.dtype == np.int64 and ids.tolist() == [k % 3 for k in range(64)]
+    density = np.array([5.0, 8.0, 6.5])[ids]
+    r = sim.radii
+    np.testing.assert_allclose(sim.masses, (4.0 / 3.0) * math.pi * r**3 * density, rtol=1e-15)
+    # A one-material scene: every body has id 0.
+    assert not rheodem.Simulation(str(CHAIN)).material_ids.any()
+    sim.run(400)
+    sim.save(str(tmp_path / "ck"))
+    again = rheodem.Simulation.load(str(tmp_path / "ck"))
+    assert again.material_ids.tolist() == ids.tolist()
+    seen = []
+
+    def frame():
+        if again.iter in frames:
+            assert np.array_equal(bits(again.positions), bits(np.array(frames[again.iter]))), again.iter
+            seen.append(again.iter)
+
+    again.add_callback(frame, iter_period=25)
+    again.run(600)
+    assert seen == [k for k in sorted(frames) if k >= 400]
