@@ -72,8 +72,8 @@ for ref in reference/pair/*.yade.csv; do
 done
 [ $drift = 0 ] && echo "live YADE reproduces every committed pair reference bit for bit"
 
-echo "== live YADE: the two smallest many-body scenes and an aperiodic one"
-small=(pair_boundary_shear chain3_shear open2_sediment_smooth)
+echo "== live YADE: the two smallest many-body scenes, an aperiodic one and one with three materials"
+small=(pair_boundary_shear chain3_shear open2_sediment_smooth r64_phi062_materials3_shear_compress)
 ci/regen_small.sh "$live/small" "${small[@]/#/reference/small/}"
 for s in "${small[@]}"; do
   RHEODEM_SMALL_REFERENCE_DIR="$live/small" cargo test --release --locked --test small_references -- "small::$s"
