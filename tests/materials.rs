@@ -149,10 +149,11 @@ fn mixed_pairs_follow_ip2_with_every_integrator() {
                 most = (most.0.max(c.0), most.1.max(c.1), most.2.max(c.2));
             }
         }
-        // The run reaches frictional contacts; with the explicit velocity updates some of them
-        // slide (measured at the sampled steps: none does with the coupled integrator, whose
-        // backward-Euler steps damp the tangential motion).
-        eprintln!("{integrator:?}: most (contacts, sliding, frictional) at a sampled step: {most:?}");
+        // The run reaches frictional contacts; with the leapfrog and the implicit integrator
+        // some of them slide at the sampled steps (with the coupled integrator none did there).
+        eprintln!(
+            "{integrator:?}: most (contacts, sliding, frictional) at a sampled step: {most:?}"
+        );
         assert!(most.2 >= 5, "{integrator:?}: contacts {most:?}");
         if integrator != Integrator::Coupled {
             assert!(most.1 >= 1, "{integrator:?}: contacts {most:?}");
