@@ -164,7 +164,8 @@ pub struct SceneMaterial {
 pub struct Scene {
     /// The periodic cell.
     pub cell: CellSpec,
-    /// The one material of all spheres (`[material]`); with `[[materials]]`, the first of them.
+    /// The one material of all spheres (`[material]`); with `[[materials]]`, the first of them
+    /// (the engine takes each sphere's own: [`Scene::material_of`]).
     pub material: Material,
     /// The `[[materials]]`, each sphere with the one its `material` column names; empty with
     /// the one `[material]` (or none: YADE's `FrictMat` defaults), which every sphere then has.

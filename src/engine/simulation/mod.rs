@@ -78,8 +78,9 @@ pub struct Setup {
     pub law: LubricationLaw,
     /// Fluid parameters (Ip2).
     pub fluid: FluidParams,
-    /// Material of every sphere; with per-body materials, the first of them (whose fluid-free
-    /// parts nothing reads then).
+    /// Material of every sphere; with per-body materials (`materials`), the first body's (as a
+    /// scene builds it), and the pairs then take nothing from it: their kn, ks and μ come from
+    /// `materials`.
     pub material: Material,
     /// Per-body materials, when the bodies do not all share `material`
     /// ([`crate::engine::materials`]); `None`: one material.
@@ -187,7 +188,7 @@ pub struct Simulation {
     pub kernel: Kernel,
     /// Fluid parameters (Ip2).
     pub fluid: FluidParams,
-    /// Material of every sphere; with per-body materials (`materials`), the first of them.
+    /// Material of every sphere; with per-body materials (`materials`), the first body's.
     pub material: Material,
     /// Per-body materials, when the bodies do not all share `material`; fixed when the
     /// simulation is built (the kernel is selected from them).
