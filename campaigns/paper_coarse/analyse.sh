@@ -100,7 +100,7 @@ else
     --predict "$out/sgr_prediction.csv" --json || true
 fi
 phi_c=0.6404
-[ -f "$out/scaling.json" ] && phi_c=$(python3 -c "import json; print(json.load(open('$out/scaling.json'))['phi_c'])")
+[ -f "$out/scaling.json" ] && phi_c=$(python3 -c "import json; print(f\"{json.load(open('$out/scaling.json'))['phi_c']:.4f}\")")
 draw fig1_viscosity "$bin" plot viscosity "$fc" -o "$out/fig1_viscosity" --format png --phi-c "$phi_c" || true
 draw fig2_friction "$bin" plot friction "$fc" -o "$out/fig2_friction" --format png --phi-c "$phi_c" || true
 if [ -f "$out/scaling.json" ]; then

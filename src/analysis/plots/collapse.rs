@@ -53,7 +53,7 @@ where
         .margin(15)
         .x_label_area_size(60)
         .y_label_area_size(95)
-        .build_cartesian_2d(xr.clone(), yr.clone().log_scale())?;
+        .build_cartesian_2d(xr.clone(), log_axis(yr.clone()))?;
     chart
         .configure_mesh()
         .label_style((FONT, 18))
@@ -113,7 +113,7 @@ where
         .margin(4)
         .x_label_area_size(40)
         .y_label_area_size(56)
-        .build_cartesian_2d(gr.log_scale(), vr.log_scale())?;
+        .build_cartesian_2d(log_axis(gr), log_axis(vr))?;
     ic.configure_mesh()
         .label_style((FONT, 13))
         .x_label_formatter(&|v| gt.label(*v))
@@ -231,7 +231,7 @@ where
         .margin(15)
         .x_label_area_size(60)
         .y_label_area_size(85)
-        .build_cartesian_2d(xr.clone().log_scale(), yr)?;
+        .build_cartesian_2d(log_axis(xr.clone()), yr)?;
     chart
         .configure_mesh()
         .label_style((FONT, 18))
@@ -264,7 +264,7 @@ where
         .margin(15)
         .x_label_area_size(60)
         .y_label_area_size(85)
-        .build_cartesian_2d(xr.log_scale(), yr2)?;
+        .build_cartesian_2d(log_axis(xr), yr2)?;
     chart
         .configure_mesh()
         .light_line_style(WHITE)

@@ -96,7 +96,7 @@ where
                 .margin(15)
                 .x_label_area_size(60)
                 .y_label_area_size(85)
-                .build_cartesian_2d(jr.clone().log_scale(), yr.clone())?;
+                .build_cartesian_2d(log_axis(jr.clone()), yr.clone())?;
             chart
                 .configure_mesh()
                 .label_style((FONT, 18))
@@ -119,7 +119,7 @@ where
                 .margin(15)
                 .x_label_area_size(60)
                 .y_label_area_size(85)
-                .build_cartesian_2d(jr.clone().log_scale(), yr.clone().log_scale())?;
+                .build_cartesian_2d(log_axis(jr.clone()), log_axis(yr.clone()))?;
             chart
                 .configure_mesh()
                 .label_style((FONT, 18))
@@ -211,7 +211,7 @@ where
             .margin(15)
             .x_label_area_size(60)
             .y_label_area_size(90)
-            .build_cartesian_2d(xr.clone(), yr.clone().log_scale())?;
+            .build_cartesian_2d(xr.clone(), log_axis(yr.clone()))?;
         chart
             .configure_mesh()
             .label_style((FONT, 18))
