@@ -74,6 +74,26 @@ fn guarded_yade(cwd: &Path, env: &[(&str, String)], args: &[&str]) -> (i32, Stri
     (status.code().unwrap_or(-1), read(&out), read(&err))
 }
 
+/// The export in `export/` run by YADE (`yade_scripts/run.py`, into `work/yade`) and by
+/// rheodem (`scene`, read from it, into `work/rheodem`): the two output folders.
+fn run_in_both(work: &Path, export: &Path, scene: &Scene, name: &str) -> (PathBuf, PathBuf) {
+    let yade_out = work.join("yade");
+    let run = root().join("yade_scripts/run.py");
+    let (code, out, err) = guarded_yade(
+        work,
+        &[],
+        &[
+            path(&run),
+            path(&export.join("scene.toml")),
+            path(&yade_out),
+        ],
+    );
+    assert_eq!(code, 0, "{name}: YADE's run failed\n{out}\n{err}");
+    let ours = work.join("rheodem");
+    rheodem::drive::run::run_scene(scene, &ours).expect("rheodem runs the export");
+    (yade_out, ours)
+}
+
 fn path(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
@@ -112,21 +132,8 @@ fn example(name: &str) {
             "{name}: the live export's {f} differs from the committed one"
         );
     }
-    let yade_out = work.path().join("yade");
-    let run = root().join("yade_scripts/run.py");
-    let (code, out, err) = guarded_yade(
-        work.path(),
-        &[],
-        &[
-            path(&run),
-            path(&export.join("scene.toml")),
-            path(&yade_out),
-        ],
-    );
-    assert_eq!(code, 0, "{name}: YADE's run failed\n{out}\n{err}");
     let scene = Scene::from_file(&export.join("scene.toml")).expect("rheodem reads the export");
-    let ours = work.path().join("rheodem");
-    rheodem::drive::run::run_scene(&scene, &ours).expect("rheodem runs the export");
+    let (yade_out, ours) = run_in_both(work.path(), &export, &scene, name);
     let strict = yade_examples::strict_until(name).expect("a strict window");
     match yade_examples::check(&dir, &yade_out, &ours, strict) {
         Ok(note) => eprintln!("{name}: {note}"),
@@ -380,20 +387,7 @@ fn several_materials_export_and_run() {
     assert_eq!(materials.of(1).young, 2.5);
     let notes = std::fs::read_to_string(export.join("notes.txt")).unwrap();
     assert!(notes.contains("not in O.materials (id -1): exported as [[materials]] id 2"));
-    let yade_out = work.path().join("yade");
-    let run = root().join("yade_scripts/run.py");
-    let (code, out, err) = guarded_yade(
-        work.path(),
-        &[],
-        &[
-            path(&run),
-            path(&export.join("scene.toml")),
-            path(&yade_out),
-        ],
-    );
-    assert_eq!(code, 0, "YADE's run failed\n{out}\n{err}");
-    let ours = work.path().join("rheodem");
-    rheodem::drive::run::run_scene(&scene, &ours).expect("rheodem runs the export");
+    let (yade_out, ours) = run_in_both(work.path(), &export, &scene, "three_materials");
     for f in ["timeseries.csv", "trajectory.csv"] {
         let y = read_table(&yade_out.join(f)).unwrap();
         let o = read_table(&ours.join(f)).unwrap();
