@@ -36,7 +36,7 @@ while [ "$(date +%s)" -lt "$deadline" ]; do
   log=$("$bin" sweep "$sweep" --out "$out" --limit "$parallel" 2>&1) || true
   echo "$log" | grep -E "point\(s\) run|FAILED|failed point" || true
   if [ $commit = 1 ]; then
-    git add "$out"/*/summary.json "$out"/*/suspension.toml "$out"/flowcurves.csv 2>/dev/null || true
+    git add "$out"/*/summary.json "$out"/*/suspension.toml "$out"/flowcurves.csv "$out"/costs.csv 2>/dev/null || true
     if ! git diff --cached --quiet -- "$out"; then
       git commit -q -m "campaign $part: $(git diff --cached --name-only -- "$out" | grep -c summary.json) point(s) finished" -- "$out"
     fi
