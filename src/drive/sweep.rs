@@ -573,22 +573,22 @@ pub fn collect(dir: &Path) -> Result<usize, Error> {
             .join(",");
         text += "\n";
     }
-    let out = dir.join("flowcurves.csv");
-    std::fs::write(&out, text).map_err(|source| Error::Io {
-        path: out.display().to_string(),
-        source,
-    })?;
+    write_file(&dir.join("flowcurves.csv"), &text)?;
     let mut text = COST_COLUMNS.join(",") + "\n";
     for (_, _, r) in &costs {
         text += &r.join(",");
         text += "\n";
     }
-    let out = dir.join("costs.csv");
-    std::fs::write(&out, text).map_err(|source| Error::Io {
-        path: out.display().to_string(),
-        source,
-    })?;
+    write_file(&dir.join("costs.csv"), &text)?;
     Ok(rows.len())
+}
+
+/// Write `text` to `path`, an error naming the path if that fails.
+fn write_file(path: &Path, text: &str) -> Result<(), Error> {
+    std::fs::write(path, text).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })
 }
 
 /// A Slurm job-array script running one point per array task, in the layout of `run_sweep`.
