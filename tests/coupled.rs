@@ -43,6 +43,7 @@ fn scene(h: Mat3, spheres: Vec<Sphere>, vel_grad: Mat3, material: Material, dt: 
             interactions_until: 0,
             coupled: CoupledSettings::defaults(dt),
             gravity: Vec3::zeros(),
+            sum_order: rheodem::config::scene::SumOrder::Sorted,
         },
         protocol: None,
     }

@@ -64,6 +64,7 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
             interactions_until: 0,
             coupled: Default::default(),
             gravity: Vec3::zeros(),
+            sum_order: rheodem::config::scene::SumOrder::Sorted,
         },
         protocol: None,
     }

@@ -24,6 +24,9 @@ fn run(name: &str) {
         Ok(note) => eprintln!("{name}: {note}"),
         Err(e) => panic!("{name}: {e}"),
     }
+    let n = yade_examples::check_bit_for_bit(&dir.join("yade"), out.path())
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    eprintln!("{name}: {n} trajectory and timeseries values bit for bit");
 }
 
 #[test]

@@ -139,6 +139,9 @@ fn example(name: &str) {
         Ok(note) => eprintln!("{name}: {note}"),
         Err(e) => panic!("{name}: {e}"),
     }
+    let n = yade_examples::check_bit_for_bit(&yade_out, &ours)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    eprintln!("{name}: {n} trajectory and timeseries values bit for bit");
     for f in ["timeseries.csv", "trajectory.csv"] {
         let live = std::fs::read(yade_out.join(f)).expect("YADE wrote it");
         let committed = std::fs::read(dir.join("yade").join(f)).expect("committed");

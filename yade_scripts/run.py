@@ -324,6 +324,18 @@ def read_scene(path):
     if not ok:
         die(f"'run.gravity' must be an array of 3 finite numbers, got {g!r}")
     r["gravity"] = [float(x) for x in g]
+    # YADE always sums in its own container's order; rheodem's sum_order = "yade" emulates it
+    # with this verletDist (YADE's InsertionSortCollider default, -0.5, when absent).
+    order = run_t.get("sum_order", "sorted")
+    if order not in ("sorted", "yade"):
+        die(f"'run.sum_order' must be \"sorted\" or \"yade\", got {order!r}")
+    r["verlet_dist"] = -0.5
+    if "verlet_dist" in run_t:
+        if order != "yade":
+            die("'run.verlet_dist' is read only with run.sum_order = \"yade\"")
+        r["verlet_dist"] = number(run_t, "verlet_dist", "run")
+        if not (math.isfinite(r["verlet_dist"]) and r["verlet_dist"] != 0):
+            die(f"'run.verlet_dist' must be finite and non-zero, got {r['verlet_dist']!r}")
     s["run"] = r
     return raw, s
 
@@ -595,7 +607,7 @@ def record_interactions():
 
 engines = [
     ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=f)]),
+    InsertionSortCollider([Bo1_Sphere_Aabb(aabbEnlargeFactor=f)], verletDist=R["verlet_dist"]),
     InteractionLoop(
         [Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=f)],
         [Ip2_FrictMat_FrictMat_LubricationPhys(eta=L["eta"], eps=L["eps"], keps=L["keps"])],
@@ -622,6 +634,26 @@ if traj_file is not None:
     engines.append(PyRunner(command="record_trajectory()", iterPeriod=R["trajectory_every"], initRun=True))
 if inter_file is not None:
     engines.append(PyRunner(command="record_interactions()", iterPeriod=1, initRun=True))
+# The order of the interaction container, the order YADE sums each body's forces and the
+# stresses in: RHEODEM_YADE_ORDER_UNTIL=N writes container_order.csv (step, id1, id2 of each
+# real interaction in container order, at the end of every step below N), to hold rheodem's
+# emulation of it (sum_order = "yade", docs/scene-format.md) to YADE's.
+order_until = int(os.environ.get("RHEODEM_YADE_ORDER_UNTIL", "0"))
+order_file = open(os.path.join(out_dir, "container_order.csv"), "w") if order_until > 0 else None
+if order_file is not None:
+    order_file.write("step,id1,id2\n")
+
+
+def record_order():
+    if O.iter >= order_until:
+        return
+    k = str(O.iter)
+    order_file.write("".join(f"{k},{i.id1},{i.id2}\n" for i in O.interactions if i.isReal))
+    order_file.flush()
+
+
+if order_file is not None:
+    engines.append(PyRunner(command="record_order()", iterPeriod=1, initRun=True))
 O.engines = engines
 
 info = {

@@ -76,6 +76,7 @@ class Export:
         self.refused = []  # one line each: what cannot be ported
         self.notes = []  # read and not carried: harmless, or for the user to redo
         self.pyrunners = []
+        self.verlet_dist = None  # (value, YADE's default) of InsertionSortCollider.verletDist
 
     def refuse(self, msg):
         self.refused.append(msg)
@@ -161,15 +162,18 @@ def _read_collider(col, ex):
     if enlarge is None and not bo1:
         ex.refuse("InsertionSortCollider without a Bo1_Sphere_Aabb")
     default = W.InsertionSortCollider()
-    if col.verletDist != default.verletDist:
-        ex.note(
-            f"InsertionSortCollider.verletDist = {col.verletDist!r} (YADE's default {default.verletDist!r}) not carried:"
-            " it sets when the collider runs, not which interactions exist, but it changes the order of YADE's"
-            " interactions and so the order forces are summed in: round-off, which the dynamics can amplify"
-            " (measured on SimpleShear_lubrication.py: positions 1e-6 apart after 1000 steps)"
-        )
+    # rheodem's sum_order = "yade" sums in the order of YADE's interaction container by
+    # emulating this collider with its default settings but verletDist (carried).
+    for attr in ("targetInterv", "minSweepDistFactor", "updatingDispFactor", "overlapTolerance", "sortAxis", "sortThenCollide", "smartInsertErase"):
+        v, d = getattr(col, attr), getattr(default, attr)
+        if v != d:
+            ex.note(
+                f"InsertionSortCollider.{attr} = {v!r} (YADE's default {d!r}) not carried: rheodem emulates the collider"
+                " with the default, so its force sums may come in another order than YADE's (round-off only)"
+            )
     if col.allowBiggerThanPeriod:
         ex.note("InsertionSortCollider.allowBiggerThanPeriod = True not carried: rheodem checks the cell size itself")
+    ex.verlet_dist = (float(col.verletDist), float(default.verletDist))
     return enlarge
 
 
@@ -473,6 +477,16 @@ def export(O, source, out_dir, at_iter=None, steps=None, trajectory_every=None, 
         kv("trajectory_every", int(trajectory_every))
     g = [float(newton.gravity[k]) for k in range(3)]
     kv("gravity", g, [0.0, 0.0, 0.0])
+    # Sum forces, stiffnesses and stresses in the order of YADE's interaction container,
+    # which rheodem tracks by emulating the collider (with its verletDist): YADE bit for bit.
+    kv("sum_order", "yade")
+    if ex.verlet_dist is not None:
+        kv("verlet_dist", *ex.verlet_dist)
+    if O.numThreads > 1:
+        ex.note(
+            f"YADE ran on {O.numThreads} threads, whose force sums come in another order (per-thread containers);"
+            " rheodem's sum_order = \"yade\" follows YADE's one-thread order"
+        )
     if stepper is None:
         kv("dt", float(O.dt))
     else:

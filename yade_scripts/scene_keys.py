@@ -14,7 +14,18 @@ MATERIAL_KEYS = ["young", "poisson", "density", "friction_angle"]
 # MATERIAL_COLUMN names.
 MATERIALS_KEYS = ["id"] + MATERIAL_KEYS
 PARTICLE_KEYS = ["file"]
-RUN_KEYS = ["dt", "steps", "record_every", "trajectory_every", "timestepper", "integrator", "interactions_until", "gravity"]
+RUN_KEYS = [
+    "dt",
+    "steps",
+    "record_every",
+    "trajectory_every",
+    "timestepper",
+    "integrator",
+    "interactions_until",
+    "gravity",
+    "sum_order",
+    "verlet_dist",
+]
 TIMESTEPPER_KEYS = ["safety", "visc_el", "every", "default_dt", "max_dt", "first_dt"]
 BASE_COLUMNS = ["id", "x", "y", "z", "radius"]
 VEL_COLUMNS = ["vx", "vy", "vz", "wx", "wy", "wz"]

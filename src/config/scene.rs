@@ -128,6 +128,25 @@ pub struct RunSpec {
     pub coupled: CoupledSettings,
     /// Gravitational acceleration (YADE `NewtonIntegrator.gravity`; default 0) [m/s²].
     pub gravity: Vec3,
+    /// The order of the per-body and stress sums (`sum_order`, with `verlet_dist`).
+    pub sum_order: SumOrder,
+}
+
+/// In which order each body's forces, the time stepper's stiffnesses and the stresses are
+/// summed over the interactions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SumOrder {
+    /// By `(i, j)` (`sum_order = "sorted"`, the default): the fastest, and independent of any
+    /// history.
+    Sorted,
+    /// As YADE sums them, in the order of its interaction container (`sum_order = "yade"`),
+    /// tracked by emulating `InsertionSortCollider` with this `verletDist` (`verlet_dist`,
+    /// default −0.5: half the smallest radius): bit for bit YADE on dense scenes, at the cost
+    /// of a second broad phase ([`crate::engine::collider`]).
+    Yade {
+        /// YADE's `InsertionSortCollider.verletDist`.
+        verlet_dist: f64,
+    },
 }
 
 /// The resolved protocol (`[protocol]` of a derived scene).
@@ -336,7 +355,7 @@ impl Scene {
 
     /// The scene's simulation at step 0, with time step `dt`.
     pub fn simulation(&self, dt: f64) -> Simulation {
-        Simulation::new(Setup {
+        let mut sim = Simulation::new(Setup {
             cell: PeriodicCell::new(self.cell.h, self.cell.vel_grad),
             periodic: self.cell.periodic,
             particles: self.particles(),
@@ -353,7 +372,11 @@ impl Scene {
             integrator: self.run.integrator,
             coupled: self.run.coupled,
             dt,
-        })
+        });
+        if let SumOrder::Yade { verlet_dist } = self.run.sum_order {
+            sim.track_yade_order(verlet_dist);
+        }
+        sim
     }
 
     /// The time stepper's fallback dt before any loaded contact: safety · `PWaveTimeStep`
@@ -507,6 +530,8 @@ impl Scene {
             "integrator",
             "interactions_until",
             "gravity",
+            "sum_order",
+            "verlet_dist",
         ])?;
         let dt = t.f64_opt("dt")?;
         let stepper = t.table_opt("timestepper")?;
@@ -598,6 +623,42 @@ impl Scene {
             })?,
         };
         let gravity = t.vec3_opt("gravity")?.map_or_else(Vec3::zeros, Vec3::from);
+        let verlet_dist = t.f64_opt("verlet_dist")?;
+        let sum_order = match (t.str_opt("sum_order")?.as_deref(), verlet_dist) {
+            (None | Some("sorted"), Some(v)) => {
+                return Err(ConfigError::new(
+                    t.field("verlet_dist"),
+                    v.to_string(),
+                    "is read only with sum_order = \"yade\"",
+                ))
+            }
+            (None | Some("sorted"), None) => SumOrder::Sorted,
+            (Some("yade"), v) => {
+                let verlet_dist = v.unwrap_or(crate::engine::collider::DEFAULT_VERLET_DIST);
+                if !verlet_dist.is_finite() || verlet_dist == 0. {
+                    return Err(ConfigError::new(
+                        t.field("verlet_dist"),
+                        verlet_dist.to_string(),
+                        "must be finite and non-zero (negative: that many smallest radii)",
+                    ));
+                }
+                if integrator != Integrator::Leapfrog {
+                    return Err(ConfigError::new(
+                        t.field("sum_order"),
+                        "\"yade\"",
+                        "needs integrator = \"leapfrog\" (YADE's own)",
+                    ));
+                }
+                SumOrder::Yade { verlet_dist }
+            }
+            (Some(other), _) => {
+                return Err(ConfigError::new(
+                    t.field("sum_order"),
+                    format!("{other:?}"),
+                    "must be \"sorted\" or \"yade\"",
+                ))
+            }
+        };
         t.finish()?;
         let coupled_keys = match r.table_opt("coupled")? {
             Some(c) => CoupledKeys::read(c)?,
@@ -687,6 +748,7 @@ impl Scene {
                     interactions_until,
                     coupled,
                     gravity,
+                    sum_order,
                 },
                 protocol,
             },

@@ -501,6 +501,7 @@ impl Suspension {
                 interactions_until: 0,
                 coupled,
                 gravity: Vec3::zeros(),
+                sum_order: crate::config::scene::SumOrder::Sorted,
             },
             protocol: Some(self.protocol.clone()),
         };

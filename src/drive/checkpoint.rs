@@ -21,7 +21,7 @@ use crate::error::Error;
 /// records; 7: the coupled integrator's settings and counters; 8: the bodies' blocked degrees
 /// of freedom and the integrator's gravity; 9: whether the scene is periodic; 10: the per-body
 /// materials).
-const CHECKPOINT_FORMAT: u32 = 10;
+const CHECKPOINT_FORMAT: u32 = 11;
 
 /// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {

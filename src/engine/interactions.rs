@@ -179,6 +179,29 @@ impl Adjacency {
         Self { start, entries }
     }
 
+    /// Build for `n` bodies from interactions `(i, j, index, fresh)` given in the order each
+    /// body's row must visit them (YADE's container order,
+    /// [`crate::engine::collider::ContainerOrder`]).
+    pub fn build_in_order(n: usize, items: &[(u32, u32, usize, bool)]) -> Self {
+        let mut start = vec![0usize; n + 1];
+        for &(i, j, _, _) in items {
+            start[i as usize + 1] += 1;
+            start[j as usize + 1] += 1;
+        }
+        for b in 0..n {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut entries = vec![Entry(0, 0); start[n]];
+        for &(i, j, index, fresh) in items {
+            entries[fill[i as usize]] = Entry::new(index, fresh, true, j);
+            fill[i as usize] += 1;
+            entries[fill[j as usize]] = Entry::new(index, fresh, false, i);
+            fill[j as usize] += 1;
+        }
+        Self { start, entries }
+    }
+
     /// Body `b`'s row (empty for a body beyond the last one built).
     pub fn row(&self, b: usize) -> &[Entry] {
         if b + 1 < self.start.len() {

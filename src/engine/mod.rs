@@ -3,6 +3,7 @@
 
 pub mod batch;
 pub mod cell;
+pub mod collider;
 pub mod coupled;
 pub mod geometry;
 pub mod integrator;

@@ -111,10 +111,14 @@ impl Particles {
     }
 
     /// Add a sphere of `radius` and `density` at `pos`, with mass V·ρ and inertia 2/5·V·r²·ρ,
-    /// V = 4/3·π·r³ — in the order `yade.utils.sphere` computes them.
+    /// V = 4/3·π·r³ — in the order `yade.utils.sphere` computes them, and with its powers:
+    /// that is Python code, whose `radius**2` is the C library's `pow`, which is not always
+    /// the correctly rounded `radius * radius` (r = 0.10331337325349302: one ulp above it).
+    /// The compiler turns `powf(2.)` with a constant exponent into that product, so the
+    /// exponent is hidden from it ([`std::hint::black_box`]).
     pub fn push(&mut self, pos: Vec3, radius: f64, density: f64, vel: Vec3, ang_vel: Vec3) {
         let volume = (4. / 3.) * PI * radius.powf(3.);
-        let geom_inertia = (2. / 5.) * volume * radius.powf(2.);
+        let geom_inertia = (2. / 5.) * volume * radius.powf(std::hint::black_box(2.));
         self.radius.push(radius);
         self.mass.push(volume * density);
         self.inertia.push(geom_inertia * density);

@@ -199,6 +199,34 @@ pub fn check(
     Ok(notes.join("; "))
 }
 
+/// With `sum_order = "yade"` (every export writes it) rheodem sums in YADE's order, and then
+/// every trajectory value (positions, velocities, spins of every body at every frame) and every
+/// timeseries column but the stresses (whose formulas differ from YADE's in the order of their
+/// own terms) must be YADE's bit for bit. `Ok` with how many values were compared.
+pub fn check_bit_for_bit(yade: &Path, ours: &Path) -> Result<usize, String> {
+    let mut compared = 0;
+    for (file, skip) in [("trajectory.csv", &[][..]), ("timeseries.csv", &PARTS[..])] {
+        let (y, o) = (read(&yade.join(file))?, read(&ours.join(file))?);
+        for name in &y.header {
+            if skip.iter().any(|p| name.starts_with(&format!("{p}_"))) || name == "phi" {
+                continue;
+            }
+            let (a, b) = (col(&y, name, file)?, col(&o, name, file)?);
+            if a.len() != b.len() {
+                return Err(format!("{file}: column {name} has other rows"));
+            }
+            if let Some(k) = (0..a.len()).find(|&k| !same_bits(a[k], b[k])) {
+                return Err(format!(
+                    "{file}: {name} not bit for bit from row {k}: YADE {:e}, rheodem {:e}",
+                    a[k], b[k]
+                ));
+            }
+            compared += a.len();
+        }
+    }
+    Ok(compared)
+}
+
 /// Through which step each example must hold [`RTOL`] without the twin allowance (its README
 /// says why).
 pub fn strict_until(name: &str) -> Option<u64> {
@@ -209,6 +237,6 @@ pub fn strict_until(name: &str) -> Option<u64> {
     }
 }
 
-/// SimpleShear_lubrication (compression): rheodem within 1e-8 of YADE through this step
-/// (measured: stresses through step 380, positions at every frame through 333, the next at 444).
-const STRICT_SIMPLE_SHEAR: u64 = 379;
+/// SimpleShear_lubrication (compression): rheodem within 1e-8 of YADE through this step: the
+/// whole run, since with YADE's order of the sums the trajectory is YADE's bit for bit.
+const STRICT_SIMPLE_SHEAR: u64 = 999;

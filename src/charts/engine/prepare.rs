@@ -173,6 +173,7 @@ pub fn prepare_packed(spec: &PackedSpec) -> Result<Prepared, Error> {
             integrator: s.integrator,
             coupled: crate::engine::coupled::CoupledSettings::defaults(dt),
             gravity: crate::vec3::Vec3::zeros(),
+            sum_order: crate::config::scene::SumOrder::Sorted,
         },
         protocol: None,
     };

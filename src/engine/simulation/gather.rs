@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::engine::integrator::Integrator;
-use crate::engine::interactions::{Entry, Interaction, PairForces};
+use crate::engine::interactions::{Adjacency, Entry, Interaction, PairForces};
 use crate::engine::particles::Particles;
 use crate::engine::self_coupling::{PairCoupling, SelfBlock};
 use crate::law::{PairObservables, SharedParams};
@@ -39,6 +39,12 @@ impl Simulation {
         }
         let torques = self.kernel.terms().is_none_or(|t| t.any_torque());
         let update = self.newton.begin(&mut self.cell, dt, torques);
+        // With YADE's container order tracked, each body's row in that order instead.
+        let ordered = self.yade_order.as_deref().map(|order| {
+            let (items, _) = self.store.in_container_order(order);
+            Adjacency::build_in_order(self.particles.len(), &items)
+        });
+        let ordered = ordered.as_ref();
         let (adj, fresh_adj) = (&self.store.adjacency, &self.store.fresh_adjacency);
         let (forces, fresh_forces) = (&self.store.forces[..], &self.store.fresh_forces[..]);
         let sums = self.sums_made.then_some(&self.sums);
@@ -125,7 +131,12 @@ impl Simulation {
             for (o, (((x, v), w), (f, t))) in bodies.enumerate() {
                 let b = k * BODY_BLOCK + o;
                 let (mut fs, mut ts) = (Vec3::zeros(), Vec3::zeros());
-                let rows = (b as u32, adj.row(b), fresh_adj.row(b));
+                let rows = match ordered {
+                    None => (b as u32, adj.row(b), fresh_adj.row(b)),
+                    // One row in the given order, visited as the merge's fresh row (each entry
+                    // says which storage it indexes).
+                    Some(o) => (b as u32, &[][..], o.row(b)),
+                };
                 let self_block = match (self_blocks.as_deref_mut(), sums) {
                     (None, Some(sums)) => {
                         (fs, ts) = (sums.0[b], sums.1[b]);
@@ -195,7 +206,13 @@ pub(super) fn for_each_pair_of_body(
             visit(sorted[a], &forces[sorted[a].index()]);
             a += 1;
         }
-        visit(f, &fresh_forces[f.index()]);
+        // (A row in YADE's order comes as this row, its entries from both storages.)
+        let pf = if f.fresh() {
+            &fresh_forces[f.index()]
+        } else {
+            &forces[f.index()]
+        };
+        visit(f, pf);
     }
     for &e in &sorted[a..] {
         visit(e, &forces[e.index()]);

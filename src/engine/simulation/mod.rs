@@ -26,6 +26,7 @@ mod pair_loop;
 mod storage;
 
 use crate::engine::cell::{int_mat_vec, inverse_flip, PeriodicCell};
+use crate::engine::collider::ContainerOrder;
 use crate::engine::coupled::{CoupledSettings, CoupledStats};
 use crate::engine::integrator::{Integrator, Newton};
 use crate::engine::interactions::Interaction;
@@ -124,6 +125,8 @@ pub struct Snapshot {
     time: f64,
     events: LawEvents,
     counters: EngineCounters,
+    /// The emulated YADE container, when tracked ([`Simulation::track_yade_order`]).
+    yade_order: Option<Box<ContainerOrder>>,
 }
 
 /// The neighbour list's skin: a tenth of the smallest radius `r_min` (YADE's collider uses half
@@ -221,6 +224,9 @@ pub struct Simulation {
     pub events: LawEvents,
     /// Engine counters.
     pub counters: EngineCounters,
+    /// The emulated YADE container, when the sums follow its order
+    /// ([`Simulation::track_yade_order`]).
+    yade_order: Option<Box<ContainerOrder>>,
     /// Whether the next steps write every pair's observer-only outputs — its normal force and
     /// the parts of its force, its deflection and damping coefficients (read by the stress
     /// decomposition, the time stepper and the implicit integrator, always written for the
@@ -285,6 +291,7 @@ impl Simulation {
             time: 0.0,
             events: LawEvents::default(),
             counters: EngineCounters::default(),
+            yade_order: None,
         })
     }
 
@@ -295,9 +302,14 @@ impl Simulation {
         }
         let dt = self.dt;
         self.update_cell(dt);
+        self.run_yade_collider();
         self.detect_new_interactions();
         self.compute_pair_forces()?;
         self.gather_and_integrate(dt);
+        if let Some(order) = self.yade_order.as_deref_mut() {
+            let h = self.periodic.then_some(&self.cell.h);
+            order.after_motion(&self.particles.pos, h, dt);
+        }
         self.drop_ended();
         self.time += dt;
         self.iter += 1;
@@ -329,6 +341,7 @@ impl Simulation {
             time: self.time,
             events: self.events,
             counters: self.counters,
+            yade_order: self.yade_order.clone(),
         }
     }
 
@@ -364,6 +377,7 @@ impl Simulation {
             time: s.time,
             events: s.events,
             counters: s.counters,
+            yade_order: s.yade_order,
             observe_parts: true,
         };
         sim.compact();
@@ -394,8 +408,64 @@ impl Simulation {
     /// Every live interaction with its observer-only outputs of the last step that wrote
     /// them (every step with [`Simulation::observe_parts`] on), in the same order as
     /// [`Simulation::live_interactions`].
+    /// With [`Simulation::track_yade_order`], in YADE's container order instead.
     pub fn live_pairs(&self) -> impl Iterator<Item = (&Interaction, &PairObservables)> {
-        self.store.live_pairs()
+        let store = &self.store;
+        let ordered = self.yade_order.as_deref().map(|order| {
+            let (items, _) = store.in_container_order(order);
+            items
+                .into_iter()
+                .map(|(_, _, k, fresh)| {
+                    if fresh {
+                        (&store.fresh[k], &store.fresh_observed[k])
+                    } else {
+                        (&store.interactions[k], &store.observed[k])
+                    }
+                })
+                .collect::<Vec<_>>()
+        });
+        let sorted = ordered.is_none().then(|| store.live_pairs());
+        sorted
+            .into_iter()
+            .flatten()
+            .chain(ordered.into_iter().flatten())
+    }
+
+    /// From now on, sum each body's forces and torques, the time stepper's stiffnesses and the
+    /// stresses in the order of YADE's interaction container, which is tracked by emulating
+    /// YADE's collider ([`crate::engine::collider`]) with `verlet_dist` (YADE's
+    /// `InsertionSortCollider.verletDist`: negative, that many smallest radii). For parity with
+    /// YADE on scenes where a body has three interactions or more; leapfrog only. Call it
+    /// before the first step.
+    pub fn track_yade_order(&mut self, verlet_dist: f64) {
+        self.yade_order = Some(Box::new(ContainerOrder::new(
+            &self.particles.radius,
+            self.detection_factor,
+            verlet_dist,
+            self.periodic,
+        )));
+    }
+
+    /// The emulated YADE container ([`Simulation::track_yade_order`]), if tracked.
+    pub fn yade_order(&self) -> Option<&ContainerOrder> {
+        self.yade_order.as_deref()
+    }
+
+    /// Stage 2's first half with [`Simulation::track_yade_order`]: YADE's collider inserts and
+    /// erases the potential interactions of this step (the real set is what the last step
+    /// left).
+    fn run_yade_collider(&mut self) {
+        if let Some(order) = self.yade_order.as_deref_mut() {
+            let live = self.store.live_keys();
+            let h = self.periodic.then_some(&self.cell.h);
+            order.collide(
+                self.iter,
+                &self.particles.pos,
+                &self.particles.radius,
+                h,
+                |i, j| live.binary_search(&(i, j)).is_ok(),
+            );
+        }
     }
 
     /// Number of live interactions.
@@ -447,6 +517,9 @@ impl Simulation {
                     &self.particles.pos,
                     &self.particles.radius,
                 );
+                if let Some(order) = self.yade_order.as_deref_mut() {
+                    order.invalidate();
+                }
                 self.counters.flips += 1;
             }
         }

@@ -122,8 +122,9 @@ impl Simulation {
     /// [`PairForces`] and reading them back (at N = 32 000, 44 MB each way per step).
     pub(super) fn compute_pair_forces(&mut self) -> Result<(), Error> {
         let n = self.particles.len();
-        self.sums_made =
-            self.integrator == Integrator::Leapfrog && rayon::current_num_threads() == 1;
+        self.sums_made = self.integrator == Integrator::Leapfrog
+            && rayon::current_num_threads() == 1
+            && self.yade_order.is_none();
         if self.sums_made {
             self.sums.0.resize(n, Vec3::zeros());
             self.sums.1.resize(n, Vec3::zeros());

@@ -6,6 +6,7 @@
 //! and this step's per-pair forces; per body, adjacency rows into each, which the gather merges
 //! by key so that the order of the sums does not depend on where an interaction is stored.
 
+use crate::engine::collider::ContainerOrder;
 use crate::engine::interactions::{Adjacency, Interaction, PairForces};
 use crate::law::PairObservables;
 
@@ -72,6 +73,41 @@ impl Storage {
         let main = self.interactions.iter().zip(&self.observed);
         let fresh = self.fresh.iter().zip(&self.fresh_observed);
         main.chain(fresh).filter(|(it, _)| !it.ended)
+    }
+
+    /// The keys of the live interactions, sorted.
+    pub(super) fn live_keys(&self) -> Vec<(u32, u32)> {
+        let mut keys: Vec<(u32, u32)> = self.live_pairs().map(|(it, _)| it.key()).collect();
+        keys.sort_unstable();
+        keys
+    }
+
+    /// Every record `(i, j, index, fresh)`, ended ones too (they give zero forces), in the
+    /// order of YADE's container `order`; any record the container lacks (which the emulation
+    /// should never leave) after them in key order. Also how many those were.
+    pub(super) fn in_container_order(
+        &self,
+        order: &ContainerOrder,
+    ) -> (Vec<(u32, u32, usize, bool)>, usize) {
+        let main = self
+            .interactions
+            .iter()
+            .enumerate()
+            .map(|(k, it)| (it, k, false));
+        let fresh = self.fresh.iter().enumerate().map(|(k, it)| (it, k, true));
+        let mut items: Vec<(u32, (u32, u32, usize, bool))> = main
+            .chain(fresh)
+            .filter(|(it, _, _)| !it.ended)
+            .map(|(it, k, f)| {
+                (
+                    order.slot(it.i, it.j).unwrap_or(u32::MAX),
+                    (it.i, it.j, k, f),
+                )
+            })
+            .collect();
+        items.sort_unstable_by_key(|&(slot, (i, j, _, _))| (slot, i, j));
+        let missing = items.iter().filter(|(slot, _)| *slot == u32::MAX).count();
+        (items.into_iter().map(|(_, x)| x).collect(), missing)
     }
 
     /// Number of live interactions.
