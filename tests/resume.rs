@@ -336,3 +336,70 @@ fn aperiodic_scene_interrupted_then_resumed_equals_uninterrupted() {
         "no cell, no cell file"
     );
 }
+
+/// With `sum_order = "yade"` the emulated YADE collider and container are part of the state: an
+/// export of YADE's `SimpleShear_lubrication.py` (500 spheres under compression, the collider
+/// running every step) stopped by the flag and resumed writes the files of an uninterrupted run,
+/// byte for byte.
+#[test]
+fn yade_order_scene_interrupted_then_resumed_equals_uninterrupted() {
+    use rheodem::config::scene::{Scene, SumOrder};
+    use rheodem::drive::run::{run_scene_with, RunOptions};
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reference/yade_examples/SimpleShear_lubrication");
+    std::fs::copy(src.join("particles.csv"), dir.path().join("particles.csv")).unwrap();
+    let text: String = read(&src.join("scene.toml"))
+        .lines()
+        .map(|l| match l.split(" = ").next() {
+            Some("steps") => "steps = 400".to_string(),
+            Some("trajectory_every") => "trajectory_every = 50".to_string(),
+            _ => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.path().join("scene.toml"), text).unwrap();
+    let scene = Scene::from_file(&dir.path().join("scene.toml")).unwrap();
+    assert!(matches!(scene.run.sum_order, SumOrder::Yade { .. }));
+    let quiet = || RunOptions {
+        checkpoint_seconds: 0.0,
+        ..Default::default()
+    };
+    let whole = dir.path().join("whole");
+    run_scene_with(&scene, &whole, &quiet()).unwrap();
+    let parts = dir.path().join("parts");
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = flag.clone();
+    let t = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(100));
+        setter.store(true, Ordering::SeqCst);
+    });
+    let first = run_scene_with(
+        &scene,
+        &parts,
+        &RunOptions {
+            interrupt: Some(flag),
+            ..quiet()
+        },
+    )
+    .unwrap();
+    t.join().unwrap();
+    assert!(first.interrupted, "stopped by the flag");
+    let resumed = run_scene_with(
+        &scene,
+        &parts,
+        &RunOptions {
+            resume: true,
+            ..quiet()
+        },
+    )
+    .unwrap();
+    assert!(!resumed.interrupted && resumed.resumed_from > 0);
+    for f in ["timeseries.csv", "trajectory.csv"] {
+        assert_eq!(
+            read(&whole.join(f)),
+            read(&parts.join(f)),
+            "{f} of the resumed run"
+        );
+    }
+}

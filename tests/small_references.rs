@@ -32,6 +32,12 @@
 //!    reaches these, so the two engines must do the same arithmetic (gravity, the convective
 //!    and homothetic terms, dt) in the same order.
 //!
+//! 6. **In YADE's order of the sums, bit for bit**: the scene run again with
+//!    `[run] sum_order = "yade"` (rheodem then sums each body's forces in the order of YADE's
+//!    interaction container, emulating YADE's collider with its default `verletDist`, the one
+//!    `yade_scripts/run.py` gives it): every trajectory value of every frame and every timeseries
+//!    column but the stresses and `phi` must be YADE's bits, over the whole run.
+//!
 //! `RHEODEM_SMALL_REFERENCE_DIR=DIR` reads the YADE outputs from `DIR/NAME/yade/` and the
 //! divergence files from `DIR/NAME/` instead (CI regenerates the smallest scenes live).
 
@@ -39,7 +45,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use libtest_mimic::{Arguments, Failed, Trial};
-use rheodem::config::scene::Scene;
+use rheodem::config::scene::{Scene, SumOrder};
 use rheodem::drive::compare::{compare_column, read_table, same_bits, Table, DEFAULT_FLOOR};
 
 #[path = "common/series.rs"]
@@ -485,7 +491,48 @@ fn run_scene(dir: &Path, name: &str) -> Result<(), Failed> {
     if let Some(note) = check_force_free(&scene, &ytraj, &otraj, &ydir.join("interactions.csv"))? {
         eprintln!("{name}: {note}");
     }
+    let note = check_yade_order(&scene, &yts, &ytraj)?;
+    eprintln!("{name}: {note}");
     Ok(())
+}
+
+/// Check 6: the scene run with `sum_order = "yade"`, its trajectory and its timeseries but the
+/// stresses and `phi` equal to YADE's bit for bit.
+fn check_yade_order(scene: &Scene, yts: &Table, ytraj: &Table) -> Result<String, String> {
+    let mut scene = scene.clone();
+    scene.run.sum_order = SumOrder::Yade {
+        verlet_dist: rheodem::engine::collider::DEFAULT_VERLET_DIST,
+    };
+    let out = tempfile::tempdir().map_err(|e| e.to_string())?;
+    rheodem::drive::run::run_scene(&scene, out.path())
+        .map_err(|e| format!("rheodem (sum_order = \"yade\") failed: {e}"))?;
+    let mut compared = 0;
+    for (file, yade, skip) in [
+        ("trajectory.csv", ytraj, &[][..]),
+        ("timeseries.csv", yts, &PARTS[..]),
+    ] {
+        let ours = read(&out.path().join(file))?;
+        if ours.rows.len() != yade.rows.len() {
+            return Err(format!("sum_order = \"yade\": {file} has other rows"));
+        }
+        for name in &yade.header {
+            if name == "phi" || skip.iter().any(|p| name.starts_with(&format!("{p}_"))) {
+                continue;
+            }
+            let (a, b) = (column(yade, name, file)?, column(&ours, name, file)?);
+            if let Some(k) = (0..a.len()).find(|&k| !same_bits(a[k], b[k])) {
+                return Err(format!(
+                    "sum_order = \"yade\": {file} column {name} not YADE's bits from row {k} \
+                     (YADE {:e}, rheodem {:e})",
+                    a[k], b[k]
+                ));
+            }
+            compared += a.len();
+        }
+    }
+    Ok(format!(
+        "sum_order = \"yade\": {compared} trajectory and timeseries values bit for bit"
+    ))
 }
 
 fn main() {

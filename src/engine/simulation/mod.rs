@@ -12,9 +12,9 @@
 //! | stage | file | what | YADE |
 //! |---|---|---|---|
 //! | 1. cell | here, [`Simulation::step`] | the cell moves, and flips when asked; a flip re-images the interactions | `Cell::integrateAndUpdate`, `flipCell` |
-//! | 2. neighbours | `detection.rs` | the Verlet list is rebuilt when needed; candidates not yet interacting (the pending list) that are within the detection distance become interactions | `InsertionSortCollider` + `Ig2` |
+//! | 2. neighbours | `detection.rs` | the Verlet list is rebuilt when needed; candidates not yet interacting (the pending list) that are within the detection distance become interactions; with [`Simulation::track_yade_order`], first YADE's collider is emulated for the order of its container ([`crate::engine::collider`]) | `InsertionSortCollider` + `Ig2` |
 //! | 3. pair forces | `pair_loop.rs` | geometry and law for every interaction, in parallel; each pair writes only its own record | `InteractionLoop` |
-//! | 4–5. gather and integration | `gather.rs` | each body sums its pairs' forces and torques in interaction order (the same bits for any number of threads), then the integrator moves it, in one pass | `NewtonIntegrator` |
+//! | 4–5. gather and integration | `gather.rs` | each body sums its pairs' forces and torques in interaction order, or in YADE's container order (the same bits for any number of threads), then the integrator moves it, in one pass | `NewtonIntegrator` |
 //! | — | `storage.rs` | the interactions and their per-pair records: the sorted storage, the fresh interactions, compaction, adjacency rows; interactions the law ended leave it after the step | `InteractionContainer` |
 //!
 //! Observables are sampled by the caller after the step, as YADE's recorder does.
