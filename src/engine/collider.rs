@@ -28,7 +28,7 @@
 //! (half the smallest radius), `targetInterv` = 100, `minSweepDistFactor` = 0.1,
 //! `overlapTolerance` = 1e-7, `sortAxis` = 0, one thread.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use crate::vec3::{norm, norm_squared, sum3, Mat3, Vec3};
 
@@ -194,7 +194,7 @@ pub struct ContainerOrder {
 
 /// The slot map as a list, for serde (keys that are tuples are not JSON map keys).
 mod slot_map {
-    use std::collections::HashMap;
+    use rustc_hash::FxHashMap as HashMap;
 
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -237,7 +237,7 @@ impl ContainerOrder {
             bodies: Vec::new(),
             axes: Default::default(),
             container: Vec::new(),
-            slots: HashMap::new(),
+            slots: HashMap::default(),
             max_velocity_sq: 0.,
             prev_cell_size: None,
             initialized: false,
@@ -272,6 +272,18 @@ impl ContainerOrder {
         self.container.push((i, j));
     }
 
+    /// Per slot of the container, whether its interaction is among `real` (the keys of the
+    /// interactions that have geometry).
+    pub fn real_flags(&self, real: impl Iterator<Item = (u32, u32)>) -> Vec<bool> {
+        let mut flags = vec![false; self.container.len()];
+        for (i, j) in real {
+            if let Some(s) = self.slot(i, j) {
+                flags[s as usize] = true;
+            }
+        }
+        flags
+    }
+
     /// `InteractionContainer::erase`: the last interaction moves into the freed slot.
     fn erase_at(&mut self, pos: usize) {
         let key = self.container[pos];
@@ -287,15 +299,17 @@ impl ContainerOrder {
 
     /// The collider's part of step `iter` (it runs after the cell update, before the
     /// interaction loop): whether it runs, then bounds, erasures and insertions.
-    /// `is_real(i, j)`: whether `(i, j)` has geometry now (was real after the last step).
+    /// `real`: per slot, whether its interaction has geometry now (was real after the last
+    /// step; [`ContainerOrder::real_flags`]).
     pub fn collide(
         &mut self,
         iter: u64,
         pos: &[Vec3],
         radius: &[f64],
         h: Option<&Mat3>,
-        is_real: impl Fn(u32, u32) -> bool,
+        mut real: Vec<bool>,
     ) {
+        assert_eq!(real.len(), self.container.len(), "a flag per slot");
         let n = pos.len();
         // isActivated: strides start after the first run; lists of bounds to (re)build (the
         // first run, or after a flip of the cell) make it run too.
@@ -407,8 +421,9 @@ impl ContainerOrder {
         let mut pos_k = 0;
         while pos_k < self.container.len() {
             let (i, j) = self.container[pos_k];
-            if !is_real(i, j) && !self.overlap(i, j, shape.as_ref()) {
+            if !real[pos_k] && !self.overlap(i, j, shape.as_ref()) {
                 self.erase_at(pos_k);
+                real.swap_remove(pos_k);
             } else {
                 pos_k += 1;
             }
@@ -665,19 +680,19 @@ mod tests {
         let r = [0.6; 4];
         let mut pos = vec![v(2., 0., 0.), v(0., 0., 0.), v(1., 0., 0.), v(10., 0., 0.)];
         let mut c = ContainerOrder::new(&r, 1.0, DEFAULT_VERLET_DIST, false);
-        c.collide(0, &pos, &r, None, |_, _| false);
+        c.collide(0, &pos, &r, None, c.real_flags([].into_iter()));
         // Bounds [x ± (0.6 + 0.3)]: 1-2 and 2-0 overlap, 1-0 do not (0.9 < 2 - 0.9 = 1.1).
         assert_eq!(c.container(), &[(1, 2), (0, 2)]);
         // Nothing moved beyond its bound: the next run is skipped.
         c.after_motion(&pos, None, 1.0);
-        c.collide(1, &pos, &r, None, |_, _| false);
+        c.collide(1, &pos, &r, None, c.real_flags([].into_iter()));
         assert_eq!(c.runs, 1);
         // Body 3 comes next to body 0 and body 1 leaves: the run erases 1-2 (potential), keeps
         // 0-2 (real), and inserts 0-3.
         pos[3] = v(3., 0., 0.);
         pos[1] = v(-5., 0., 0.);
         c.after_motion(&pos, None, 1.0);
-        c.collide(2, &pos, &r, None, |i, j| (i, j) == (0, 2));
+        c.collide(2, &pos, &r, None, c.real_flags([(0, 2)].into_iter()));
         assert_eq!(c.runs, 2);
         assert_eq!(c.container(), &[(0, 2), (0, 3)]);
     }
@@ -690,12 +705,13 @@ mod tests {
         let r = [0.5; 3];
         let mut pos = vec![v(0.2, 5., 5.), v(9.7, 5., 5.), v(5., 5., 5.)];
         let mut c = ContainerOrder::new(&r, 1.0, DEFAULT_VERLET_DIST, true);
-        c.collide(0, &pos, &r, Some(&h), |_, _| false);
+        c.collide(0, &pos, &r, Some(&h), c.real_flags([].into_iter()));
         assert_eq!(c.container(), &[(0, 1)]);
         // Body 2 moves to just across the boundary from body 1's other side.
         pos[2] = v(-1.0, 5.2, 5.);
         c.after_motion(&pos, Some(&h), 1.0);
-        c.collide(1, &pos, &r, Some(&h), |_, _| true);
+        let all = c.container().to_vec();
+        c.collide(1, &pos, &r, Some(&h), c.real_flags(all.into_iter()));
         assert_eq!(c.container(), &[(0, 1), (0, 2), (1, 2)]);
         // The lists stay sorted with their coordinates in [0, cell size].
         for axis in &c.axes {

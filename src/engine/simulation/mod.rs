@@ -456,14 +456,14 @@ impl Simulation {
     /// left).
     fn run_yade_collider(&mut self) {
         if let Some(order) = self.yade_order.as_deref_mut() {
-            let live = self.store.live_keys();
+            let real = order.real_flags(self.store.live_pairs().map(|(it, _)| it.key()));
             let h = self.periodic.then_some(&self.cell.h);
             order.collide(
                 self.iter,
                 &self.particles.pos,
                 &self.particles.radius,
                 h,
-                |i, j| live.binary_search(&(i, j)).is_ok(),
+                real,
             );
         }
     }

@@ -75,16 +75,10 @@ impl Storage {
         main.chain(fresh).filter(|(it, _)| !it.ended)
     }
 
-    /// The keys of the live interactions, sorted.
-    pub(super) fn live_keys(&self) -> Vec<(u32, u32)> {
-        let mut keys: Vec<(u32, u32)> = self.live_pairs().map(|(it, _)| it.key()).collect();
-        keys.sort_unstable();
-        keys
-    }
-
-    /// Every record `(i, j, index, fresh)`, ended ones too (they give zero forces), in the
-    /// order of YADE's container `order`; any record the container lacks (which the emulation
-    /// should never leave) after them in key order. Also how many those were.
+    /// Every live record `(i, j, index, fresh)` in the order of YADE's container `order`
+    /// (each put at its slot, then the slots walked: O(interactions + container)). Any live
+    /// record the container lacks (which the emulation should never leave) comes after them in
+    /// key order, and their number is returned too.
     pub(super) fn in_container_order(
         &self,
         order: &ContainerOrder,
@@ -95,19 +89,28 @@ impl Storage {
             .enumerate()
             .map(|(k, it)| (it, k, false));
         let fresh = self.fresh.iter().enumerate().map(|(k, it)| (it, k, true));
-        let mut items: Vec<(u32, (u32, u32, usize, bool))> = main
+        let mut at = vec![u32::MAX; order.container().len()];
+        let mut rest = Vec::new();
+        let live: Vec<(u32, u32, usize, bool)> = main
             .chain(fresh)
             .filter(|(it, _, _)| !it.ended)
-            .map(|(it, k, f)| {
-                (
-                    order.slot(it.i, it.j).unwrap_or(u32::MAX),
-                    (it.i, it.j, k, f),
-                )
-            })
+            .map(|(it, k, f)| (it.i, it.j, k, f))
             .collect();
-        items.sort_unstable_by_key(|&(slot, (i, j, _, _))| (slot, i, j));
-        let missing = items.iter().filter(|(slot, _)| *slot == u32::MAX).count();
-        (items.into_iter().map(|(_, x)| x).collect(), missing)
+        for (n, &(i, j, _, _)) in live.iter().enumerate() {
+            match order.slot(i, j) {
+                Some(s) => at[s as usize] = n as u32,
+                None => rest.push(live[n]),
+            }
+        }
+        let missing = rest.len();
+        rest.sort_unstable_by_key(|&(i, j, _, _)| (i, j));
+        let items = at
+            .iter()
+            .filter(|&&n| n != u32::MAX)
+            .map(|&n| live[n as usize])
+            .chain(rest)
+            .collect();
+        (items, missing)
     }
 
     /// Number of live interactions.
