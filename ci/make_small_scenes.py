@@ -283,6 +283,8 @@ def write_scene(out, sc, pos, radii, vel=None):
     text += f"steps = {steps}\ninteractions_until = {sc.get('interactions_until', INTERACTIONS_UNTIL)}\nrecord_every = 1\ntrajectory_every = {sc['trajectory_every']}\n"
     if sc.get("gravity"):
         text += f"gravity = [{', '.join(fmt(x) for x in sc['gravity'])}]\n"
+    if "sum_order" in sc:
+        text += f'sum_order = "{sc["sum_order"]}"\n'
     if "timestepper" in sc:
         text += "\n[run.timestepper]\n"
         for k, v in sc["timestepper"].items():
@@ -735,6 +737,29 @@ Sixty-four random polydisperse spheres at phi = 0.62, close to jamming, sheared
 run, phi to ~0.75): the soft (E = 1) surfaces deflect, the lubrication pressure grows by orders
 of magnitude and, late in the run, pairs reach asperity contact (u < eps*a); frictionless, so
 every contact slips. Detection factor 1.15 (cell L ~ 7.6 a), MaxDist 1.""",
+        )
+    )
+    out.append(
+        random_scene(
+            "r64_phi062_timestepper",
+            64,
+            0.62,
+            1.15,
+            1.0,
+            1e-3,
+            2.5e-3,
+            300,
+            30,
+            """\
+The spheres and deformation of r64_phi062_shear_compress, with YADE's GlobalStiffnessTimeStepper
+(viscEl = true, safety 0.5, update every step) instead of a fixed dt: the dense counterpart of
+r16_phi020_timestepper. Each body sums the stiffnesses and damping coefficients of ~9
+interactions, and YADE adds them in the order of its interaction container, so the scene runs
+with sum_order = "yade" (rheodem sums in that order, emulating YADE's collider): in (id1, id2)
+order the dt is 1 ulp off from step 3 and the runs part (reference/small/README.md, note 13).""",
+            seed_name="r64_phi062_shear_compress",
+            timestepper={"safety": 0.5, "visc_el": True, "every": 1},
+            sum_order="yade",
         )
     )
     out.append(

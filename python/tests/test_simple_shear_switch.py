@@ -14,20 +14,16 @@ and PyRunners) for 3000 steps: SimpleShear_lubrication/shear/, made by run_shear
 (reference/yade_examples/README.md has the commands). The run is chaotic: YADE's own copies
 whose initial positions were moved by 1e-13 a (a = 0.1, the radius; four seeds) switch at
 2430 or 2440 (YADE itself at 2430), and their stresses differ from YADE's by up to half
-the stresses themselves once the packing jams. The export also differs from the script in the
-order of its force sums (verletDist, notes.txt), a round-off difference of the same kind. So
-what is asserted is what YADE itself reproduces: rheodem must fall within YADE's own spread,
-SPREAD times the largest distance of a perturbed YADE copy from YADE:
-- the switch at an iteration one of the YADE runs switched at, the time and 1 - porosity() of
-  the switching call within SPREAD x the copies' spread of them;
+the stresses themselves once the packing jams. The export carries the script's collider
+verletDist and asks rheodem to sum each body's forces in the order of YADE's interaction
+container (sum_order = "yade", which rheodem tracks by emulating YADE's collider), so rheodem
+follows YADE bit for bit through the whole run, and that is asserted:
+- the switch at YADE's iteration, with YADE's time and 1 - porosity() exactly;
 - every 100 steps, each stress part of getTotalStresses() (NC, SC, NL, SL; the largest of its 9
-  components) within SPREAD x the copies' largest difference at that step (the stresses
-  fluctuate with the contacts, so the spread is that of the same step; measured: rheodem at
-  most 1.3 x it), and through step STRICT, before the round-off has grown, within 1e-8 of the
-  part's magnitude at that step;
-- the final positions: the largest distance within SPREAD x the copies' largest, the rms
-  distance within the copies' largest rms (no farther from YADE on average than YADE's own
-  copies are);
+  components) within 1e-8 of the part's magnitude at that step through step STRICT (the whole
+  run; the stresses are summed in another order of their own terms, so not bit for bit), and
+  within SPREAD x the perturbed copies' largest difference at that step;
+- the final positions equal to YADE's, and so within YADE's own spread;
 - 1 - porosity() after the switch constant (the shear keeps the volume) and equal to YADE's
   within the copies' spread.
 """
@@ -48,9 +44,11 @@ STEPS = 3000
 TWINS = ["twin0", "twin1", "twin2", "twin3"]
 # How many times YADE's own spread rheodem may be from YADE.
 SPREAD = 3.0
-# Through this step each stress part within 1e-8 of its magnitude. Measured: 1.5e-9 at most
-# through step 300 (the export's collider order against the script's); 5e-5 at step 400.
-STRICT = 300
+# Through this step each stress part within 1e-8 of its magnitude: the whole run. The export
+# carries the script's verletDist and sums in YADE's order (sum_order = "yade"), so rheodem's
+# trajectory is YADE's bit for bit (measured: stresses within 6e-15 of their magnitude, the
+# switch and the final positions exact); before it did, 1.5e-9 through step 300, 5e-5 at 400.
+STRICT = STEPS
 RTOL = 1e-8
 PARTS = ["nc", "sc", "nl", "sl"]
 
@@ -136,8 +134,12 @@ def test_simple_shear_compression_then_shear_by_callback():
     spread = max(abs(t["steps"][-1]["phi"] - yade["steps"][-1]["phi"]) for t in twins)
     assert abs(after[-1] - yade["steps"][-1]["phi"]) <= SPREAD * spread
 
-    # The final positions within SPREAD x the copies' largest distance from YADE's.
+    # In YADE's order of the sums the switch and the final positions are YADE's bit for bit.
+    assert (switch["iter"], switch["time"], switch["phi"]) == (ys["iter"], ys["time"], ys["phi"])
     ref = np.loadtxt(SHEAR / "yade_positions.csv", delimiter=",", skiprows=1)[:, 1:]
+    assert np.array_equal(sim.positions, ref), np.abs(sim.positions - ref).max()
+
+    # (And so within SPREAD x the copies' largest distance from YADE's, as asked before.)
     dist = np.linalg.norm(sim.positions - ref, axis=1)
     spread = max(t["dpos_final"]["max"] for t in twins)
     assert dist.max() <= SPREAD * spread, (dist.max(), spread)
