@@ -292,6 +292,29 @@ fn bad_scenes_fail_with_one_line() {
             "run.timestepper.first_dt = -0.001: must be > 0",
         ),
         (
+            scene(h, "dt = 0.01\nsteps = 10\nsum_order = \"random\""),
+            good_particles,
+            "run.sum_order = \"random\": must be \"sorted\" or \"yade\"",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10\nverlet_dist = -0.5"),
+            good_particles,
+            "run.verlet_dist = -0.5: is read only with sum_order = \"yade\"",
+        ),
+        (
+            scene(h, "dt = 0.01\nsteps = 10\nsum_order = \"yade\"\nverlet_dist = 0.0"),
+            good_particles,
+            "run.verlet_dist = 0: must be finite and non-zero",
+        ),
+        (
+            scene(
+                h,
+                "dt = 0.01\nsteps = 10\nsum_order = \"yade\"\nintegrator = \"implicit\"",
+            ),
+            good_particles,
+            "run.sum_order = \"yade\": needs integrator = \"leapfrog\" (YADE's own)",
+        ),
+        (
             scene(h, "dt = 0.01\nsteps = 10\nrecord = 3"),
             good_particles,
             "run.record = 3: is not a known key",

@@ -218,6 +218,38 @@ fn one_and_two_threads_give_identical_bits() {
     assert_eq!(s1, s2);
 }
 
+/// Summed in YADE's container order (`sum_order = "yade"`), the same bits on one thread as on
+/// two, and not those of the sorted order (the scene has bodies with several interactions, so
+/// the order shows).
+#[test]
+fn yade_order_is_the_same_on_one_and_two_threads() {
+    let mut sc = scene(600, 0.35, shear_and_compression(), 9);
+    sc.run.sum_order = rheodem::config::scene::SumOrder::Yade {
+        verlet_dist: rheodem::engine::collider::DEFAULT_VERLET_DIST,
+    };
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("pool")
+    };
+    let one = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
+    let two = pool(2).install(|| run(&sc, 200, NeighborMode::Verlet));
+    assert!(one.yade_order().expect("tracked").runs > 1);
+    assert_eq!(one.particles.pos, two.particles.pos);
+    assert_eq!(one.particles.vel, two.particles.vel);
+    assert_eq!(one.particles.ang_vel, two.particles.ang_vel);
+    let s1 = rheodem::engine::stress::stresses(&one.cell, &one.particles, one.live_pairs());
+    let s2 = rheodem::engine::stress::stresses(&two.cell, &two.particles, two.live_pairs());
+    assert_eq!(s1, s2);
+    sc.run.sum_order = rheodem::config::scene::SumOrder::Sorted;
+    let sorted = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
+    assert_ne!(
+        one.particles.pos, sorted.particles.pos,
+        "the order of the sums shows"
+    );
+}
+
 /// The implicit integrator keeps the engine's guarantees: the same bits for 1 and 2 threads and
 /// for a Verlet list as for a brute-force search every step (its per-body blocks are summed in
 /// the same fixed order as the forces), and it is a different integrator (not the leapfrog).
