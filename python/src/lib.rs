@@ -609,7 +609,9 @@ impl PySimulation {
     /// `contact`, `slip` (M,) bool.
     fn interactions<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.sim.compact();
-        let pairs: Vec<_> = self.sim.live_pairs().collect();
+        let mut pairs: Vec<_> = self.sim.live_pairs().collect();
+        // (With sum_order = "yade" they come in YADE's container order.)
+        pairs.sort_unstable_by_key(|(it, _)| it.key());
         let m = pairs.len();
         let d = PyDict::new(py);
         let ids = Array2::from_shape_fn((m, 2), |(k, c)| {
@@ -697,8 +699,9 @@ impl PySimulation {
 
     /// YADE's `Law2_ScGeom_ImplicitLubricationPhys.getTotalStresses()`: the tuple (normal
     /// contact, shear contact, normal lubrication, shear lubrication, potential) of `(3, 3)`
-    /// stresses \[Pa\], summed over the interactions in `(id1, id2)` order as `timeseries.csv`'s
-    /// `nc_*`, `sc_*`, `nl_*`, `sl_*` columns are. The last, the stress of
+    /// stresses \[Pa\], summed over the interactions in the order `timeseries.csv`'s `nc_*`,
+    /// `sc_*`, `nl_*`, `sl_*` columns are (by `(id1, id2)`, or in YADE's container order with
+    /// `[run] sum_order = "yade"`). The last, the stress of
     /// `normalPotentialForce`, is zero: this law has no potential force, and YADE returns zeros
     /// there too.
     fn total_stresses<'py>(&mut self, py: Python<'py>) -> Stresses<'py> {
@@ -719,7 +722,7 @@ impl PySimulation {
     /// body and −F ⊗ (c − x₂′)·3/(4πr₂³) to its second (x₂′ its image), with F the force part on
     /// the first body, x the positions now, and c the contact point of the step that made F
     /// (`ScGeom::contactPoint`, at the positions that step computed its forces at); summed in
-    /// `(id1, id2)` order. The volume-weighted sum over bodies divided by the cell's volume is
+    /// `(id1, id2)` order, or in YADE's container order with `[run] sum_order = "yade"`. The volume-weighted sum over bodies divided by the cell's volume is
     /// `total_stresses()` (to rounding).
     fn stress_for_each_body<'py>(&mut self, py: Python<'py>) -> PyResult<BodyStresses<'py>> {
         self.sim.compact();
