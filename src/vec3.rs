@@ -109,3 +109,43 @@ mod tests {
         assert_eq!(mat_mat(&m, &m), m * m);
     }
 }
+
+/// The cube root of the C library (`cbrt` of glibc's libm), the one Python's `math.cbrt` and
+/// YADE's C++ call. Rust's `f64::cbrt` is not it: the standard library links its own port of
+/// musl's `cbrt` (compiler-builtins), which rounds differently (x = 0.1/0.1009: one ulp below
+/// glibc's), and a plain `extern "C"` declaration binds to that same port. So glibc's is looked
+/// up at run time in `libm.so.6`; where there is none (another C library), `f64::cbrt`.
+pub fn libm_cbrt(x: f64) -> f64 {
+    use std::sync::OnceLock;
+    type Cbrt = unsafe extern "C" fn(f64) -> f64;
+    static CBRT: OnceLock<Option<Cbrt>> = OnceLock::new();
+    let f = CBRT.get_or_init(|| {
+        // SAFETY: dlopen and dlsym with NUL-terminated names; the handle is kept open for the
+        // life of the process, and `cbrt` has the C signature double(double).
+        unsafe {
+            let lib = libc::dlopen(c"libm.so.6".as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
+            if lib.is_null() {
+                return None;
+            }
+            let sym = libc::dlsym(lib, c"cbrt".as_ptr());
+            (!sym.is_null()).then(|| std::mem::transmute::<*mut libc::c_void, Cbrt>(sym))
+        }
+    });
+    match f {
+        // SAFETY: glibc's cbrt is a pure function of a double.
+        Some(f) => unsafe { f(x) },
+        None => x.cbrt(),
+    }
+}
+
+#[cfg(test)]
+mod libm_tests {
+    /// glibc's cube root, not Rust's: they differ on this input (measured), and glibc's is the
+    /// value Python's `math.cbrt` gives (0.9970178749376876).
+    #[test]
+    fn cbrt_is_the_c_librarys() {
+        let x = 0.1 / 0.1009;
+        assert_eq!(super::libm_cbrt(x), 0.9970178749376876);
+        assert_eq!(super::libm_cbrt(27.0), 3.0);
+    }
+}

@@ -124,3 +124,47 @@ fn replica_means_agree_with_yade_within_three_standard_errors() {
     eprintln!("rheology_ci: {:.1} s", start.elapsed().as_secs_f64());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// With `sum_order = "yade"` (rheodem sums each body's forces in the order of YADE's
+/// interaction container and tests the potential interactions through the images YADE's
+/// collider gave them, emulating that collider) the same derived scenes give YADE's run bit for
+/// bit: every row of every column but the stresses (whose formula sums its terms in another
+/// order) — cell, time, dt, φ, porosity, interaction and contact counts, phase and strain — for
+/// the whole protocol, compression, flips and shear, of every seed.
+#[test]
+fn in_yade_order_every_seed_is_yade_bit_for_bit() {
+    use rheodem::config::scene::SumOrder;
+    use rheodem::drive::compare::same_bits;
+    let dirs = seeds();
+    assert!(dirs.len() >= 4);
+    let runs = two_at_a_time(&dirs, |d| {
+        let mut scene = Scene::from_file(&d.join("derived.toml")).unwrap();
+        scene.run.sum_order = SumOrder::Yade {
+            verlet_dist: rheodem::engine::collider::DEFAULT_VERLET_DIST,
+        };
+        let out = tempfile::tempdir().unwrap();
+        rheodem::drive::run::run_scene(&scene, out.path()).unwrap();
+        read_table(&out.path().join("timeseries.csv")).unwrap()
+    });
+    let stress = ["nc_", "sc_", "nl_", "sl_", "kin_"];
+    for (d, ours) in dirs.iter().zip(&runs) {
+        let yade = read_table(&d.join("yade/timeseries.csv")).unwrap();
+        let name = d.file_name().unwrap().to_string_lossy();
+        assert_eq!(ours.rows.len(), yade.rows.len(), "{name}: rows");
+        let mut compared = 0;
+        for col in &yade.header {
+            if stress.iter().any(|p| col.starts_with(p)) {
+                continue;
+            }
+            let (a, b) = (yade.column(col).unwrap(), ours.column(col).unwrap());
+            if let Some(k) = (0..a.len()).find(|&k| !same_bits(a[k], b[k])) {
+                panic!(
+                    "{name}: {col} not YADE's bits from row {k}: YADE {:e}, rheodem {:e}",
+                    a[k], b[k]
+                );
+            }
+            compared += a.len();
+        }
+        eprintln!("{name}: {compared} values bit for bit");
+    }
+}

@@ -286,6 +286,27 @@ engines = [
 ]
 if traj_file is not None:
     engines.append(PyRunner(command="record_trajectory()", iterPeriod=R["trajectory_every"], initRun=True))
+# As in run.py: RHEODEM_YADE_ORDER_UNTIL=N writes DIR/container_order.csv (step, id1, id2 and
+# cellDist of each real interaction in the order of YADE's interaction container, at the end of
+# every step below N, from RHEODEM_YADE_ORDER_FROM on), to hold rheodem's emulation of it (sum_order = "yade") to YADE's.
+order_until = int(os.environ.get("RHEODEM_YADE_ORDER_UNTIL", "0"))
+order_from = int(os.environ.get("RHEODEM_YADE_ORDER_FROM", "0"))
+if order_until > 0:
+    order_file = open(os.path.join(out_dir, "container_order.csv"), "w")
+    order_file.write("step,id1,id2,cx,cy,cz\n")
+
+    def record_order():
+        if not order_from <= O.iter < order_until:
+            return
+        k = str(O.iter)
+        order_file.write(
+            "".join(
+                f"{k},{i.id1},{i.id2},{i.cellDist[0]},{i.cellDist[1]},{i.cellDist[2]}\n" for i in O.interactions if i.isReal
+            )
+        )
+        order_file.flush()
+
+    engines.append(PyRunner(command="record_order()", iterPeriod=1, initRun=True))
 O.engines = engines
 
 info = {

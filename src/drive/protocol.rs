@@ -115,11 +115,11 @@ impl Controller {
     fn compression_gradient(&self, phi_now: f64, dt: f64) -> Mat3 {
         let s = &self.spec;
         let next = phi_now + s.compression_gain * (s.phi - phi_now);
-        let rate = ((phi_now / next).cbrt() - 1.0) / dt;
+        // Python's math.cbrt (yade_scripts/rheology.py) is the C library's.
+        let rate = (crate::vec3::libm_cbrt(phi_now / next) - 1.0) / dt;
         let ramp = s.gdot * (phi_now - s.phi_init).abs() / (s.phi - s.phi_init);
-        let mut l = Mat3::identity() * rate;
-        l[(0, 1)] = ramp;
-        l
+        // Built entry by entry, as rheology.py's Matrix3: the off-diagonal zeros are +0.
+        Mat3::new(rate, ramp, 0.0, 0.0, rate, 0.0, 0.0, 0.0, rate)
     }
 
     fn shear_gradient(&self) -> Mat3 {

@@ -179,6 +179,9 @@ pub struct ContainerOrder {
     axes: [AxisBounds; 3],
     /// `linIntrs`: the interactions, real and potential, `(id1 < id2)`.
     container: Vec<(u32, u32)>,
+    /// Each one's `Interaction::cellDist`, the image of `id2` the collider found the bounds
+    /// overlapping through (kept for the interaction's life, re-imaged by a flip).
+    cell_dists: Vec<[i32; 3]>,
     /// Each interaction's slot in `container`.
     #[serde(with = "slot_map")]
     slots: HashMap<(u32, u32), u32>,
@@ -237,6 +240,7 @@ impl ContainerOrder {
             bodies: Vec::new(),
             axes: Default::default(),
             container: Vec::new(),
+            cell_dists: Vec::new(),
             slots: HashMap::default(),
             max_velocity_sq: 0.,
             prev_cell_size: None,
@@ -264,12 +268,30 @@ impl ContainerOrder {
         &self.container
     }
 
-    fn insert(&mut self, i: u32, j: u32) {
+    fn insert(&mut self, i: u32, j: u32, cell_dist: [i32; 3]) {
         if self.slots.contains_key(&(i, j)) {
             return;
         }
         self.slots.insert((i, j), self.container.len() as u32);
         self.container.push((i, j));
+        self.cell_dists.push(cell_dist);
+    }
+
+    /// The container's interactions with their `cellDist`, in order.
+    pub fn entries(&self) -> impl Iterator<Item = ((u32, u32), [i32; 3])> + '_ {
+        self.container
+            .iter()
+            .copied()
+            .zip(self.cell_dists.iter().copied())
+    }
+
+    /// The cell flipped by `flip` (`Cell::flipCell`): every interaction's `cellDist` becomes
+    /// `inverse · cellDist`, and the next run sorts the bounds afresh ([`Self::invalidate`]).
+    pub fn flipped(&mut self, inverse: &[[i32; 3]; 3]) {
+        for c in &mut self.cell_dists {
+            *c = crate::engine::cell::int_mat_vec(inverse, c);
+        }
+        self.invalidate();
     }
 
     /// Per slot of the container, whether its interaction is among `real` (the keys of the
@@ -292,9 +314,11 @@ impl ContainerOrder {
         if pos < last {
             let moved = self.container[last];
             self.container[pos] = moved;
+            self.cell_dists[pos] = self.cell_dists[last];
             self.slots.insert(moved, pos as u32);
         }
         self.container.pop();
+        self.cell_dists.pop();
     }
 
     /// The collider's part of step `iter` (it runs after the cell update, before the
@@ -421,7 +445,7 @@ impl ContainerOrder {
         let mut pos_k = 0;
         while pos_k < self.container.len() {
             let (i, j) = self.container[pos_k];
-            if !real[pos_k] && !self.overlap(i, j, shape.as_ref()) {
+            if !real[pos_k] && self.overlap(i, j, shape.as_ref()).is_none() {
                 self.erase_at(pos_k);
                 real.swap_remove(pos_k);
             } else {
@@ -480,25 +504,34 @@ impl ContainerOrder {
         }
     }
 
-    /// Whether the bounds of `i` and `j` overlap (`spatialOverlap`, `spatialOverlapPeri`).
-    fn overlap(&self, i: u32, j: u32, shape: Option<&CellShape>) -> bool {
+    /// Whether the bounds of `i` and `j` overlap (`spatialOverlap`, `spatialOverlapPeri`), and
+    /// through which image of `j` (zero in an aperiodic scene).
+    fn overlap(&self, i: u32, j: u32, shape: Option<&CellShape>) -> Option<[i32; 3]> {
         let (a, b) = (&self.bodies[i as usize], &self.bodies[j as usize]);
-        match shape {
-            None => (0..3).all(|k| a.min[k] <= b.max[k] && a.max[k] >= b.min[k]),
-            Some(s) => (0..3).all(|k| {
-                let inv = 1. / s.size[k];
-                let lmin = (b.min[k] - a.max[k]) * inv;
-                let lmax = (b.max[k] - a.max[k]) * inv;
-                let shifted_min = (a.min[k] - a.max[k]) * inv + 1.;
-                if lmax - lmin > 0.5 || shifted_min < 0. {
-                    // YADE stops here: a body spans over half the cell.
-                    return false;
-                }
-                let period1 = lmax.floor();
-                lmin - period1 <= OVERLAP_TOLERANCE
-                    || lmax - period1 + OVERLAP_TOLERANCE >= shifted_min
-            }),
+        let Some(s) = shape else {
+            let over = (0..3).all(|k| a.min[k] <= b.max[k] && a.max[k] >= b.min[k]);
+            return over.then_some([0; 3]);
+        };
+        let mut periods = [0; 3];
+        for (k, period) in periods.iter_mut().enumerate() {
+            let inv = 1. / s.size[k];
+            let lmin = (b.min[k] - a.max[k]) * inv;
+            let lmax = (b.max[k] - a.max[k]) * inv;
+            let shifted_min = (a.min[k] - a.max[k]) * inv + 1.;
+            if lmax - lmin > 0.5 || shifted_min < 0. {
+                // YADE stops here: a body spans over half the cell.
+                return None;
+            }
+            let period1 = lmax.floor() as i32;
+            if lmin - period1 as f64 <= OVERLAP_TOLERANCE {
+                *period = -period1;
+            } else if lmax - period1 as f64 + OVERLAP_TOLERANCE >= shifted_min {
+                *period = -period1 - 1;
+            } else {
+                return None;
+            }
         }
+        Some(periods)
     }
 
     /// `handleBoundInversion(Peri)`: a new potential interaction if the bounds overlap.
@@ -507,8 +540,8 @@ impl ContainerOrder {
         if self.slots.contains_key(&(i, j)) {
             return;
         }
-        if self.overlap(i, j, shape) {
-            self.insert(i, j);
+        if let Some(cell_dist) = self.overlap(i, j, shape) {
+            self.insert(i, j, cell_dist);
         }
     }
 
@@ -525,7 +558,7 @@ impl ContainerOrder {
             if shape.is_none() {
                 let mut j = i + 1;
                 while j < len && v[j].id != iid {
-                    if v[j].is_min && self.overlap(iid, v[j].id, None) {
+                    if v[j].is_min && self.overlap(iid, v[j].id, None).is_some() {
                         found.push((iid, v[j].id));
                     }
                     j += 1;
@@ -543,7 +576,7 @@ impl ContainerOrder {
         for (a, b) in found {
             if shape.is_none() {
                 let (i, j) = if a < b { (a, b) } else { (b, a) };
-                self.insert(i, j);
+                self.insert(i, j, [0; 3]);
             } else {
                 self.inversion(a, b, shape);
             }
@@ -658,16 +691,17 @@ mod tests {
     fn erase_moves_the_last_into_the_gap() {
         let mut c = ContainerOrder::new(&[1.0; 5], 1.0, DEFAULT_VERLET_DIST, false);
         for (i, j) in [(0, 1), (1, 2), (2, 3), (3, 4)] {
-            c.insert(i, j);
+            c.insert(i, j, [0, 0, i as i32]);
         }
-        c.insert(1, 2); // already there: nothing
+        c.insert(1, 2, [9, 9, 9]); // already there: nothing
         c.erase_at(1);
         assert_eq!(c.container(), &[(0, 1), (3, 4), (2, 3)]);
+        assert_eq!(c.cell_dists, vec![[0, 0, 0], [0, 0, 3], [0, 0, 2]]);
         assert_eq!(c.slot(3, 4), Some(1));
         assert_eq!(c.slot(1, 2), None);
         c.erase_at(2);
         assert_eq!(c.container(), &[(0, 1), (3, 4)]);
-        c.insert(1, 2);
+        c.insert(1, 2, [0; 3]);
         assert_eq!(c.slot(1, 2), Some(2));
     }
 
@@ -707,6 +741,8 @@ mod tests {
         let mut c = ContainerOrder::new(&r, 1.0, DEFAULT_VERLET_DIST, true);
         c.collide(0, &pos, &r, Some(&h), c.real_flags([].into_iter()));
         assert_eq!(c.container(), &[(0, 1)]);
+        // Body 1's image one cell down along x (at -0.3) is the one next to body 0.
+        assert_eq!(c.entries().next(), Some(((0, 1), [-1, 0, 0])));
         // Body 2 moves to just across the boundary from body 1's other side.
         pos[2] = v(-1.0, 5.2, 5.);
         c.after_motion(&pos, Some(&h), 1.0);

@@ -121,13 +121,14 @@ pub fn phi(cell: &PeriodicCell, p: &Particles, eps: f64) -> f64 {
     phi_in(cell.volume(), p, eps)
 }
 
-/// [`phi`] in a volume `v` \[m³\].
+/// [`phi`] in a volume `v` \[m³\], computed as `yade_scripts/run.py` and `rheology.py` compute
+/// it in Python: each cube with the C library's `pow` (`(r*(1+eps))**3`, which is not the
+/// twice-rounded `x*x*x`), summed in body order.
 pub fn phi_in(v: f64, p: &Particles, eps: f64) -> f64 {
     4. * PI / (3. * v)
         * p.radius
             .iter()
-            .map(|r| (r * (1. + eps)).powi(3))
-            .sum::<f64>()
+            .fold(0.0, |s, r| s + (r * (1. + eps)).powf(3.))
 }
 
 /// YADE's `utils.porosity()`: (V − Σ 4/3 π r³)/V with bare radii.

@@ -24,16 +24,31 @@ impl Simulation {
     /// Only the candidates that are not interactions are tested (the pending list); the
     /// pairs created come out in key order, whatever the number of threads.
     pub(super) fn detect_new_interactions(&mut self) {
-        let h = self.periodic.then_some(&self.cell.h);
-        if self
-            .neighbors
-            .update(h, &self.particles.pos, &self.particles.radius)
-        {
-            self.compact();
-        }
-        if self.pending.built_with != Some(self.neighbors.builds) {
-            self.pending.pairs = self.store.unmatched(&self.neighbors.candidates);
-            self.pending.built_with = Some(self.neighbors.builds);
+        if let Some(order) = self.yade_order.as_deref() {
+            // YADE's InteractionLoop: every potential interaction of the emulated container is
+            // tested, through the image its collider gave it (which need not be the nearest).
+            let real = order.real_flags(self.store.live_pairs().map(|(it, _)| it.key()));
+            let mut pairs: Vec<Candidate> = order
+                .entries()
+                .zip(real)
+                .filter(|(_, real)| !real)
+                .map(|(((i, j), cell_dist), _)| Candidate { i, j, cell_dist })
+                .collect();
+            pairs.sort_unstable();
+            self.pending.pairs = pairs;
+            self.pending.built_with = None;
+        } else {
+            let h = self.periodic.then_some(&self.cell.h);
+            if self
+                .neighbors
+                .update(h, &self.particles.pos, &self.particles.radius)
+            {
+                self.compact();
+            }
+            if self.pending.built_with != Some(self.neighbors.builds) {
+                self.pending.pairs = self.store.unmatched(&self.neighbors.candidates);
+                self.pending.built_with = Some(self.neighbors.builds);
+            }
         }
         let (p, cell, factor) = (&self.particles, &self.cell, self.detection_factor);
         let (material, materials, fluid) = (&self.material, self.materials.as_ref(), &self.fluid);

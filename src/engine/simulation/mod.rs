@@ -518,7 +518,7 @@ impl Simulation {
                     &self.particles.radius,
                 );
                 if let Some(order) = self.yade_order.as_deref_mut() {
-                    order.invalidate();
+                    order.flipped(&inv);
                 }
                 self.counters.flips += 1;
             }
