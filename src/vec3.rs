@@ -146,6 +146,10 @@ mod libm_tests {
     fn cbrt_is_the_c_librarys() {
         let x = 0.1 / 0.1009;
         assert_eq!(super::libm_cbrt(x), 0.9970178749376876);
-        assert_ne!(x.cbrt(), 0.9970178749376876, "Rust's own cube root rounds otherwise");
+        assert_ne!(
+            x.cbrt(),
+            0.9970178749376876,
+            "Rust's own cube root rounds otherwise"
+        );
     }
 }
