@@ -43,6 +43,10 @@ enum Refusal {
     /// A pair's normal turned by more than a right angle within the step: the two spheres
     /// passed through each other (the gap, measured on the other side, may look unchanged).
     Tunnel,
+    /// The law found no solution for a pair over this dt (its own sub-stepping and backward
+    /// Euler included; measured at φ = 0.60, γ̇* = 1e-9, dt = 400 t_contact): a shorter step
+    /// may have one. At `dt_min` the law's own error ends the run.
+    Law(Error),
 }
 
 /// The state at the start of a step that a refused attempt goes back to: what the attempt
@@ -113,7 +117,10 @@ impl Simulation {
                     }
                     let retry = dt * 0.5;
                     if retry < self.coupled.dt_min {
-                        return Err(self.coupled_failure(dt, &refusal));
+                        return Err(match refusal {
+                            Refusal::Law(e) => e,
+                            other => self.coupled_failure(dt, &other),
+                        });
                     }
                     self.restore(&start);
                     self.coupled_stats.rejected += 1;
@@ -195,6 +202,7 @@ impl Simulation {
                     .to_string(),
                 "lower [coupled] dt_min or dt_max, or the forces that drive the spheres",
             ),
+            Refusal::Law(e) => (e.to_string(), "lower [coupled] dt_min or dt_max"),
         };
         Error::Coupled {
             step: self.iter,
@@ -288,7 +296,11 @@ impl Simulation {
                 self.events = events;
                 self.counters.batched = batched;
             }
-            self.compute_pair_forces()?;
+            match self.compute_pair_forces() {
+                Ok(()) => {}
+                Err(e @ Error::Law { .. }) => return Ok(Err(Refusal::Law(e))),
+                Err(e) => return Err(e),
+            }
             let (force, torque) = self.pair_force_sums();
             self.particles.force.clone_from(&force);
             self.particles.torque.clone_from(&torque);
