@@ -70,6 +70,14 @@ fn scene(n: usize, phi: f64, vel_grad: Mat3, seed: u64) -> Scene {
     }
 }
 
+/// A thread pool of `n` threads, to run a simulation on.
+fn pool(n: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .expect("pool")
+}
+
 fn shear_and_compression() -> Mat3 {
     Mat3::new(-0.02, 0.1, 0.0, 0.0, -0.02, 0.0, 0.0, 0.0, -0.02)
 }
@@ -195,12 +203,6 @@ fn verlet_list_run_equals_brute_force_every_step() {
 #[test]
 fn one_and_two_threads_give_identical_bits() {
     let sc = scene(600, 0.35, shear_and_compression(), 9);
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("pool")
-    };
     // On one thread the pair loop makes the force sums itself, on two the gather makes them
     // from the pair records: the same additions in the same order. Interactions created after
     // the first step (fresh ones, merged in by key) and ended ones (zeros) take part.
@@ -227,12 +229,6 @@ fn yade_order_is_the_same_on_one_and_two_threads() {
     sc.run.sum_order = rheodem::config::scene::SumOrder::Yade {
         verlet_dist: rheodem::engine::collider::DEFAULT_VERLET_DIST,
     };
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("pool")
-    };
     let one = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
     let two = pool(2).install(|| run(&sc, 200, NeighborMode::Verlet));
     assert!(one.yade_order().expect("tracked").runs > 1);
@@ -257,12 +253,6 @@ fn yade_order_is_the_same_on_one_and_two_threads() {
 fn implicit_integrator_is_deterministic() {
     let mut sc = scene(400, 0.35, shear_and_compression(), 9);
     sc.run.integrator = Integrator::Implicit;
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("pool")
-    };
     let one = pool(1).install(|| run(&sc, 200, NeighborMode::Verlet));
     let two = pool(2).install(|| run(&sc, 200, NeighborMode::Verlet));
     let brute = pool(2).install(|| run(&sc, 200, NeighborMode::BruteForceEveryStep));
@@ -363,12 +353,6 @@ fn open_cell_lists_find_exactly_the_brute_force_pairs() {
 #[test]
 fn aperiodic_runs_are_deterministic_and_unwrapped() {
     let sc = open_scene(200, 0.3, 0.4, 3);
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .expect("pool")
-    };
     let steps = 400;
     // The implicit integrator (each sphere's own viscous coupling implicit) reads no cell
     // either: the same guarantees.

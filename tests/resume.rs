@@ -264,7 +264,6 @@ fn killed_replicas_resume_to_the_same_summary() {
 #[test]
 fn aperiodic_scene_interrupted_then_resumed_equals_uninterrupted() {
     use rheodem::config::scene::Scene;
-    use rheodem::drive::run::{run_scene_with, RunOptions};
     let dir = tempfile::tempdir().unwrap();
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference/small/open24_cluster");
     std::fs::copy(src.join("initial.csv"), dir.path().join("initial.csv")).unwrap();
@@ -282,45 +281,7 @@ fn aperiodic_scene_interrupted_then_resumed_equals_uninterrupted() {
     std::fs::write(dir.path().join("scene.toml"), text).unwrap();
     let scene = Scene::from_file(&dir.path().join("scene.toml")).unwrap();
     assert!(!scene.cell.periodic);
-    let quiet = || RunOptions {
-        checkpoint_seconds: 0.0,
-        ..Default::default()
-    };
-    let whole = dir.path().join("whole");
-    assert!(
-        !run_scene_with(&scene, &whole, &quiet())
-            .unwrap()
-            .interrupted
-    );
-    let parts = dir.path().join("parts");
-    let flag = Arc::new(AtomicBool::new(false));
-    let setter = flag.clone();
-    let t = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(30));
-        setter.store(true, Ordering::SeqCst);
-    });
-    let first = run_scene_with(
-        &scene,
-        &parts,
-        &RunOptions {
-            interrupt: Some(flag),
-            ..quiet()
-        },
-    )
-    .unwrap();
-    t.join().unwrap();
-    assert!(first.interrupted, "stopped by the flag");
-    assert!(parts.join("checkpoint.bin").exists());
-    let resumed = run_scene_with(
-        &scene,
-        &parts,
-        &RunOptions {
-            resume: true,
-            ..quiet()
-        },
-    )
-    .unwrap();
-    assert!(!resumed.interrupted && resumed.resumed_from > 0);
+    let (whole, parts) = whole_and_resumed(&scene, dir.path(), 30);
     for f in [
         "timeseries.csv",
         "trajectory.csv",
@@ -344,7 +305,6 @@ fn aperiodic_scene_interrupted_then_resumed_equals_uninterrupted() {
 #[test]
 fn yade_order_scene_interrupted_then_resumed_equals_uninterrupted() {
     use rheodem::config::scene::{Scene, SumOrder};
-    use rheodem::drive::run::{run_scene_with, RunOptions};
     let dir = tempfile::tempdir().unwrap();
     let src = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("reference/yade_examples/SimpleShear_lubrication");
@@ -361,40 +321,7 @@ fn yade_order_scene_interrupted_then_resumed_equals_uninterrupted() {
     std::fs::write(dir.path().join("scene.toml"), text).unwrap();
     let scene = Scene::from_file(&dir.path().join("scene.toml")).unwrap();
     assert!(matches!(scene.run.sum_order, SumOrder::Yade { .. }));
-    let quiet = || RunOptions {
-        checkpoint_seconds: 0.0,
-        ..Default::default()
-    };
-    let whole = dir.path().join("whole");
-    run_scene_with(&scene, &whole, &quiet()).unwrap();
-    let parts = dir.path().join("parts");
-    let flag = Arc::new(AtomicBool::new(false));
-    let setter = flag.clone();
-    let t = std::thread::spawn(move || {
-        std::thread::sleep(Duration::from_millis(100));
-        setter.store(true, Ordering::SeqCst);
-    });
-    let first = run_scene_with(
-        &scene,
-        &parts,
-        &RunOptions {
-            interrupt: Some(flag),
-            ..quiet()
-        },
-    )
-    .unwrap();
-    t.join().unwrap();
-    assert!(first.interrupted, "stopped by the flag");
-    let resumed = run_scene_with(
-        &scene,
-        &parts,
-        &RunOptions {
-            resume: true,
-            ..quiet()
-        },
-    )
-    .unwrap();
-    assert!(!resumed.interrupted && resumed.resumed_from > 0);
+    let (whole, parts) = whole_and_resumed(&scene, dir.path(), 100);
     for f in ["timeseries.csv", "trajectory.csv"] {
         assert_eq!(
             read(&whole.join(f)),
@@ -402,4 +329,42 @@ fn yade_order_scene_interrupted_then_resumed_equals_uninterrupted() {
             "{f} of the resumed run"
         );
     }
+}
+
+/// `scene` run whole into `DIR/whole`, and into `DIR/parts` stopped by the flag after
+/// `after_ms` (a checkpoint written) then resumed to the end: the two output directories.
+fn whole_and_resumed(
+    scene: &rheodem::config::scene::Scene,
+    dir: &Path,
+    after_ms: u64,
+) -> (PathBuf, PathBuf) {
+    use rheodem::drive::run::{run_scene_with, RunOptions};
+    let quiet = || RunOptions {
+        checkpoint_seconds: 0.0,
+        ..Default::default()
+    };
+    let whole = dir.join("whole");
+    assert!(!run_scene_with(scene, &whole, &quiet()).unwrap().interrupted);
+    let parts = dir.join("parts");
+    let flag = Arc::new(AtomicBool::new(false));
+    let setter = flag.clone();
+    let t = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(after_ms));
+        setter.store(true, Ordering::SeqCst);
+    });
+    let interrupt = RunOptions {
+        interrupt: Some(flag),
+        ..quiet()
+    };
+    let first = run_scene_with(scene, &parts, &interrupt).unwrap();
+    t.join().unwrap();
+    assert!(first.interrupted, "stopped by the flag");
+    assert!(parts.join("checkpoint.bin").exists());
+    let resume = RunOptions {
+        resume: true,
+        ..quiet()
+    };
+    let resumed = run_scene_with(scene, &parts, &resume).unwrap();
+    assert!(!resumed.interrupted && resumed.resumed_from > 0);
+    (whole, parts)
 }
