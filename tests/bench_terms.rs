@@ -160,7 +160,10 @@ fn bench_coupled_runs_the_three_integrators_and_writes_its_table() {
             "steps_strain10",
             "ms_per_step",
             "cpu_s_strain10",
-            "extrapolated_from_strain"
+            "extrapolated_from_strain",
+            "z",
+            "newton_per_step",
+            "rejected_steps"
         ]
     );
     let methods: Vec<&str> = rows.iter().map(|r| r[2].as_str()).collect();
@@ -174,6 +177,17 @@ fn bench_coupled_runs_the_three_integrators_and_writes_its_table() {
         }
         assert!(col(r, 6) > 0.0 && col(r, 7) > 0.0, "{r:?}");
     }
+    // Z from the same prepared state (1.9 at φ = 0.5 for 40 spheres), within a contact a
+    // sphere of each other over these few steps; Newton iterations and redone steps only for
+    // the coupled integrator.
+    let z: Vec<f64> = rows.iter().map(|r| col(r, 9)).collect();
+    assert!(z.iter().all(|&z| z > 0.5 && z < 12.0), "{z:?}");
+    assert!((z[2] - z[0]).abs() < 1.0, "{z:?}");
+    assert!(rows[0][10].is_empty() && rows[1][11].is_empty(), "{rows:?}");
+    assert!(
+        col(&rows[2], 10) >= 1.0 && col(&rows[2], 11) >= 0.0,
+        "{rows:?}"
+    );
     // The coupled dt grows beyond the implicit one, to at most strain_per_step / gdot.
     let coupled = &rows[2];
     assert!(col(coupled, 4) > col(&rows[1], 3), "{coupled:?}");

@@ -17,6 +17,16 @@
 //!   accuracy bound), and its steps per unit strain over the measured part give its count for
 //!   strain 10 (extrapolated too, from a measured strain).
 //!
+//! Beside the costs, each row gives the contact number Z averaged over the timed steps
+//! (counted outside the timing) and, for the coupled integrator, its Newton iterations per step
+//! and the steps it redid with a smaller dt: a change that makes the coupled step cheaper by
+//! changing the physics shows as a Z away from the fixed-dt methods' from the same prepared
+//! state (their window is the first few steps from it, the coupled one's follows the warm-up,
+//! so expect them to differ by Z's drift over the warm-up, ~10 %, not by a factor). (One did: taking the asperity-contact stiffness for pairs just out of contact made
+//! the step at φ = 0.60, γ̇* = 10⁻⁹ 2.2 times cheaper here, by Newton stopping early on a
+//! Jacobian too stiff for closing pairs, and the contacts never formed: Z 0.35 against 3.84 over
+//! a whole point.)
+//!
 //! Cost per step is the process CPU time per step (one thread: wall and CPU agree on a quiet
 //! machine); the CPU time per point is steps × cost, and the ratios are the leapfrog's and the
 //! implicit integrator's over the coupled one's, measured in the same invocation. The
@@ -139,11 +149,28 @@ struct Measured {
     cost: f64,
     /// dt range used.
     dt: (f64, f64),
+    /// The contact number Z averaged over the timed steps (after each): a solver change that
+    /// made a step cheaper by changing the physics shows here, against the fixed-dt methods'
+    /// Z from the same prepared state.
+    z: f64,
+    /// Coupled only: Newton iterations per accepted step, and the steps redone with a smaller
+    /// dt, over the timed steps (NaN for the others).
+    newton_per_step: f64,
+    rejected: f64,
 }
 
 impl Measured {
     fn cpu_10(&self) -> f64 {
         self.steps_10 * self.cost
+    }
+}
+
+/// A CSV field: empty for NaN (a column that does not apply to the method).
+fn blank_nan(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -169,15 +196,21 @@ fn cpu_seconds() -> f64 {
     }
 }
 
-/// Run `sim` until its time passes `until` (or for `steps` steps); returns steps and CPU s.
-fn run_until(sim: &mut Simulation, until: f64, steps: u64) -> Result<(u64, f64), Error> {
-    let t0 = cpu_seconds();
+/// Run `sim` until its time passes `until` (or for `steps` steps); returns steps, the CPU s of
+/// the steps, and the mean contact number Z after them (counted outside the timing).
+fn run_until(sim: &mut Simulation, until: f64, steps: u64) -> Result<(u64, f64, f64), Error> {
+    let mut cpu = 0.;
+    let mut contacts = 0usize;
     let mut k = 0;
     while sim.time < until && k < steps {
+        let t0 = cpu_seconds();
         sim.step()?;
+        cpu += cpu_seconds() - t0;
+        contacts += sim.contacts();
         k += 1;
     }
-    Ok((k, cpu_seconds() - t0))
+    let z = 2.0 * contacts as f64 / (k.max(1) as f64 * sim.particles.len() as f64);
+    Ok((k, cpu, z))
 }
 
 fn fixed(
@@ -194,11 +227,14 @@ fn fixed(
     ));
     sim.observe_parts = false;
     sim.step()?; // the neighbour list is rebuilt after a restore
-    let (k, cpu) = run_until(&mut sim, f64::INFINITY, steps)?;
+    let (k, cpu, z) = run_until(&mut sim, f64::INFINITY, steps)?;
     Ok(Measured {
         steps_10: 10.0 / (gdot * dt),
         cost: cpu / k as f64,
         dt: (dt, dt),
+        z,
+        newton_per_step: f64::NAN,
+        rejected: f64::NAN,
     })
 }
 
@@ -217,7 +253,8 @@ fn coupled(
     let t_start = sim.time;
     run_until(&mut sim, t_start + a.warmup_strain / gdot, u64::MAX)?;
     let t_measure = sim.time;
-    let (k, cpu) = run_until(&mut sim, t_measure + a.coupled_strain / gdot, u64::MAX)?;
+    let before = sim.coupled_stats;
+    let (k, cpu, z) = run_until(&mut sim, t_measure + a.coupled_strain / gdot, u64::MAX)?;
     let strain = gdot * (sim.time - t_measure);
     let after = sim.coupled_stats;
     if std::env::var_os("RHEODEM_BENCH_DEBUG").is_some() {
@@ -227,6 +264,10 @@ fn coupled(
         steps_10: k as f64 * 10.0 / strain,
         cost: cpu / k as f64,
         dt: (after.dt_min_used, after.dt_max_used),
+        z,
+        newton_per_step: (after.newton_iterations - before.newton_iterations) as f64
+            / (after.steps - before.steps).max(1) as f64,
+        rejected: (after.rejected - before.rejected) as f64,
     })
 }
 
@@ -261,7 +302,7 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
     };
     writeln!(
         csv,
-        "phi,gdot_star,method,dt_min,dt_max,steps_strain10,ms_per_step,cpu_s_strain10,extrapolated_from_strain"
+        "phi,gdot_star,method,dt_min,dt_max,steps_strain10,ms_per_step,cpu_s_strain10,extrapolated_from_strain,z,newton_per_step,rejected_steps"
     )
     .map_err(io)?;
     println!(
@@ -271,9 +312,10 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
         a.n, a.stokes, a.fixed_steps, a.coupled_strain, a.warmup_strain
     );
     println!(
-        "{:>5} {:>8} | {:>10} {:>8} {:>10} | {:>10} {:>8} {:>10} | {:>9} {:>8} {:>10} {:>19} | {:>6} {:>8} {:>8}",
+        "{:>5} {:>8} | {:>10} {:>8} {:>10} | {:>10} {:>8} {:>10} | {:>9} {:>8} {:>10} {:>19} | {:>6} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6}",
         "phi", "gdot*", "leap steps", "ms/step", "leap cpu s", "impl steps", "ms/step", "impl cpu s",
-        "cpl steps", "ms/step", "cpl cpu s", "cpl dt range", "cost x", "leap/cpl", "impl/cpl"
+        "cpl steps", "ms/step", "cpl cpu s", "cpl dt range", "cost x", "leap/cpl", "impl/cpl",
+        "Z leap", "Z cpl", "newton", "redone"
     );
     for &phi in &a.phi {
         for &gdot in &a.gdot {
@@ -327,11 +369,12 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
             }
             let cpl = one.install(|| coupled(&snapshot, settings, dt_impl, gdot, a))?;
             println!(
-                "{phi:>5.2} {gdot:>8.0e} | {:>10.3e} {:>8.3} {:>10.3e} | {:>10.3e} {:>8.3} {:>10.3e} | {:>9.0} {:>8.3} {:>10.3e} {:>9.2e}-{:>9.2e} | {:>6.1} {:>8.1} {:>8.1}",
+                "{phi:>5.2} {gdot:>8.0e} | {:>10.3e} {:>8.3} {:>10.3e} | {:>10.3e} {:>8.3} {:>10.3e} | {:>9.0} {:>8.3} {:>10.3e} {:>9.2e}-{:>9.2e} | {:>6.1} {:>8.1} {:>8.1} | {:>6.2} {:>6.2} {:>6.2} {:>6}",
                 leap.steps_10, leap.cost * 1e3, leap.cpu_10(),
                 imp.steps_10, imp.cost * 1e3, imp.cpu_10(),
                 cpl.steps_10, cpl.cost * 1e3, cpl.cpu_10(), cpl.dt.0, cpl.dt.1,
-                cpl.cost / leap.cost, leap.cpu_10() / cpl.cpu_10(), imp.cpu_10() / cpl.cpu_10()
+                cpl.cost / leap.cost, leap.cpu_10() / cpl.cpu_10(), imp.cpu_10() / cpl.cpu_10(),
+                leap.z, cpl.z, cpl.newton_per_step, cpl.rejected
             );
             for (name, m, from) in [
                 ("leapfrog", &leap, gdot * dt_leap * a.fixed_steps as f64),
@@ -340,12 +383,15 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
             ] {
                 writeln!(
                     csv,
-                    "{phi},{gdot:e},{name},{:e},{:e},{:e},{:e},{:e},{from:e}",
+                    "{phi},{gdot:e},{name},{:e},{:e},{:e},{:e},{:e},{from:e},{:e},{},{}",
                     m.dt.0,
                     m.dt.1,
                     m.steps_10,
                     m.cost * 1e3,
-                    m.cpu_10()
+                    m.cpu_10(),
+                    m.z,
+                    blank_nan(m.newton_per_step),
+                    blank_nan(m.rejected)
                 )
                 .map_err(io)?;
             }
