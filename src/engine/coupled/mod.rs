@@ -38,6 +38,21 @@
 //! sphere by more than `newton_tol` times the asperity height 2εa (the scale of the gaps that
 //! carry the stress).
 //!
+//! One nonlinearity is taken into the linear model rather than left to Newton: a pair out of
+//! asperity contact that the correction carries past 2εa. Its normal resistance over the step
+//! jumps there from the film's to about kn (×10² at dt = 400 t_contact), and quasi-static flow
+//! rests many contacts right on their asperities. Such a pair takes the film's slope up to 2εa
+//! and the contact's beyond ([`film_kink`]: the contact slope in K, the difference over the
+//! film's stretch as a constant force in the right-hand side); the pairs that cross are found
+//! by solving, checking which the solution carries past 2εa, and solving again with those
+//! (at most three solves an iteration). Measured at φ = 0.60, γ̇* = 10⁻⁹: Newton's iterations
+//! per step fell from 7.3 to 2.4. It is also what makes the low rates right: without it the
+//! iterates chattered across 2εa and Newton stopped short of the solution, and the viscosity
+//! of φ = 0.50 at γ̇* = 10⁻⁸ came out 1.5 times its low-rate plateau; with it, on the plateau.
+//! (At 10⁻⁹, dt = 400 t_contact, it is still 1.3 times too high: see docs/choosing-a-method.md.) Taking the contact slope for every pair near 2εa instead is
+//! wrong (it holds closing pairs apart and Newton, stopping on small corrections, stops there;
+//! the contacts of a whole run never formed), hence the piecewise model.
+//!
 //! # Time step
 //! dt adapts to two accuracy criteria, each a bound on what one step may change:
 //! * the flow: |L′| dt ≤ `strain_per_step`, |L′| the largest entry of the traceless part of
@@ -240,16 +255,56 @@ pub fn normal_resistance(
     }
 }
 
+/// Where a pair out of asperity contact meets its asperities: the undeformed-gap closing
+/// `d_un` \[m\] that brings its film gap u down to 2εa, and its normal resistance beyond
+/// (`c_contact`, the asperity-contact branch of [`normal_resistance`]). `None` in asperity
+/// contact, or without a film (nothing then delays the contact).
+///
+/// The law's normal force is continuous at u = 2εa but the step's normal resistance is not: it
+/// jumps from the film's, kn k_lub/(kn + k_lub) with k_lub = 3/2 ν_n/(u θ dt), to about kn
+/// (×10² at dt = 400 t_contact). Quasi-static flow rests many contacts on their asperities,
+/// and a Newton step that takes each pair's slope on the side its iterate is on pushes a
+/// closing film pair through 2εa with a force change ~10² times too small (measured at
+/// φ = 0.60, γ̇* = 10⁻⁹: ~95 of ~520 contacts crossing at every iterate, Newton converging
+/// linearly). The coupled step therefore models such a pair piecewise: the film's slope up to
+/// 2εa, the contact's beyond (`Simulation::coupled_attempt`). On the film branch u follows un
+/// through the series spring, Δu = Δun kn/(kn + k_lub), hence d_un = (u − 2εa)(kn + k_lub)/kn.
+pub fn film_kink(
+    law: &LubricationLaw,
+    p: &PairParams,
+    u: f64,
+    contact: bool,
+    dt: f64,
+) -> Option<Kink> {
+    if contact || !(p.eta > 0. && u > 0.) {
+        return None;
+    }
+    let k_lub = 1.5 * p.nun / u / (law.theta * dt);
+    let d_un = (u - 2. * p.eps * p.a).max(0.) * (p.kn + k_lub) / p.kn;
+    let c_contact = normal_resistance(law, p, u, true, dt);
+    (d_un.is_finite() && c_contact.is_finite()).then_some(Kink { d_un, c_contact })
+}
+
+/// A film pair's asperity contact ahead ([`film_kink`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kink {
+    /// Closing of the undeformed gap that reaches the asperities \[m\].
+    pub d_un: f64,
+    /// Normal resistance in asperity contact [N·s/m].
+    pub c_contact: f64,
+}
+
 /// One interaction's linearised response over the step after the law has run on it (its
-/// state holds the end-of-step gap and flags, `obs` its damping coefficients); `None` for an
-/// ended interaction or one without a normal yet.
+/// state holds the end-of-step gap and flags, `obs` its damping coefficients), with its
+/// asperity contact ahead when it is on the film branch ([`film_kink`]); `None` for an ended
+/// interaction or one without a normal yet.
 pub fn pair_jacobian(
     law: &LubricationLaw,
     shared: &SharedParams,
     (it, obs): (&Interaction, &PairObservables),
     radii: (f64, f64),
     dt: f64,
-) -> Option<PairJacobian> {
+) -> Option<(PairJacobian, Option<Kink>)> {
     if it.ended {
         return None;
     }
@@ -257,7 +312,8 @@ pub fn pair_jacobian(
     let p = PairParams::of_pair(&it.params, radii.0, radii.1, shared);
     let c = PairCoupling::of(law, shared, it, obs, radii, dt);
     let c_normal = normal_resistance(law, &p, it.state.u, it.state.contact, dt);
-    Some(PairJacobian {
+    let kink = film_kink(law, &p, it.state.u, it.state.contact, dt);
+    let jac = PairJacobian {
         i: it.i,
         j: it.j,
         normal,
@@ -266,7 +322,8 @@ pub fn pair_jacobian(
         c_shear: c.c_shear,
         c_roll: c.c_roll,
         c_twist: c.c_twist,
-    })
+    };
+    Some((jac, kink))
 }
 
 #[cfg(test)]
@@ -285,6 +342,37 @@ mod tests {
         let capped = CoupledSettings { dt_max: 1.2, ..s };
         assert_eq!(next_dt(&capped, 1.0, 0.0, 0.0), 1.2);
         assert_eq!(next_dt(&s, 1e-3, 10.0, 0.0), 1e-3);
+    }
+
+    /// The asperity contact ahead of a film pair: the un-closing that brings u to 2εa through
+    /// the series spring, and the contact branch's resistance; none in contact or without a
+    /// film.
+    #[test]
+    fn film_kink_is_where_the_film_meets_the_asperities() {
+        let law = LubricationLaw::default();
+        let fluid = crate::law::FluidParams {
+            eta: 1.0,
+            eps: 1e-3,
+            keps: 3.0,
+        };
+        let m = crate::law::Material::default();
+        let p = PairParams::from_materials(&m, 1.0, &m, 1.0, &fluid);
+        let (dt, height) = (1e-2, 2. * p.eps * p.a);
+        let u = 1.5 * height;
+        let kink = film_kink(&law, &p, u, false, dt).expect("a film pair");
+        let k_lub = 1.5 * p.nun / u / (law.theta * dt);
+        let expected = 0.5 * height * (p.kn + k_lub) / p.kn;
+        assert!((kink.d_un / expected - 1.0).abs() < 1e-12, "{kink:?}");
+        assert!(kink.d_un > 0.5 * height);
+        assert_eq!(kink.c_contact, normal_resistance(&law, &p, u, true, dt));
+        assert!(kink.c_contact > normal_resistance(&law, &p, u, false, dt));
+        assert_eq!(film_kink(&law, &p, 0.5 * height, true, dt), None);
+        let dry = PairParams {
+            eta: 0.,
+            nun: 0.,
+            ..p
+        };
+        assert_eq!(film_kink(&law, &dry, u, false, dt), None);
     }
 
     /// The normal resistance: kn dt where the dashpot is infinitely stiff (u → 0), the

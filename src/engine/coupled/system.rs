@@ -132,6 +132,17 @@ pub struct System {
     free: Vec<bool>,
 }
 
+/// Per body of `n`, twice the diagonal blocks of its `weak` pairs (not yet times dt): the
+/// weak pairs' part of [`System::with_weak`].
+pub fn weak_blocks(n: usize, weak: &[PairJacobian]) -> Vec<Matrix6<f64>> {
+    let mut extra = vec![Matrix6::<f64>::zeros(); n];
+    for w in weak {
+        extra[w.i as usize] += w.diagonal_block(true) * 2.0;
+        extra[w.j as usize] += w.diagonal_block(false) * 2.0;
+    }
+    extra
+}
+
 /// What a linear solve did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveInfo {
@@ -159,16 +170,23 @@ impl System {
         pairs: Vec<PairJacobian>,
         weak: &[PairJacobian],
     ) -> Self {
+        let extra = weak_blocks(masses.len(), weak);
+        Self::with_weak_blocks(masses, dt, pairs, extra)
+    }
+
+    /// [`System::with_weak`] with the weak pairs' doubled diagonal blocks already summed per
+    /// body ([`weak_blocks`]): several systems on the same weak pairs share them.
+    pub fn with_weak_blocks(
+        masses: Vec<(f64, f64)>,
+        dt: f64,
+        pairs: Vec<PairJacobian>,
+        extra: Vec<Matrix6<f64>>,
+    ) -> Self {
         let n = masses.len();
         let mut rows = vec![Vec::new(); n];
         for (k, p) in pairs.iter().enumerate() {
             rows[p.i as usize].push((k as u32, true));
             rows[p.j as usize].push((k as u32, false));
-        }
-        let mut extra = vec![Matrix6::<f64>::zeros(); n];
-        for w in weak {
-            extra[w.i as usize] += w.diagonal_block(true) * 2.0;
-            extra[w.j as usize] += w.diagonal_block(false) * 2.0;
         }
         let diagonal: Vec<Matrix6<f64>> = (0..n)
             .into_par_iter()

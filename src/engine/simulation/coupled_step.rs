@@ -6,8 +6,8 @@
 //! dt.
 
 use crate::engine::cell::PeriodicCell;
-use crate::engine::coupled::system::{PairJacobian, System};
-use crate::engine::coupled::{next_dt, pair_jacobian};
+use crate::engine::coupled::system::{weak_blocks, PairJacobian, System};
+use crate::engine::coupled::{next_dt, pair_jacobian, Kink};
 use crate::engine::integrator::Newton;
 use crate::engine::interactions::Interaction;
 use crate::engine::neighbors::NeighborList;
@@ -29,6 +29,10 @@ const WEAK_GAP: f64 = 0.1;
 /// enough ([`NeighborList::build`]): a coupled step moves the spheres a hundred times farther
 /// than a leapfrog step, and with the leapfrog's skin the list was rebuilt every other step.
 const SKIN_GROWTH: f64 = 4.0;
+
+/// Linear solves per Newton iteration at most: the first, and again while the film pairs the
+/// solution carries into asperity contact change (`coupled::film_kink`).
+const KINK_PASSES: usize = 3;
 
 /// Why an attempt at a step was not accepted.
 enum Refusal {
@@ -347,12 +351,59 @@ impl Simulation {
                     }
                 }
             }
-            let (strong, weak) = self.pair_jacobians(&shared, dt, torques);
-            let system =
-                System::with_weak(masses.clone(), dt, strong, &weak).with_blocked(&blocked);
-            let (delta, info) =
-                system.solve(&rhs, self.coupled.cg_tol, self.coupled.max_cg as usize);
-            cg_total += info.iterations as u64;
+            let (mut strong, weak, kinks) = self.pair_jacobians(&shared, dt, torques);
+            // The film pairs that the solution carries into asperity contact take the contact
+            // slope from 2εa on (`coupled::film_kink`): the linear model is solved again with
+            // them so, until it carries the same pairs across (at most KINK_PASSES solves).
+            let film_slopes: Vec<f64> = strong.iter().map(|j| j.c_normal).collect();
+            let mut crossing = vec![false; strong.len()];
+            let extra = weak_blocks(n, &weak);
+            let mut delta = Vec::new();
+            for pass in 0..KINK_PASSES {
+                let mut b = rhs.clone();
+                for (k, jac) in strong.iter_mut().enumerate() {
+                    jac.c_normal = match (crossing[k], kinks[k]) {
+                        (true, Some(kink)) => {
+                            // The force the film's slope gives up to 2εa, in excess of the
+                            // contact slope's from here: dt (c_contact − c_film) d_un/dt, along
+                            // n on the first body.
+                            let offset =
+                                jac.normal * ((kink.c_contact - film_slopes[k]) * kink.d_un);
+                            for d in 0..3 {
+                                b[6 * jac.i as usize + d] += offset[d];
+                                b[6 * jac.j as usize + d] -= offset[d];
+                            }
+                            kink.c_contact
+                        }
+                        _ => film_slopes[k],
+                    };
+                }
+                for (body, dofs) in blocked.iter().enumerate() {
+                    for (k, &is_blocked) in dofs.iter().enumerate() {
+                        if is_blocked {
+                            b[6 * body + k] = 0.0;
+                        }
+                    }
+                }
+                let system =
+                    System::with_weak_blocks(masses.clone(), dt, strong.clone(), extra.clone())
+                        .with_blocked(&blocked);
+                let (solution, info) =
+                    system.solve(&b, self.coupled.cg_tol, self.coupled.max_cg as usize);
+                cg_total += info.iterations as u64;
+                delta = solution;
+                let mut changed = false;
+                for (k, jac) in strong.iter().enumerate() {
+                    if let Some(kink) = kinks[k] {
+                        let crosses = closing(jac, &delta, dt) > kink.d_un;
+                        changed |= crosses != crossing[k];
+                        crossing[k] = crosses;
+                    }
+                }
+                if !changed || pass + 1 == KINK_PASSES {
+                    break;
+                }
+            }
             let mut largest = 0.0f64;
             for b in 0..n {
                 let dv = Vec3::new(delta[6 * b], delta[6 * b + 1], delta[6 * b + 2]);
@@ -405,20 +456,23 @@ impl Simulation {
     /// when the storage was compacted), split into the strong ones (gap below [`WEAK_GAP`] mean radii: contacts and near
     /// lubrication, in the conjugate gradient's operator) and the weak ones (on the block
     /// diagonal: [`System::with_weak`]); without torques, only the translations.
+    ///
+    /// With each strong pair, its asperity contact ahead when it is on the film branch
+    /// ([`crate::engine::coupled::film_kink`]).
     fn pair_jacobians(
         &self,
         shared: &SharedParams,
         dt: f64,
         torques: bool,
-    ) -> (Vec<PairJacobian>, Vec<PairJacobian>) {
+    ) -> (Vec<PairJacobian>, Vec<PairJacobian>, Vec<Option<Kink>>) {
         let radius = &self.particles.radius;
-        let (mut strong, mut weak) = (Vec::new(), Vec::new());
+        let (mut strong, mut weak, mut kinks) = (Vec::new(), Vec::new(), Vec::new());
         let s = &self.store;
         let main = s.interactions.iter().zip(&s.observed);
         let fresh = s.fresh.iter().zip(&s.fresh_observed);
         for pair in merge_by_key(main, fresh) {
             let radii = (radius[pair.0.i as usize], radius[pair.0.j as usize]);
-            let Some(mut jac) = pair_jacobian(&self.law, shared, pair, radii, dt) else {
+            let Some((mut jac, kink)) = pair_jacobian(&self.law, shared, pair, radii, dt) else {
                 continue;
             };
             if !torques {
@@ -426,12 +480,23 @@ impl Simulation {
             }
             if pair.0.state.u < WEAK_GAP * 0.5 * (radii.0 + radii.1) {
                 strong.push(jac);
+                kinks.push(kink);
             } else {
                 weak.push(jac);
             }
         }
-        (strong, weak)
+        (strong, weak, kinks)
     }
+}
+
+/// How much the Newton correction `delta` (six unknowns a body) closes the undeformed gap of
+/// the pair `jac` over a step of `dt` \[m\] (negative where it opens it).
+fn closing(jac: &PairJacobian, delta: &[f64], dt: f64) -> f64 {
+    let v = |b: u32| {
+        let k = 6 * b as usize;
+        Vec3::new(delta[k], delta[k + 1], delta[k + 2])
+    };
+    -dt * jac.normal.dot(&(v(jac.j) - v(jac.i)))
 }
 
 /// Two sequences of pairs sorted by key, merged in key order (for equal keys, `a`'s first).
