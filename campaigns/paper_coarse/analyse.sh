@@ -100,9 +100,13 @@ else
     --predict "$out/sgr_prediction.csv" --json || true
 fi
 phi_c=0.6404
-[ -f "$out/scaling.json" ] && phi_c=$(python3 -c "import json; print(f\"{json.load(open('$out/scaling.json'))['phi_c']:.4f}\")")
-draw fig1_viscosity "$bin" plot viscosity "$fc" -o "$out/fig1_viscosity" --format png --phi-c "$phi_c" || true
-draw fig2_friction "$bin" plot friction "$fc" -o "$out/fig2_friction" --format png --phi-c "$phi_c" || true
+phi_c_source="paper's"
+if [ -f "$out/scaling.json" ]; then
+  phi_c=$(python3 -c "import json; print(f\"{json.load(open('$out/scaling.json'))['phi_c']:.4f}\")")
+  phi_c_source="scaling fit"
+fi
+draw fig1_viscosity "$bin" plot viscosity "$fc" -o "$out/fig1_viscosity" --format png --phi-c "$phi_c" --phi-c-source "$phi_c_source" || true
+draw fig2_friction "$bin" plot friction "$fc" -o "$out/fig2_friction" --format png --phi-c "$phi_c" --phi-c-source "$phi_c_source" || true
 if [ -f "$out/scaling.json" ]; then
   draw fig3_collapse "$bin" plot collapse "$fc" -o "$out/fig3_collapse" --format png \
     --scaling "$out/scaling.json" --title "rheodem, N = 250: the coarse set" || true

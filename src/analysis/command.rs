@@ -147,6 +147,10 @@ pub enum PlotCommand {
         /// Jamming point of the models and of the vertical line.
         #[arg(long, default_value_t = PHI_C_FIGURES)]
         phi_c: f64,
+        /// Where --phi-c comes from, said in the legend after its value (e.g. "paper",
+        /// "scaling fit"; default: not said).
+        #[arg(long, default_value = "")]
+        phi_c_source: String,
         /// Also draw the Chèvremont-type form μ = μc + aJ^½ + J, φ = φc/(1 + bJ^½), whose
         /// constants are this crate's reading, not checked against the 2019 article.
         #[arg(long)]
@@ -162,6 +166,10 @@ pub enum PlotCommand {
         /// Jamming point of the models and of the vertical line.
         #[arg(long, default_value_t = PHI_C_FIGURES)]
         phi_c: f64,
+        /// Where --phi-c comes from, said in the legend after its value (e.g. "paper",
+        /// "scaling fit"; default: not said).
+        #[arg(long, default_value = "")]
+        phi_c_source: String,
         /// Also draw the Chèvremont-type form μ = μc + aJ^½ + J, φ = φc/(1 + bJ^½), whose
         /// constants are this crate's reading, not checked against the 2019 article.
         #[arg(long)]
@@ -394,14 +402,28 @@ pub fn run_plot(args: PlotArgs) -> Result<()> {
             file,
             out,
             phi_c,
+            phi_c_source,
             chevremont,
-        } => plots::viscosity(&FlowCurves::read(&file)?, phi_c, chevremont, &out, fig)?,
+        } => plots::viscosity(
+            &FlowCurves::read(&file)?,
+            (phi_c, &phi_c_source),
+            chevremont,
+            &out,
+            fig,
+        )?,
         PlotCommand::Friction {
             file,
             out,
             phi_c,
+            phi_c_source,
             chevremont,
-        } => plots::friction(&FlowCurves::read(&file)?, phi_c, chevremont, &out, fig)?,
+        } => plots::friction(
+            &FlowCurves::read(&file)?,
+            (phi_c, &phi_c_source),
+            chevremont,
+            &out,
+            fig,
+        )?,
         PlotCommand::Collapse {
             file,
             out,

@@ -11,9 +11,11 @@ type ModelOf = fn(&dyn RigidModel, f64) -> Option<f64>;
 
 /// What the rigid-suspension panels draw beside the data.
 #[derive(Debug, Clone, Copy)]
-struct Models {
+struct Models<'a> {
     /// The jamming point of the models and of the vertical line.
     phi_c: f64,
+    /// Where that φc comes from, said in the legend (empty: not said).
+    phi_c_source: &'a str,
     /// Also the Chèvremont-type form, whose constants are this crate's unverified reading.
     chevremont: bool,
 }
@@ -93,7 +95,7 @@ where
 fn rigid_legend<DB: DrawingBackend>(
     side: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
-    models: Models,
+    models: Models<'_>,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
@@ -107,10 +109,11 @@ where
         entries.push((Mark::Line(BLACK), CHEVREMONT_LABEL[0].into()));
         entries.push((Mark::Blank, CHEVREMONT_LABEL[1].into()));
     }
-    entries.push((
-        Mark::Line(PHI_C_GREEN),
-        format!("φ_{{c}} = {}", models.phi_c),
-    ));
+    let phi_c = match models.phi_c_source {
+        "" => format!("φ_{{c}} = {}", models.phi_c),
+        source => format!("φ_{{c}} = {} ({source})", models.phi_c),
+    };
+    entries.push((Mark::Line(PHI_C_GREEN), phi_c));
     legend(side, (6, 60), Some("data ± 1 SEM"), &entries, 16.0)?;
     Ok(())
 }
@@ -118,7 +121,7 @@ where
 fn draw_viscosity<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
-    models: Models,
+    models: Models<'_>,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
@@ -147,7 +150,7 @@ where
 fn draw_friction<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     c: &FlowCurves,
-    models: Models,
+    models: Models<'_>,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
@@ -169,23 +172,31 @@ where
 /// unverified, see `models`).
 pub fn viscosity(
     c: &FlowCurves,
-    phi_c: f64,
+    (phi_c, phi_c_source): (f64, &str),
     chevremont: bool,
     out: &Path,
     fig: &FigureOptions,
 ) -> Result<Vec<PathBuf>> {
-    let models = Models { phi_c, chevremont };
+    let models = Models {
+        phi_c,
+        phi_c_source,
+        chevremont,
+    };
     Ok(render!(out, (1900, 750), fig, draw_viscosity(c, models))?)
 }
 
 /// Fig. 2: μ against φ per γ̇* with its SEM, and the models as in [`viscosity`].
 pub fn friction(
     c: &FlowCurves,
-    phi_c: f64,
+    (phi_c, phi_c_source): (f64, &str),
     chevremont: bool,
     out: &Path,
     fig: &FigureOptions,
 ) -> Result<Vec<PathBuf>> {
-    let models = Models { phi_c, chevremont };
+    let models = Models {
+        phi_c,
+        phi_c_source,
+        chevremont,
+    };
     Ok(render!(out, (1200, 780), fig, draw_friction(c, models))?)
 }
