@@ -382,3 +382,31 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
         assert!(e[0] > 2.0 * e[1], "converges with gap_change: {errors:?}");
     }
 }
+
+/// A coupled shear bounded by `[coupled] dt_max` below its flow bound gets the step budget of
+/// that dt: strain / (γ̇ dt_max) steps at least, four times that as the cap (it used to be
+/// the flow bound's, and a run at γ̇* = 10⁻⁹ with dt_max = 5·10⁴ stopped at strain 4.8 of 10).
+#[test]
+fn a_dt_max_below_the_flow_bound_sets_the_step_budget() {
+    use rheodem::config::suspension::Suspension;
+    let steps = |coupled: &str| {
+        let text = format!(
+            "[suspension]\nn = 60\nphi = 0.45\ngdot_star = 1.0e-6\nstokes = 7.0e-2\nseed = 5\n\
+             [protocol]\nstrain = 0.5\naverage_strain = 0.2\nintegrator = \"coupled\"\n{coupled}"
+        );
+        let derived = Suspension::from_toml(&text).unwrap().derive().unwrap();
+        (derived.scene.run.steps, derived.protocol.gdot)
+    };
+    let (free, gdot) = steps("");
+    // The flow bound, strain_per_step / γ̇ (5e-4 / γ̇), then a dt_max a third of it (still
+    // above the first dt, the leapfrog's).
+    let dt_max = 5e-4 / gdot / 3.0;
+    let (bounded, _) = steps(&format!("[coupled]\ndt_max = {dt_max:e}\n"));
+    let shear = |per_step: f64| 4 * (0.5_f64 / per_step).ceil() as u64;
+    assert_eq!(bounded - free, shear(gdot * dt_max) - shear(5e-4));
+    assert_eq!(
+        shear(gdot * dt_max),
+        3 * shear(5e-4),
+        "a third of the dt, three times the steps"
+    );
+}

@@ -454,9 +454,9 @@ impl Suspension {
         let compression_cap = (25.0 / self.protocol.compression_gain).ceil() as u64 + 1000;
         let (shear_steps, record_every) = match self.integrator {
             Integrator::Coupled => {
-                // At least strain / strain_per_step steps; the cap allows 4 times that and
-                // the rows follow the flow bound of dt.
-                let per_step = coupled.strain_per_step;
+                // At least strain / (γ̇ dt) steps at the dt the flow bound (or dt_max) allows;
+                // the cap allows 4 times that and the rows follow that dt.
+                let per_step = gdot * coupled.flow_dt(gdot);
                 let steps = 4 * (self.protocol.strain / per_step).ceil() as u64;
                 let every =
                     ((1.0 / (self.samples_per_strain * per_step)).round() as u64).clamp(1, 100);

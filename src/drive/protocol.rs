@@ -105,7 +105,7 @@ impl Controller {
             Phase::Shear => 0.0,
         };
         let dt = match self.shear_integrator.unwrap_or(sim.integrator) {
-            Integrator::Coupled => sim.coupled.strain_per_step / s.gdot,
+            Integrator::Coupled => sim.coupled.flow_dt(s.gdot),
             _ => sim.dt,
         };
         let shear = ((s.strain - self.strain).max(0.0) / (s.gdot * dt)).ceil();

@@ -218,9 +218,10 @@ impl Observer for Progress {
                 c.strain
             ));
             if shear && c.switch_step == Some(at.step) {
-                // The coupled integrator's dt grows to its flow bound |L| dt = strain_per_step.
+                // The coupled integrator's dt grows to its flow bound |L| dt = strain_per_step
+                // (or dt_max).
                 let dt = match sim.integrator {
-                    Integrator::Coupled => sim.coupled.strain_per_step / c.spec.gdot,
+                    Integrator::Coupled => sim.coupled.flow_dt(c.spec.gdot),
                     _ => sim.dt,
                 };
                 let shear_steps = (c.spec.strain / (c.spec.gdot * dt)).ceil() as u64;

@@ -138,6 +138,12 @@ impl CoupledSettings {
 }
 
 impl CoupledSettings {
+    /// The dt a shear at rate `gdot` \[1/s\] grows to: the flow bound strain_per_step / γ̇,
+    /// or `dt_max` where that is smaller (the gap criterion may keep dt lower still).
+    pub fn flow_dt(&self, gdot: f64) -> f64 {
+        (self.strain_per_step / gdot).min(self.dt_max)
+    }
+
     /// The coupled step at a fixed `dt` (dt_min = dt_max = dt) with neither accuracy criterion:
     /// how large a step the method survives, for stability maps. A step whose Newton
     /// iteration does not converge then ends the run (dt cannot be halved).
