@@ -350,12 +350,9 @@ mod tests {
         assert_eq!(next_dt(&s, 1e-3, 10.0, 0.0), 1e-3);
     }
 
-    /// The asperity contact ahead of a film pair: the un-closing that brings u to 2εa through
-    /// the series spring, and the contact branch's resistance; none in contact or without a
-    /// film.
-    #[test]
-    fn film_kink_is_where_the_film_meets_the_asperities() {
-        let law = LubricationLaw::default();
+    /// The default law and a pair of unit spheres of the default material in a fluid of unit
+    /// viscosity (ε = 10⁻³, keps = 3).
+    fn unit_pair() -> (LubricationLaw, PairParams) {
         let fluid = crate::law::FluidParams {
             eta: 1.0,
             eps: 1e-3,
@@ -363,6 +360,15 @@ mod tests {
         };
         let m = crate::law::Material::default();
         let p = PairParams::from_materials(&m, 1.0, &m, 1.0, &fluid);
+        (LubricationLaw::default(), p)
+    }
+
+    /// The asperity contact ahead of a film pair: the un-closing that brings u to 2εa through
+    /// the series spring, and the contact branch's resistance; none in contact or without a
+    /// film.
+    #[test]
+    fn film_kink_is_where_the_film_meets_the_asperities() {
+        let (law, p) = unit_pair();
         let (dt, height) = (1e-2, 2. * p.eps * p.a);
         let u = 1.5 * height;
         let kink = film_kink(&law, &p, u, false, dt).expect("a film pair");
@@ -386,14 +392,7 @@ mod tests {
     /// in asperity contact, 0 without fluid nor contact.
     #[test]
     fn normal_resistance_is_the_series_of_spring_and_dashpot() {
-        let law = LubricationLaw::default();
-        let fluid = crate::law::FluidParams {
-            eta: 1.0,
-            eps: 1e-3,
-            keps: 3.0,
-        };
-        let m = crate::law::Material::default();
-        let p = PairParams::from_materials(&m, 1.0, &m, 1.0, &fluid);
+        let (law, p) = unit_pair();
         let dt = 1e-9;
         assert!((normal_resistance(&law, &p, 1e-300, false, dt) / (dt * p.kn) - 1.0).abs() < 1e-9);
         let u = 1e3; // a soft dashpot: ≈ 3/2 ν_n/(u θ)
