@@ -355,7 +355,9 @@ impl Simulation {
             // The film pairs that the solution carries into asperity contact take the contact
             // slope from 2εa on (`coupled::film_kink`): the linear model is solved again with
             // them so, until it carries the same pairs across (at most KINK_PASSES solves).
-            let film_slopes: Vec<f64> = strong.iter().map(|j| j.c_normal).collect();
+            // Each pair's normal resistance on the branch the law is on (the film's for a film
+            // pair).
+            let branch_slopes: Vec<f64> = strong.iter().map(|j| j.c_normal).collect();
             let mut crossing = vec![false; strong.len()];
             let extra = weak_blocks(n, &weak);
             let mut delta = Vec::new();
@@ -368,14 +370,14 @@ impl Simulation {
                             // contact slope's from here: dt (c_contact − c_film) d_un/dt, along
                             // n on the first body.
                             let offset =
-                                jac.normal * ((kink.c_contact - film_slopes[k]) * kink.d_un);
+                                jac.normal * ((kink.c_contact - branch_slopes[k]) * kink.d_un);
                             for d in 0..3 {
                                 b[6 * jac.i as usize + d] += offset[d];
                                 b[6 * jac.j as usize + d] -= offset[d];
                             }
                             kink.c_contact
                         }
-                        _ => film_slopes[k],
+                        _ => branch_slopes[k],
                     };
                 }
                 for (body, dofs) in blocked.iter().enumerate() {
