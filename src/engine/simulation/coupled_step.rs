@@ -344,19 +344,14 @@ impl Simulation {
                     };
                 }
             }
-            for (b, dofs) in blocked.iter().enumerate() {
-                for (k, &is_blocked) in dofs.iter().enumerate() {
-                    if is_blocked {
-                        rhs[6 * b + k] = 0.0;
-                    }
-                }
-            }
             let (mut strong, weak, kinks) = self.pair_jacobians(&shared, dt, torques);
             // The film pairs that the solution carries into asperity contact take the contact
             // slope from 2εa on (`coupled::film_kink`): the linear model is solved again with
             // them so, until it carries the same pairs across (at most KINK_PASSES solves).
+            // Every pass's right-hand side is zero on the blocked unknowns.
+            //
             // Each pair's normal resistance on the branch the law is on (the film's for a film
-            // pair).
+            // pair):
             let branch_slopes: Vec<f64> = strong.iter().map(|j| j.c_normal).collect();
             let mut crossing = vec![false; strong.len()];
             let extra = weak_blocks(n, &weak);
