@@ -244,6 +244,39 @@ fn a_fixed_dt_coupled_run_keeps_its_dt_or_fails_on_newton() {
     assert!(text.contains("dt_min = 5e-2"), "{text}");
 }
 
+/// Newton stops only when both criteria hold: a last correction within `newton_tol` asperity
+/// heights *and* no sphere left with a net force above `force_tol` mean pair loads. With the
+/// position criterion loose, the force criterion alone decides whether the step converges.
+#[test]
+fn newton_also_stops_on_the_force_residual() {
+    use rheodem::engine::coupled::CoupledSettings;
+    let loose = CoupledSettings {
+        max_newton: 2,
+        newton_tol: 1.0,
+        force_tol: 1.0,
+        ..CoupledSettings::fixed(0.05)
+    };
+    let mut sc = dense_scene(Integrator::Coupled);
+    sc.run.coupled = loose;
+    let mut sim = sc.simulation(0.05);
+    for _ in 0..5 {
+        sim.step().expect("loose criteria: converges");
+    }
+    let mut sc = dense_scene(Integrator::Coupled);
+    sc.run.coupled = CoupledSettings {
+        force_tol: 1e-12,
+        ..loose
+    };
+    let mut sim = sc.simulation(0.05);
+    let err = (0..5)
+        .find_map(|_| sim.step().err())
+        .expect("a force residual of 1e-12 mean loads in two iterations cannot be reached");
+    let text = err.to_string();
+    assert!(text.contains("force_tol = 1e-12"), "{text}");
+    assert!(text.contains("mean pair loads"), "{text}");
+    assert!(!text.contains('\n'), "{text}");
+}
+
 /// The coupled protocol compresses exactly as YADE's leapfrog does (the paper's protocol, at
 /// the leapfrog's dt): the same steps to the switch and the same bits at it, the coupled
 /// integrator taking over only for the shear. (The compression closes a fraction of the

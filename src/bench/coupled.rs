@@ -88,6 +88,9 @@ pub struct CoupledArgs {
     /// The coupled integrator's newton_tol (default: its own).
     #[arg(long)]
     pub newton_tol: Option<f64>,
+    /// The coupled integrator's force_tol (default: its own).
+    #[arg(long)]
+    pub force_tol: Option<f64>,
     /// The coupled integrator's cg_tol (default: its own).
     #[arg(long)]
     pub cg_tol: Option<f64>,
@@ -363,6 +366,9 @@ pub fn run_coupled_bench(a: &CoupledArgs) -> Result<(), Error> {
             }
             if let Some(x) = a.newton_tol {
                 settings.newton_tol = x;
+            }
+            if let Some(x) = a.force_tol {
+                settings.force_tol = x;
             }
             if let Some(x) = a.cg_tol {
                 settings.cg_tol = x;

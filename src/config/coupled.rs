@@ -7,6 +7,7 @@
 //! strain_per_step = 5e-4   # largest |L′| dt (L′: the traceless velocity gradient)
 //! gap_change = 0.5         # largest |Δu| / (u + 2εa) per step
 //! newton_tol = 0.1         # last Newton correction, in asperity heights 2εa
+//! force_tol = 0.01         # largest net force on a sphere, in mean pair loads a sphere
 //! max_newton = 12          # Newton iterations before the step is redone with dt/2
 //! cg_tol = 0.1             # relative residual of each linear solve
 //! max_cg = 2000            # conjugate-gradient iterations per solve
@@ -19,10 +20,11 @@ use crate::engine::coupled::CoupledSettings;
 use crate::error::ConfigError;
 
 /// The keys of `[coupled]`.
-pub const COUPLED_KEYS: [&str; 8] = [
+pub const COUPLED_KEYS: [&str; 9] = [
     "strain_per_step",
     "gap_change",
     "newton_tol",
+    "force_tol",
     "max_newton",
     "cg_tol",
     "max_cg",
@@ -36,6 +38,7 @@ pub struct CoupledKeys {
     strain_per_step: Option<f64>,
     gap_change: Option<f64>,
     newton_tol: Option<f64>,
+    force_tol: Option<f64>,
     max_newton: Option<i64>,
     cg_tol: Option<f64>,
     max_cg: Option<i64>,
@@ -53,6 +56,7 @@ impl CoupledKeys {
             strain_per_step: t.f64_opt("strain_per_step")?,
             gap_change: t.f64_opt("gap_change")?,
             newton_tol: t.f64_opt("newton_tol")?,
+            force_tol: t.f64_opt("force_tol")?,
             max_newton: t.i64_opt("max_newton")?,
             cg_tol: t.f64_opt("cg_tol")?,
             max_cg: t.i64_opt("max_cg")?,
@@ -114,6 +118,13 @@ impl CoupledKeys {
                 0.,
                 1.,
                 "must be in (0, 1] asperity heights",
+            )?,
+            force_tol: in_range(
+                "force_tol",
+                self.force_tol.unwrap_or(d.force_tol),
+                0.,
+                1.,
+                "must be in (0, 1] mean pair loads of a sphere",
             )?,
             max_newton: count(
                 "max_newton",
@@ -180,6 +191,7 @@ mod tests {
             ("strain_per_step = 0.5", "coupled.strain_per_step"),
             ("gap_change = 0", "coupled.gap_change"),
             ("newton_tol = -1", "coupled.newton_tol"),
+            ("force_tol = 2", "coupled.force_tol"),
             ("max_newton = 0", "coupled.max_newton"),
             ("cg_tol = 1", "coupled.cg_tol"),
             ("max_cg = 0", "coupled.max_cg"),

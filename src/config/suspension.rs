@@ -604,8 +604,8 @@ impl Derived {
                     };
                     format!(
                         "[coupled]\nstrain_per_step = {:?}\ngap_change = {:?}\nnewton_tol = {:?}\n\
-                         max_newton = {}\ncg_tol = {:?}\nmax_cg = {}\ndt_min = {:?}\n{dt_max}",
-                        c.strain_per_step, c.gap_change, c.newton_tol, c.max_newton, c.cg_tol,
+                         force_tol = {:?}\nmax_newton = {}\ncg_tol = {:?}\nmax_cg = {}\ndt_min = {:?}\n{dt_max}",
+                        c.strain_per_step, c.gap_change, c.newton_tol, c.force_tol, c.max_newton, c.cg_tol,
                         c.max_cg, c.dt_min
                     )
                 }

@@ -20,8 +20,8 @@ use crate::error::Error;
 /// among the observer-only outputs; 6: those outputs in an array of their own beside the
 /// records; 7: the coupled integrator's settings and counters; 8: the bodies' blocked degrees
 /// of freedom and the integrator's gravity; 9: whether the scene is periodic; 10: the per-body
-/// materials).
-const CHECKPOINT_FORMAT: u32 = 11;
+/// materials; 11: the bodies' inertia computed as yade.utils.sphere does; 12: the coupled integrator's force_tol).
+const CHECKPOINT_FORMAT: u32 = 12;
 
 /// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {

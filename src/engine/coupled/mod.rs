@@ -34,9 +34,17 @@
 //! gradient with a block-Jacobi preconditioner (faer's matrix-free `conjugate_gradient`). The
 //! Jacobian leaves out how a pair's normal turns and how its damping changes with the gap; the
 //! residual is the law's own, so the converged step solves (1) exactly, and only the rate of
-//! convergence depends on what the Jacobian omits. It stops when the last correction moves no
-//! sphere by more than `newton_tol` times the asperity height 2εa (the scale of the gaps that
-//! carry the stress).
+//! convergence depends on what the Jacobian omits. It stops when two tests hold: the last
+//! correction moves no sphere by more than `newton_tol` times the asperity height 2εa (the
+//! scale of the gaps that carry the stress), and the iterate leaves no sphere a net force (nor
+//! a net torque over its radius) above `force_tol` times the mean pair load of a sphere,
+//! 2 Σ|f| / N. The first alone is not enough at low rates: through a contact's stiffness over
+//! a step of hundreds of t_contact, a tenth of an asperity height is many times the contact
+//! forces of a slow flow, whose asperities are barely compressed. Stopping on it, Newton left
+//! the spheres of φ = 0.60, γ̇* = 10⁻⁹ (N = 250, St = 7·10⁻⁴) net forces of 3.6 mean pair
+//! loads (the median over steps; 5·10⁻³ at 10⁻⁷, where dt is a hundred times smaller), and
+//! the viscosity of φ = 0.50 at 10⁻⁹ came out 1.3 times its low-rate plateau; with the force
+//! test it is on the plateau (docs/choosing-a-method.md).
 //!
 //! One nonlinearity is taken into the linear model rather than left to Newton: a pair out of
 //! asperity contact that the correction carries past 2εa. Its normal resistance over the step
@@ -49,8 +57,7 @@
 //! per step fell from 7.3 to 2.4. It is also what makes the low rates right: without it the
 //! iterates chattered across 2εa and Newton stopped short of the solution, and the viscosity
 //! of φ = 0.50 at γ̇* = 10⁻⁸ came out 1.5 times its low-rate plateau; with it, on the plateau.
-//! (At 10⁻⁹, dt = 400 t_contact, it is still 1.3 times too high: see docs/choosing-a-method.md.) Taking the contact slope for every pair near 2εa instead is
-//! wrong (it holds closing pairs apart and Newton, stopping on small corrections, stops there;
+//! Taking the contact slope for every pair near 2εa instead is wrong (it holds closing pairs apart and Newton, stopping on small corrections, stops there;
 //! the contacts of a whole run never formed), hence the piecewise model.
 //!
 //! # Time step
@@ -108,6 +115,10 @@ pub struct CoupledSettings {
     /// Newton stops when its last correction moves no sphere by more than this many asperity
     /// heights 2εa [-].
     pub newton_tol: f64,
+    /// Newton also stops only when no sphere's net force (nor its net torque over its radius)
+    /// exceeds this many times the mean pair load of a sphere, 2 Σ|f| / N over the pairs [-]
+    /// (`coupled_step::newton_residual`).
+    pub force_tol: f64,
     /// Newton iterations per step before the step is redone with half the dt.
     pub max_newton: u32,
     /// Relative residual of each linear solve [-].
@@ -128,6 +139,7 @@ impl CoupledSettings {
             strain_per_step: 5e-4,
             gap_change: 0.5,
             newton_tol: 0.1,
+            force_tol: 1e-2,
             max_newton: 12,
             cg_tol: 0.1,
             max_cg: 2000,

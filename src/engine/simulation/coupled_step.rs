@@ -40,6 +40,9 @@ enum Refusal {
     Newton {
         /// Its last correction, in asperity heights.
         correction: f64,
+        /// The largest net force on a sphere at the last iterate, in mean pair loads
+        /// ([`newton_residual`]).
+        residual: f64,
     },
     /// A gap changed more than twice `gap_change`: its measure, and what the (otherwise
     /// complete) attempt did.
@@ -186,13 +189,17 @@ impl Simulation {
     fn coupled_failure(&self, dt: f64, refusal: &Refusal) -> Error {
         let s = &self.coupled;
         let (what, hint) = match refusal {
-            Refusal::Newton { correction } => (
+            Refusal::Newton {
+                correction,
+                residual,
+            } => (
                 format!(
                     "Newton's iteration did not converge in max_newton = {} iterations (last \
-                     correction {correction:.3e} asperity heights, newton_tol = {:e})",
-                    s.max_newton, s.newton_tol
+                     correction {correction:.3e} asperity heights, newton_tol = {:e}; largest \
+                     net force {residual:.3e} mean pair loads, force_tol = {:e})",
+                    s.max_newton, s.newton_tol, s.force_tol
                 ),
-                "raise [coupled] max_newton, max_cg or newton_tol, or lower dt_min",
+                "raise [coupled] max_newton, max_cg, newton_tol or force_tol, or lower dt_min",
             ),
             Refusal::GapChange(rho, _) => (
                 format!(
@@ -284,6 +291,7 @@ impl Simulation {
             }
         }
         let mut correction = f64::INFINITY;
+        let mut residual = f64::INFINITY;
         let mut cg_total = 0u64;
         let shared = SharedParams::new(&self.material, &self.fluid);
         for iteration in 0..=self.coupled.max_newton {
@@ -305,10 +313,35 @@ impl Simulation {
                 Err(e @ Error::Law { .. }) => return Ok(Err(Refusal::Law(e))),
                 Err(e) => return Err(e),
             }
-            let (force, torque) = self.pair_force_sums();
+            let (force, torque, load) = self.pair_force_sums();
             self.particles.force.clone_from(&force);
             self.particles.torque.clone_from(&torque);
-            if iteration > 0 && correction <= self.coupled.newton_tol {
+            // −R = dt F − M (v − v*): the right-hand side of Newton's correction below.
+            let mut rhs = vec![0.0; 6 * n];
+            for b in 0..n {
+                let ((v, w), (vf, wf)) = (motion[b], free[b]);
+                let (m, inertia) = masses[b];
+                for d in 0..3 {
+                    rhs[6 * b + d] = dt * force[b][d] - m * (v[d] - vf[d]);
+                    rhs[6 * b + 3 + d] = if torques {
+                        dt * torque[b][d] - inertia * (w[d] - wf[d])
+                    } else {
+                        0.
+                    };
+                }
+            }
+            for (body, dofs) in blocked.iter().enumerate() {
+                for (k, &is_blocked) in dofs.iter().enumerate() {
+                    if is_blocked {
+                        rhs[6 * body + k] = 0.0;
+                    }
+                }
+            }
+            residual = newton_residual(&rhs, &self.particles.radius, dt * load);
+            if iteration > 0
+                && correction <= self.coupled.newton_tol
+                && residual <= self.coupled.force_tol
+            {
                 self.newton.finish(&self.cell);
                 let gap_change = gap_change(saved_main, &self.store.interactions, height)
                     .max(gap_change(&saved_fresh, &self.store.fresh, height));
@@ -330,20 +363,7 @@ impl Simulation {
             if iteration == self.coupled.max_newton {
                 break;
             }
-            // R = M (v − v*) − dt F, and the Newton correction (M + dt K) δ = −R.
-            let mut rhs = vec![0.0; 6 * n];
-            for b in 0..n {
-                let ((v, w), (vf, wf)) = (motion[b], free[b]);
-                let (m, inertia) = masses[b];
-                for d in 0..3 {
-                    rhs[6 * b + d] = dt * force[b][d] - m * (v[d] - vf[d]);
-                    rhs[6 * b + 3 + d] = if torques {
-                        dt * torque[b][d] - inertia * (w[d] - wf[d])
-                    } else {
-                        0.
-                    };
-                }
-            }
+            // The Newton correction (M + dt K) δ = −R.
             let (mut strong, weak, kinks) = self.pair_jacobians(&shared, dt, torques);
             // The film pairs that the solution carries into asperity contact take the contact
             // slope from 2εa on (`coupled::film_kink`): the linear model is solved again with
@@ -415,7 +435,10 @@ impl Simulation {
                 break;
             }
         }
-        Ok(Err(Refusal::Newton { correction }))
+        Ok(Err(Refusal::Newton {
+            correction,
+            residual,
+        }))
     }
 
     /// The asperity height 2εa of the smallest sphere, the scale of the gaps that carry the
@@ -430,8 +453,10 @@ impl Simulation {
     }
 
     /// Each body's force and torque sums over its pairs, in `(i, j)` order (the sorted
-    /// storage's and the fresh interactions' rows merged, as in the leapfrog's gather).
-    fn pair_force_sums(&mut self) -> (Vec<Vec3>, Vec<Vec3>) {
+    /// storage's and the fresh interactions' rows merged, as in the leapfrog's gather), and
+    /// the mean pair load of a body, 2 Σ|f| / N over the pairs \[N\] (the scale of
+    /// [`newton_residual`]).
+    fn pair_force_sums(&mut self) -> (Vec<Vec3>, Vec<Vec3>, f64) {
         let n = self.particles.len();
         self.store.refresh_adjacency(n);
         let s = &self.store;
@@ -445,7 +470,14 @@ impl Simulation {
             });
             (force[b], torque[b]) = (fs, ts);
         }
-        (force, torque)
+        // Ended interactions and dead slots hold zeros.
+        let total: f64 = s
+            .forces
+            .iter()
+            .chain(&s.fresh_forces)
+            .map(|pf| pf.force1.norm())
+            .sum();
+        (force, torque, 2.0 * total / n.max(1) as f64)
     }
 
     /// Every live pair's linearised response after this iterate's law, in `(i, j)` order (the
@@ -484,6 +516,29 @@ impl Simulation {
         }
         (strong, weak, kinks)
     }
+}
+
+/// Newton's residual R = M (v − v*) − dt F as a force: the largest over the bodies of the
+/// norm of its translational part and of its rotational part over the body's radius, given
+/// `minus_r` = −R (six unknowns a body, zero on the blocked ones), relative to `scale`, dt
+/// times the mean pair load of a body. Each body's residual is the net force (torque) the
+/// iterate leaves on it, so this is the force imbalance a step accepts, in the units of the
+/// forces that carry the stress. The position criterion alone (`newton_tol`) did not bound
+/// it at low rates: a correction of a tenth of an asperity height is, through a contact's
+/// stiffness, many times the quasi-static contact forces there (measured at N = 250,
+/// φ = 0.60, St = 7·10⁻⁴: at the stop, a median of 5·10⁻³ mean loads at γ̇* = 10⁻⁷ and 3.6 at
+/// 10⁻⁹). Without any pair force (`scale` zero) it is zero: the position criterion decides.
+fn newton_residual(minus_r: &[f64], radius: &[f64], scale: f64) -> f64 {
+    if scale <= 0. {
+        return 0.;
+    }
+    let norm = |x: &[f64]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+    let largest = minus_r
+        .chunks_exact(6)
+        .zip(radius)
+        .map(|(r, &a)| norm(&r[..3]).max(norm(&r[3..]) / a))
+        .fold(0.0, f64::max);
+    largest / scale
 }
 
 /// How much the Newton correction `delta` (six unknowns a body) closes the undeformed gap of
@@ -529,4 +584,20 @@ fn gap_change(before: &[Interaction], after: &[Interaction], height: f64) -> f64
         .filter(|(b, a)| b.state.u >= 0. && !a.ended)
         .map(|(b, a)| (a.state.u - b.state.u).abs() / (b.state.u.max(0.) + height))
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::newton_residual;
+
+    /// The residual is the largest net force on a body (its torque counted over its radius),
+    /// relative to the scale; without pair forces it is zero.
+    #[test]
+    fn newton_residual_is_the_largest_net_force_over_the_scale() {
+        // Body 0: force (3, 4, 0), torque 0; body 1: force 0, torque (0, 0, 12) on radius 2.
+        let minus_r = [3., 4., 0., 0., 0., 0., 0., 0., 0., 0., 0., 12.];
+        assert_eq!(newton_residual(&minus_r, &[1., 2.], 2.), 3.0);
+        assert_eq!(newton_residual(&minus_r, &[1., 4.], 2.), 2.5);
+        assert_eq!(newton_residual(&minus_r, &[1., 2.], 0.), 0.0);
+    }
 }
