@@ -47,7 +47,7 @@ results=${RESULTS:-$here/results}
 mkdir -p "$results" "$work"
 cargo build --release --locked -q
 bin=$work/rheodem
-cp target/release/rheodem "$bin"
+cp "${CARGO_TARGET_DIR:-target}/release/rheodem" "$bin"
 version=$(yade --version 2>/dev/null | head -n1)
 commit_id=$(git rev-parse --short=12 HEAD)
 deadline=$(python3 -c "import time; print(int(time.time() + 3600 * float('$hours')))")
