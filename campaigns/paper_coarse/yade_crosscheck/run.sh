@@ -35,7 +35,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 # Environment: STRAIN, AVERAGE (the cut protocol), PHIS (default "0.60 0.64 0.66"), SEEDS
-# ("1 2 3"), WORK, RESULTS (default the folder's results/), YADE_TIMEOUT.
+# ("1 2 3"), ENGINES ("yade coupled"), WORK, RESULTS (default the folder's results/), YADE_TIMEOUT.
+# Two invocations at once need their own WORK.
 strain=${STRAIN:-3.0}
 average=${AVERAGE:-2.0}
 work=${WORK:-/tmp/rheodem_yade_crosscheck}
@@ -54,7 +55,7 @@ deadline=$(python3 -c "import time; print(int(time.time() + 3600 * float('$hours
 list=$work/jobs.txt
 : > "$list"
 # YADE first (the long runs), then rheodem's.
-for engine in yade coupled; do
+for engine in ${ENGINES:-yade coupled}; do
   for phi in ${PHIS:-0.60 0.64 0.66}; do
     for seed in ${SEEDS:-1 2 3}; do
       name=phi_${phi}_gdot_1e-4_s${seed}
