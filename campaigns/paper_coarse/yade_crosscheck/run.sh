@@ -69,6 +69,8 @@ run_one() {
   local name=$1 phi=$2 seed=$3 engine=$4
   local dir=$work/$name/$engine result=$results/${name}_${engine}.json
   [ "$(date +%s)" -lt "$deadline" ] || { echo "skipped (time is up): $name $engine"; return 0; }
+  # Another invocation (ENGINES) may have finished it since the list was made.
+  [ -f "$result" ] && { echo "done already: $name $engine"; return 0; }
   rm -rf "$dir"
   mkdir -p "$dir"
   local integrator=leapfrog
