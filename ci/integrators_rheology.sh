@@ -25,7 +25,7 @@ integrators=${INTEGRATORS:-leapfrog implicit}
 # A copy of the binary, so that rebuilding while this runs (an hour) changes nothing.
 cargo build --release --locked --quiet
 mkdir -p "$out"
-cp target/release/rheodem "$out/rheodem"
+cp "${CARGO_TARGET_DIR:-target}/release/rheodem" "$out/rheodem"
 bin=$PWD/$out/rheodem
 case $out in /*) bin=$out/rheodem ;; esac
 mkdir -p "$out"

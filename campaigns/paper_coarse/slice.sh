@@ -30,7 +30,7 @@ sweep="campaigns/paper_coarse/$part.toml"
 out="campaigns/paper_coarse/${part}_points"
 cargo build --release --locked -q
 bin=$(mktemp -d)/rheodem
-cp target/release/rheodem "$bin"
+cp "${CARGO_TARGET_DIR:-target}/release/rheodem" "$bin"
 deadline=$(python3 -c "import time; print(int(time.time() + 3600 * float('$hours')))")
 while [ "$(date +%s)" -lt "$deadline" ]; do
   log=$("$bin" sweep "$sweep" --out "$out" --limit "$parallel" 2>&1) || true
