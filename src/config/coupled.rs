@@ -9,7 +9,8 @@
 //! newton_tol = 0.1         # last Newton correction, in asperity heights 2εa
 //! force_tol = 0.01         # largest net force on a sphere, in mean pair loads a sphere
 //! max_newton = 12          # Newton iterations before the step is redone with dt/2
-//! cg_tol = 0.1             # relative residual of each linear solve
+//! cg_tol = 0.1             # relative residual of each linear solve (tightened to at most
+//!                           # 1e-2 as the force test nears)
 //! max_cg = 2000            # conjugate-gradient iterations per solve
 //! dt_min = 1e-3            # default: 1e-3 × the first dt
 //! dt_max = 1e9             # default: none (|L| dt ≤ strain_per_step bounds dt)

@@ -44,7 +44,11 @@
 //! the spheres of φ = 0.60, γ̇* = 10⁻⁹ (N = 250, St = 7·10⁻⁴) net forces of 3.6 mean pair
 //! loads (the median over steps; 5·10⁻³ at 10⁻⁷, where dt is a hundred times smaller), and
 //! the viscosity of φ = 0.50 at 10⁻⁹ came out 1.3 times its low-rate plateau; with the force
-//! test it is on the plateau (docs/choosing-a-method.md).
+//! test it is on the plateau (docs/choosing-a-method.md). Each linear solve stops at the
+//! relative residual `cg_tol` (0.1), tightened to the reduction that would pass the force test
+//! as the iterate nears it, at most to 10⁻² (an inexact Newton method's forcing term): at
+//! φ = 0.60, γ̇* = 10⁻⁹ that takes Newton from 6.1 to 2.3 iterations a step for fewer
+//! conjugate-gradient iterations in all, a quarter off the step.
 //!
 //! One nonlinearity is taken into the linear model rather than left to Newton: a pair out of
 //! asperity contact that the correction carries past 2εa. Its normal resistance over the step
@@ -121,7 +125,9 @@ pub struct CoupledSettings {
     pub force_tol: f64,
     /// Newton iterations per step before the step is redone with half the dt.
     pub max_newton: u32,
-    /// Relative residual of each linear solve [-].
+    /// Relative residual of each linear solve [-], tightened toward `force_tol` over the
+    /// iterate's force residual as that nears it, at most to 10⁻² (`coupled_step`'s
+    /// `linear_tolerance`).
     pub cg_tol: f64,
     /// Conjugate-gradient iterations per linear solve.
     pub max_cg: u32,

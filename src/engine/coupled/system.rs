@@ -81,14 +81,9 @@ impl PairJacobian {
         (f, tau)
     }
 
-    /// The 6×6 block this pair adds to K on the diagonal of body 1 (`first`) or body 2:
-    /// Bₛᵀ C Bₛ with Bₛ the columns of B for that body, (w, Ω) = (s v + r [n]× ω, s ω),
-    /// s = ∓1. Since [n]× n = 0, [n]× C_t = c_s [n]× and [n]×ᵀ C_t [n]× = c_s P, so that
-    ///
-    /// ```text
-    ///   Bₛᵀ C Bₛ = [ c_n nnᵀ + c_s P      s r c_s [n]×                     ]
-    ///              [ −s r c_s [n]×        (r² c_s + c_roll) P + c_twist nnᵀ ]
-    /// ```
+    /// The 6×6 block this pair adds to K on the diagonal of body 1 (`first`) or body 2, written
+    /// out as matrices: the tests' reference for [`BlockSums`].
+    #[cfg(test)]
     fn diagonal_block(&self, first: bool) -> Matrix6<f64> {
         let n = self.normal;
         let nn = n * n.transpose();
@@ -110,19 +105,149 @@ impl PairJacobian {
     }
 }
 
+/// What a body's pairs add to its diagonal block of K, as the few sums the block is made of.
+/// A pair's block on its body 1 (s = −1, r = r₁) or 2 (s = 1, r = r₂) is Bₛᵀ C Bₛ, Bₛ the
+/// columns of B for that body, (w, Ω) = (s v + r [n]× ω, s ω); since [n]× n = 0,
+/// [n]× C_t = c_s [n]× and [n]×ᵀ C_t [n]× = c_s P (P = I − nnᵀ, C_t = c_n nnᵀ + c_s P), its
+/// blocks are
+///
+/// ```text
+///   vv = c_s I + (c_n − c_s) nnᵀ,           vω = [s r c_s n]×,      ωv = vωᵀ,
+///   ωω = (r² c_s + c_roll) I + (c_twist − r² c_s − c_roll) nnᵀ,
+/// ```
+///
+/// so that a body's sum over its pairs needs per pair two scalars, a vector and two multiples
+/// of one outer product nnᵀ (shared by the pair's two bodies) instead of two 6×6 blocks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlockSums {
+    /// Σ c_s [N·s/m].
+    shear: f64,
+    /// Σ (c_n − c_s) nnᵀ [N·s/m].
+    normal: Matrix3<f64>,
+    /// Σ s r c_s n [N·s].
+    lever: Vec3,
+    /// Σ (r² c_s + c_roll) [N·m·s].
+    spin: f64,
+    /// Σ (c_twist − r² c_s − c_roll) nnᵀ [N·m·s].
+    axial: Matrix3<f64>,
+}
+
+impl Default for BlockSums {
+    fn default() -> Self {
+        Self {
+            shear: 0.0,
+            normal: Matrix3::zeros(),
+            lever: Vec3::zeros(),
+            spin: 0.0,
+            axial: Matrix3::zeros(),
+        }
+    }
+}
+
+impl BlockSums {
+    /// Add `weight` times the pair `p`'s diagonal blocks to the sums of its two bodies.
+    #[inline]
+    fn add_pair(sums: &mut [BlockSums], p: &PairJacobian, weight: f64) {
+        let nn = p.normal * p.normal.transpose();
+        sums[p.i as usize].add_side(p, &nn, true, weight);
+        sums[p.j as usize].add_side(p, &nn, false, weight);
+    }
+
+    /// Add `weight` times the diagonal block of the pair `p` on its body `i` (`first`) or `j`,
+    /// `nn` its normal's outer product.
+    #[inline]
+    fn add_side(&mut self, p: &PairJacobian, nn: &Matrix3<f64>, first: bool, weight: f64) {
+        let (sign, arm) = if first {
+            (-1.0, p.arms.0)
+        } else {
+            (1.0, p.arms.1)
+        };
+        let cs = weight * p.c_shear;
+        let spin = arm * arm * cs + weight * p.c_roll;
+        self.shear += cs;
+        self.normal += nn * (weight * p.c_normal - cs);
+        self.lever += p.normal * (sign * arm * cs);
+        self.spin += spin;
+        self.axial += nn * (weight * p.c_twist - spin);
+    }
+
+    /// The 6×6 block these sums make.
+    fn block(&self) -> Matrix6<f64> {
+        let cross = self.lever.cross_matrix();
+        let mut d = Matrix6::<f64>::zeros();
+        d.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(self.normal + Matrix3::identity() * self.shear));
+        d.fixed_view_mut::<3, 3>(0, 3).copy_from(&cross);
+        d.fixed_view_mut::<3, 3>(3, 0).copy_from(&cross.transpose());
+        d.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(self.axial + Matrix3::identity() * self.spin));
+        d
+    }
+
+    /// Each body's sums plus `other`'s.
+    fn plus(mut self, other: &BlockSums) -> Self {
+        self.shear += other.shear;
+        self.normal += other.normal;
+        self.lever += other.lever;
+        self.spin += other.spin;
+        self.axial += other.axial;
+        self
+    }
+}
+
+/// Per body of `n`, the sums of the diagonal blocks of `pairs`, each `weight` times.
+pub fn block_sums(n: usize, pairs: &[PairJacobian], weight: f64) -> Vec<BlockSums> {
+    let mut sums = vec![BlockSums::default(); n];
+    for p in pairs {
+        BlockSums::add_pair(&mut sums, p, weight);
+    }
+    sums
+}
+
+/// The weak pairs of one step ([`System::assemble`]): kept on the block diagonal only, twice
+/// their own diagonal blocks. Since (x₁ + x₂)ᵀ C (x₁ + x₂) ≤ 2 (x₁ᵀ C x₁ + x₂ᵀ C x₂), their K
+/// is at most that as a quadratic form, so the operator bounds the true Jacobian from above
+/// and Newton's iteration still contracts (more slowly in the modes those pairs alone carry),
+/// while the conjugate gradient works on the strong pairs only. Several systems of one
+/// iteration share them.
+#[derive(Debug, Clone)]
+pub struct WeakPairs {
+    /// Per body, the sums of the weak pairs' doubled diagonal blocks.
+    sums: Vec<BlockSums>,
+    /// Per body, dt times the block those sums make (the operator's part of them).
+    blocks: Vec<Matrix6<f64>>,
+}
+
+impl WeakPairs {
+    /// The `weak` pairs between `n` bodies, for a step `dt`.
+    pub fn new(n: usize, weak: &[PairJacobian], dt: f64) -> Self {
+        let sums = block_sums(n, weak, 2.0);
+        let blocks = sums.iter().map(|s| s.block() * dt).collect();
+        Self { sums, blocks }
+    }
+
+    /// No weak pair between `n` bodies.
+    pub fn none(n: usize) -> Self {
+        Self {
+            sums: vec![BlockSums::default(); n],
+            blocks: vec![Matrix6::zeros(); n],
+        }
+    }
+}
+
 /// M + dt K on the pairs of one step, with each body's rows of pairs.
 #[derive(Debug)]
-pub struct System {
+pub struct System<'a> {
     /// Per body: mass \[kg\] and rotational inertia [kg·m²].
-    masses: Vec<(f64, f64)>,
+    masses: &'a [(f64, f64)],
     /// Time step \[s\].
     dt: f64,
-    /// The pairs.
-    pairs: Vec<PairJacobian>,
+    /// The pairs of the operator (the strong ones).
+    pairs: &'a [PairJacobian],
     /// Per body, its pairs (index, body is the pair's `i`), in pair order.
     rows: Vec<Vec<(u32, bool)>>,
-    /// Per body, dt times the weak pairs' doubled diagonal blocks ([`System::with_weak`]).
-    extra: Vec<Matrix6<f64>>,
+    /// The weak pairs, on the block diagonal only.
+    weak: &'a WeakPairs,
     /// Per body, the Cholesky factor of its diagonal block of M + dt K (the preconditioner);
     /// `None` where the block is not positive definite (then the mass alone is used).
     blocks: Vec<Option<nalgebra::Cholesky<f64, nalgebra::U6>>>,
@@ -130,17 +255,6 @@ pub struct System {
     /// correction is zero: the system is P A P + (I − P), P the projection on the free ones
     /// ([`System::with_blocked`]).
     free: Vec<bool>,
-}
-
-/// Per body of `n`, twice the diagonal blocks of its `weak` pairs (not yet times dt): the
-/// weak pairs' part of [`System::with_weak`].
-pub fn weak_blocks(n: usize, weak: &[PairJacobian]) -> Vec<Matrix6<f64>> {
-    let mut extra = vec![Matrix6::<f64>::zeros(); n];
-    for w in weak {
-        extra[w.i as usize] += w.diagonal_block(true) * 2.0;
-        extra[w.j as usize] += w.diagonal_block(false) * 2.0;
-    }
-    extra
 }
 
 /// What a linear solve did.
@@ -152,35 +266,15 @@ pub struct SolveInfo {
     pub converged: bool,
 }
 
-impl System {
-    /// The system of `pairs` between bodies of `masses` (mass, inertia) for a step `dt`, all of
-    /// them in the operator (the exact Jacobian of the linearised pairs).
-    pub fn new(masses: Vec<(f64, f64)>, dt: f64, pairs: Vec<PairJacobian>) -> Self {
-        Self::with_weak(masses, dt, pairs, &[])
-    }
-
-    /// The same with the `weak` pairs kept on the block diagonal only, twice their own diagonal
-    /// blocks: since (x₁ + x₂)ᵀ C (x₁ + x₂) ≤ 2 (x₁ᵀ C x₁ + x₂ᵀ C x₂), their K is at most that
-    /// as a quadratic form, so the operator bounds the true Jacobian from above and Newton's
-    /// iteration still contracts (more slowly in the modes those pairs alone carry), while the
-    /// conjugate gradient works on the strong pairs only.
-    pub fn with_weak(
-        masses: Vec<(f64, f64)>,
+impl<'a> System<'a> {
+    /// The system of `pairs` between bodies of `masses` (mass, inertia) for a step `dt`, with
+    /// the `weak` pairs on the block diagonal ([`WeakPairs::none`]: every pair in the operator,
+    /// the exact Jacobian of the linearised pairs).
+    pub fn assemble(
+        masses: &'a [(f64, f64)],
         dt: f64,
-        pairs: Vec<PairJacobian>,
-        weak: &[PairJacobian],
-    ) -> Self {
-        let extra = weak_blocks(masses.len(), weak);
-        Self::with_weak_blocks(masses, dt, pairs, extra)
-    }
-
-    /// [`System::with_weak`] with the weak pairs' doubled diagonal blocks already summed per
-    /// body ([`weak_blocks`]): several systems on the same weak pairs share them.
-    pub fn with_weak_blocks(
-        masses: Vec<(f64, f64)>,
-        dt: f64,
-        pairs: Vec<PairJacobian>,
-        extra: Vec<Matrix6<f64>>,
+        pairs: &'a [PairJacobian],
+        weak: &'a WeakPairs,
     ) -> Self {
         let n = masses.len();
         let mut rows = vec![Vec::new(); n];
@@ -188,30 +282,30 @@ impl System {
             rows[p.i as usize].push((k as u32, true));
             rows[p.j as usize].push((k as u32, false));
         }
-        let diagonal: Vec<Matrix6<f64>> = (0..n)
+        let blocks = (0..n)
             .into_par_iter()
+            .with_min_len(BODY_CHUNK)
             .map(|b| {
-                let (m, inertia) = masses[b];
-                let mut a = extra[b];
+                let mut sums = BlockSums::default();
                 for &(k, first) in &rows[b] {
-                    a += pairs[k as usize].diagonal_block(first);
+                    let p = &pairs[k as usize];
+                    sums.add_side(p, &(p.normal * p.normal.transpose()), first, 1.0);
                 }
-                a *= dt;
+                let (m, inertia) = masses[b];
+                let mut a = sums.plus(&weak.sums[b]).block() * dt;
                 for d in 0..3 {
                     a[(d, d)] += m;
                     a[(3 + d, 3 + d)] += inertia;
                 }
-                a
+                a.cholesky()
             })
             .collect();
-        let blocks = diagonal.par_iter().map(|a| a.cholesky()).collect();
-        let extra = extra.into_iter().map(|e| e * dt).collect();
         Self {
             masses,
             dt,
             pairs,
             rows,
-            extra,
+            weak,
             blocks,
             free: Vec::new(),
         }
@@ -291,7 +385,7 @@ impl System {
                             torque += f.cross(&p.normal) * p.arms.1 + tau;
                         }
                     }
-                    let weak = self.extra[b] * Vector6::from_column_slice(xb);
+                    let weak = self.weak.blocks[b] * Vector6::from_column_slice(xb);
                     for d in 0..3 {
                         yb[d] = m * xb[d] + self.dt * force[d] + weak[d];
                         yb[3 + d] = inertia * xb[3 + d] + self.dt * torque[d] + weak[3 + d];
@@ -380,11 +474,11 @@ impl System {
 
 /// The operator M + dt K as faer's `LinOp`.
 #[derive(Debug)]
-struct Operator<'a>(&'a System);
+struct Operator<'a>(&'a System<'a>);
 
 /// The block-Jacobi preconditioner as faer's `Precond`.
 #[derive(Debug)]
-struct Preconditioner<'a>(&'a System);
+struct Preconditioner<'a>(&'a System<'a>);
 
 /// The first column of `m` as a slice (faer's temporaries are column-major).
 fn column(m: MatRef<'_, f64>) -> &[f64] {
@@ -464,17 +558,16 @@ mod tests {
     /// preconditioner's.
     #[test]
     fn operator_is_symmetric_with_the_preconditioner_blocks_on_its_diagonal() {
-        let sys = System::new(
-            vec![(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)],
-            0.1,
-            vec![
-                pair(0, 1),
-                PairJacobian {
-                    normal: Vec3::new(0.0, 0.6, 0.8),
-                    ..pair(1, 2)
-                },
-            ],
-        );
+        let masses = [(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)];
+        let pairs = [
+            pair(0, 1),
+            PairJacobian {
+                normal: Vec3::new(0.0, 0.6, 0.8),
+                ..pair(1, 2)
+            },
+        ];
+        let none = WeakPairs::none(3);
+        let sys = System::assemble(&masses, 0.1, &pairs, &none);
         let n = sys.dim();
         let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
         let mut y = vec![0.0; n];
@@ -503,17 +596,76 @@ mod tests {
                     assert!((d[(r, c)] - a[(6 * b + r, 6 * b + c)]).abs() < 1e-12);
                 }
             }
+            let l = sys.blocks[b].as_ref().expect("positive definite").l();
+            assert!((l * l.transpose() - d).amax() < 1e-12);
         }
+    }
+
+    /// The operator's matrix, column by column.
+    fn matrix(sys: &System) -> nalgebra::DMatrix<f64> {
+        let n = sys.dim();
+        let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+        let mut y = vec![0.0; n];
+        for c in 0..n {
+            let mut e = vec![0.0; n];
+            e[c] = 1.0;
+            sys.apply_to(&e, &mut y);
+            a.column_mut(c).copy_from_slice(&y);
+        }
+        a
+    }
+
+    /// Weak pairs enter the operator and the preconditioner on the block diagonal only, twice
+    /// their own blocks: the operator is the strong pairs' plus those blocks, and bounds the
+    /// operator with every pair in it from above.
+    #[test]
+    fn weak_pairs_are_twice_their_diagonal_blocks() {
+        let masses = [(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)];
+        let strong = [pair(0, 1)];
+        let weak = [
+            PairJacobian {
+                normal: Vec3::new(0.0, 0.6, 0.8),
+                c_normal: 3.0,
+                ..pair(1, 2)
+            },
+            PairJacobian {
+                normal: Vec3::new(0.6, 0.0, -0.8),
+                arms: (1.1, 0.8),
+                c_shear: 0.3,
+                ..pair(0, 2)
+            },
+        ];
+        let dt = 0.7;
+        let none = WeakPairs::none(3);
+        let weak_pairs = WeakPairs::new(3, &weak, dt);
+        let with_weak = matrix(&System::assemble(&masses, dt, &strong, &weak_pairs));
+        let mut expected = matrix(&System::assemble(&masses, dt, &strong, &none));
+        for w in &weak {
+            for (body, first) in [(w.i as usize, true), (w.j as usize, false)] {
+                let d = w.diagonal_block(first) * (2.0 * dt);
+                let mut view = expected.view_mut((6 * body, 6 * body), (6, 6));
+                view += d;
+            }
+        }
+        assert!((&with_weak - &expected).amax() < 1e-12);
+        let sys = System::assemble(&masses, dt, &strong, &weak_pairs);
+        for b in 0..3 {
+            let l = sys.blocks[b].as_ref().expect("positive definite").l();
+            let d = with_weak.view((6 * b, 6 * b), (6, 6));
+            assert!((l * l.transpose() - d).amax() < 1e-12);
+        }
+        let all: Vec<PairJacobian> = strong.iter().chain(&weak).copied().collect();
+        let exact = matrix(&System::assemble(&masses, dt, &all, &none));
+        assert!((&with_weak - &exact).symmetric_eigenvalues().min() > -1e-12);
     }
 
     /// The solve gives x with (M + dt K) x = b.
     #[test]
     fn solve_inverts_the_operator() {
-        let sys = System::new(
-            vec![(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)],
-            10.0,
-            vec![pair(0, 1), pair(1, 2), pair(0, 2)],
-        );
+        let masses = [(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)];
+        let pairs = [pair(0, 1), pair(1, 2), pair(0, 2)];
+        let none = WeakPairs::none(3);
+        let sys = System::assemble(&masses, 10.0, &pairs, &none);
         let rhs: Vec<f64> = (0..sys.dim()).map(|k| (k as f64 * 0.7).sin()).collect();
         let (x, info) = sys.solve(&rhs, 1e-12, 200);
         assert!(info.converged, "{info:?}");
@@ -528,12 +680,13 @@ mod tests {
     /// and solves the free rows of the full system with those unknowns at zero.
     #[test]
     fn blocked_unknowns_get_no_correction() {
-        let masses = vec![(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)];
-        let pairs = vec![pair(0, 1), pair(1, 2), pair(0, 2)];
+        let masses = [(2.0, 0.5), (1.5, 0.3), (1.0, 0.2)];
+        let pairs = [pair(0, 1), pair(1, 2), pair(0, 2)];
+        let none = WeakPairs::none(3);
         let mut blocked = [[false; 6]; 3];
         blocked[0] = [true; 6];
         blocked[2] = [false, true, false, false, false, true];
-        let sys = System::new(masses.clone(), 10.0, pairs.clone()).with_blocked(&blocked);
+        let sys = System::assemble(&masses, 10.0, &pairs, &none).with_blocked(&blocked);
         let is_blocked = |k: usize| blocked[k / 6][k % 6];
         let rhs: Vec<f64> = (0..sys.dim())
             .map(|k| {
@@ -546,7 +699,7 @@ mod tests {
             .collect();
         let (x, info) = sys.solve(&rhs, 1e-12, 200);
         assert!(info.converged, "{info:?}");
-        let full = System::new(masses, 10.0, pairs);
+        let full = System::assemble(&masses, 10.0, &pairs, &none);
         let mut y = vec![0.0; full.dim()];
         full.apply_to(&x, &mut y);
         for k in 0..full.dim() {
@@ -562,7 +715,8 @@ mod tests {
             }
         }
         // No blocked unknown: the same system.
-        let none = System::new(vec![(1.0, 1.0)], 1.0, vec![]).with_blocked(&[[false; 6]]);
-        assert!(none.free.is_empty());
+        let one = WeakPairs::none(1);
+        let free = System::assemble(&[(1.0, 1.0)], 1.0, &[], &one).with_blocked(&[[false; 6]]);
+        assert!(free.free.is_empty());
     }
 }

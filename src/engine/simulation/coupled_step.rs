@@ -6,7 +6,7 @@
 //! dt.
 
 use crate::engine::cell::PeriodicCell;
-use crate::engine::coupled::system::{weak_blocks, PairJacobian, System};
+use crate::engine::coupled::system::{PairJacobian, System, WeakPairs};
 use crate::engine::coupled::{next_dt, pair_jacobian, Kink};
 use crate::engine::integrator::Newton;
 use crate::engine::interactions::Interaction;
@@ -21,7 +21,7 @@ use super::{EngineCounters, Simulation};
 
 /// Pairs farther apart than this many mean radii (their lubrication resistance ∝ 1/u is at
 /// most a hundredth of a near contact's) enter Newton's linear systems on the block diagonal
-/// only ([`System::with_weak`]): the conjugate gradient then works on the contact network and
+/// only ([`WeakPairs`]): the conjugate gradient then works on the contact network and
 /// the near pairs, a third or less of the interactions at the paper's max_dist = 2.
 const WEAK_GAP: f64 = 0.1;
 
@@ -373,8 +373,9 @@ impl Simulation {
             // Each pair's normal resistance on the branch the law is on (the film's for a film
             // pair):
             let branch_slopes: Vec<f64> = strong.iter().map(|j| j.c_normal).collect();
+            let cg_tol = linear_tolerance(self.coupled.cg_tol, self.coupled.force_tol, residual);
             let mut crossing = vec![false; strong.len()];
-            let extra = weak_blocks(n, &weak);
+            let weak = WeakPairs::new(n, &weak, dt);
             let mut delta = Vec::new();
             for pass in 0..KINK_PASSES {
                 let mut b = rhs.clone();
@@ -402,11 +403,8 @@ impl Simulation {
                         }
                     }
                 }
-                let system =
-                    System::with_weak_blocks(masses.clone(), dt, strong.clone(), extra.clone())
-                        .with_blocked(&blocked);
-                let (solution, info) =
-                    system.solve(&b, self.coupled.cg_tol, self.coupled.max_cg as usize);
+                let system = System::assemble(&masses, dt, &strong, &weak).with_blocked(&blocked);
+                let (solution, info) = system.solve(&b, cg_tol, self.coupled.max_cg as usize);
                 cg_total += info.iterations as u64;
                 delta = solution;
                 let mut changed = false;
@@ -484,7 +482,7 @@ impl Simulation {
     /// sorted storage and the fresh interactions merged, so that the bits do not depend on
     /// when the storage was compacted), split into the strong ones (gap below [`WEAK_GAP`] mean radii: contacts and near
     /// lubrication, in the conjugate gradient's operator) and the weak ones (on the block
-    /// diagonal: [`System::with_weak`]); without torques, only the translations.
+    /// diagonal: [`WeakPairs`]); without torques, only the translations.
     ///
     /// With each strong pair, its asperity contact ahead when it is on the film branch
     /// ([`crate::engine::coupled::film_kink`]).
@@ -541,6 +539,33 @@ fn newton_residual(minus_r: &[f64], radius: &[f64], scale: f64) -> f64 {
     largest / scale
 }
 
+/// The relative residual to solve Newton's linear system to, given the iterate's force
+/// `residual` ([`newton_residual`]): `cg_tol` while the residual is far above `force_tol`
+/// (more than `force_tol / cg_tol` times it), then `force_tol / residual`, the reduction that
+/// would bring it to `force_tol`, but never tighter than [`TIGHTEST_SOLVE`] (nor than
+/// `cg_tol`, where that is tighter). An inexact Newton method's forcing term (Eisenstat and
+/// Walker, SIAM J. Sci. Comput. 17, 1996, choose it from the residual's progress): where the
+/// force test decides, a solve to 0.1 leaves Newton several iterations of residual to remove,
+/// each a law evaluation and a solve. Measured on the bench's prepared states (N = 250,
+/// St = 7·10⁻⁴, φ = 0.60, γ̇* = 10⁻⁹): 6.1 Newton iterations a step with every solve to 0.1,
+/// 2.2 with every solve to 10⁻², for the same number of conjugate-gradient iterations in all;
+/// to 10⁻³, 1.9 iterations but 1.5 times the conjugate-gradient iterations. At γ̇* = 10⁻⁷,
+/// where Newton stops after one iteration in most steps, every solve to 10⁻² doubled the
+/// conjugate-gradient iterations for 10 % fewer Newton iterations: there the residual is
+/// already near `force_tol`, and this keeps 0.1.
+fn linear_tolerance(cg_tol: f64, force_tol: f64, residual: f64) -> f64 {
+    let tightest = TIGHTEST_SOLVE.min(cg_tol);
+    if residual > 0. && residual.is_finite() {
+        (force_tol / residual).clamp(tightest, cg_tol)
+    } else {
+        cg_tol
+    }
+}
+
+/// The tightest relative residual [`linear_tolerance`] asks of a linear solve (measured: see
+/// there).
+const TIGHTEST_SOLVE: f64 = 1e-2;
+
 /// How much the Newton correction `delta` (six unknowns a body) closes the undeformed gap of
 /// the pair `jac` over a step of `dt` \[m\] (negative where it opens it).
 fn closing(jac: &PairJacobian, delta: &[f64], dt: f64) -> f64 {
@@ -588,7 +613,19 @@ fn gap_change(before: &[Interaction], after: &[Interaction], height: f64) -> f64
 
 #[cfg(test)]
 mod tests {
-    use super::newton_residual;
+    use super::{linear_tolerance, newton_residual, TIGHTEST_SOLVE};
+
+    /// The linear solve's tolerance: cg_tol far from the force test, the reduction that would
+    /// pass it nearer, never tighter than TIGHTEST_SOLVE nor than a tighter cg_tol.
+    #[test]
+    fn linear_tolerance_tightens_toward_the_force_test() {
+        assert_eq!(linear_tolerance(0.1, 1e-2, 0.05), 0.1);
+        assert!((linear_tolerance(0.1, 1e-2, 0.5) - 0.02).abs() < 1e-15);
+        assert_eq!(linear_tolerance(0.1, 1e-2, 100.0), TIGHTEST_SOLVE);
+        assert_eq!(linear_tolerance(1e-3, 1e-2, 0.05), 1e-3);
+        assert_eq!(linear_tolerance(0.1, 1e-2, 0.0), 0.1);
+        assert_eq!(linear_tolerance(0.1, 1e-2, f64::INFINITY), 0.1);
+    }
 
     /// The residual is the largest net force on a body (its torque counted over its radius),
     /// relative to the scale; without pair forces it is zero.
