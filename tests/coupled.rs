@@ -367,8 +367,10 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
         sc.run.coupled.gap_change = gap_change;
         // Gaps of hundreds of asperity heights: the default newton_tol (0.1 of them, the scale
         // of a dense suspension's gaps) leaves errors that add up over the steps (measured:
-        // 4 % at gap_change 0.05); a tenth of it converges.
-        sc.run.coupled.newton_tol = 0.01;
+        // 4 % at gap_change 0.05), and 0.01 of them still 1.1 % (0.2 % before Newton started
+        // from the last step's change, its error then cancelling the step's in part); 10⁻³
+        // gives the step's own error (the same with 10⁻⁴).
+        sc.run.coupled.newton_tol = 1e-3;
         let p = PairParams::from_materials(&sc.material, 1.0, &sc.material, 1.0, &sc.fluid);
         let tau = 1.5 * p.nun / force;
         let asperities = 2.0 * sc.fluid.eps;
@@ -408,7 +410,7 @@ fn a_sphere_pushed_by_a_constant_force_follows_the_gap_law() {
         );
         errors.push(worst);
     }
-    // Measured: 1.9 % and 0.3 %, with and without a cell.
+    // Measured: 1.9 % and 0.7 %, with and without a cell.
     for e in errors.chunks(2) {
         assert!(e[0] < 0.03, "the gap law within 3 %: {errors:?}");
         assert!(e[1] < 0.01, "the gap law within 1 %: {errors:?}");

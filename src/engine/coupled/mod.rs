@@ -107,6 +107,7 @@ pub mod system;
 use crate::engine::interactions::Interaction;
 use crate::engine::self_coupling::PairCoupling;
 use crate::law::{LubricationLaw, PairObservables, PairParams, SharedParams};
+use crate::vec3::Vec3;
 use system::PairJacobian;
 
 /// The coupled integrator's settings (`[coupled]` in a scene or suspension file).
@@ -229,6 +230,51 @@ impl CoupledStats {
         self.dt_min_used = self.dt_min_used.min(dt);
         self.dt_max_used = self.dt_max_used.max(dt);
         self.last_gap_change = gap_change;
+    }
+}
+
+/// Newton's first guess beyond the free motion: the change the last accepted step made to each
+/// body's velocity and spin (from that step's free motion without gravity, where its Newton
+/// started before this guess was added), scaled by the ratio of
+/// the dts, as if the pair forces changed the velocities at the same rate again. An overdamped
+/// suspension's velocities follow its slowly changing force balance, and the first correction
+/// from the free motion alone was 0.5–2 asperity heights at φ = 0.66, γ̇* = 10⁻⁷ (N = 250,
+/// St = 7·10⁻⁴), so that Newton needed three iterations before its corrections fell below
+/// `newton_tol`. Measured on the bench's prepared states: Newton's iterations a step
+/// 3.35 → 2.61 there, 1.28 → 1.18 at φ = 0.60, 10⁻⁷; the conjugate-gradient iterations 21 % fewer
+/// at φ = 0.60, 10⁻⁹; no change at γ̇* ≥ 10⁻⁵, where one iteration already suffices. Only the
+/// first guess changes: the converged step is the same solution of eq. (1). Kept in
+/// checkpoints (the next step's guess depends on it, and resume is bitwise).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Predictor {
+    /// Per body, the last accepted step's change to (velocity, spin) from its free motion
+    /// without gravity (empty before the first).
+    pub change: Vec<(Vec3, Vec3)>,
+    /// That step's dt \[s\].
+    pub dt: f64,
+}
+
+impl Predictor {
+    /// Add the scaled last change to `motion` (per body, velocity and spin) for a step of
+    /// `dt`, except on the `blocked` unknowns (per body, `[v_x, v_y, v_z, ω_x, ω_y, ω_z]`;
+    /// empty for none), which keep their free motion. Nothing before a first step, or when the
+    /// number of bodies changed.
+    pub fn extrapolate(&self, motion: &mut [(Vec3, Vec3)], dt: f64, blocked: &[[bool; 6]]) {
+        if self.change.len() != motion.len() || self.dt.is_nan() || self.dt <= 0. {
+            return;
+        }
+        let ratio = dt / self.dt;
+        for (b, (m, (dv, dw))) in motion.iter_mut().zip(&self.change).enumerate() {
+            for k in 0..3 {
+                let held = |k: usize| blocked.get(b).is_some_and(|d| d[k]);
+                if !held(k) {
+                    m.0[k] += dv[k] * ratio;
+                }
+                if !held(3 + k) {
+                    m.1[k] += dw[k] * ratio;
+                }
+            }
+        }
     }
 }
 
@@ -366,6 +412,35 @@ mod tests {
         let capped = CoupledSettings { dt_max: 1.2, ..s };
         assert_eq!(next_dt(&capped, 1.0, 0.0, 0.0), 1.2);
         assert_eq!(next_dt(&s, 1e-3, 10.0, 0.0), 1e-3);
+    }
+
+    /// The predictor adds the last change scaled by the ratio of the dts, not on blocked
+    /// unknowns, and nothing before a first step or for another number of bodies.
+    #[test]
+    fn predictor_extrapolates_the_last_change() {
+        let p = Predictor {
+            change: vec![
+                (Vec3::new(1., 2., 3.), Vec3::new(4., 5., 6.)),
+                (Vec3::new(-1., 0., 1.), Vec3::new(0., 2., 0.)),
+            ],
+            dt: 2.0,
+        };
+        let start = vec![(Vec3::new(10., 10., 10.), Vec3::zeros()); 2];
+        let mut m = start.clone();
+        p.extrapolate(&mut m, 1.0, &[]);
+        assert_eq!(m[0], (Vec3::new(10.5, 11., 11.5), Vec3::new(2., 2.5, 3.)));
+        assert_eq!(m[1], (Vec3::new(9.5, 10., 10.5), Vec3::new(0., 1., 0.)));
+        let mut held = start.clone();
+        let blocked = [[false; 6], [true, false, false, false, true, false]];
+        p.extrapolate(&mut held, 1.0, &blocked);
+        assert_eq!(held[0], m[0]);
+        assert_eq!(held[1], (Vec3::new(10., 10., 10.5), Vec3::zeros()));
+        let mut fresh = start.clone();
+        Predictor::default().extrapolate(&mut fresh, 1.0, &[]);
+        assert_eq!(fresh, start);
+        let mut three = vec![start[0]; 3];
+        p.extrapolate(&mut three, 1.0, &[]);
+        assert_eq!(three, vec![start[0]; 3]);
     }
 
     /// The default law and a pair of unit spheres of the default material in a fluid of unit

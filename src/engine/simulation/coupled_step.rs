@@ -7,7 +7,7 @@
 
 use crate::engine::cell::PeriodicCell;
 use crate::engine::coupled::system::{PairJacobian, System, WeakPairs};
-use crate::engine::coupled::{next_dt, pair_jacobian, Kink};
+use crate::engine::coupled::{next_dt, pair_jacobian, Kink, Predictor};
 use crate::engine::integrator::Newton;
 use crate::engine::interactions::Interaction;
 use crate::engine::neighbors::NeighborList;
@@ -81,6 +81,9 @@ struct Accepted {
     newton: u32,
     cg: u64,
     gap_change: f64,
+    /// Per body, how far the step moved its velocity and spin from the free motion without
+    /// gravity ([`Predictor`]).
+    change: Vec<(Vec3, Vec3)>,
 }
 
 impl Simulation {
@@ -109,6 +112,10 @@ impl Simulation {
                 Ok(done) => {
                     self.coupled_stats
                         .accept(dt, done.newton, done.cg, done.gap_change);
+                    self.coupled_predictor = Predictor {
+                        change: done.change,
+                        dt,
+                    };
                     self.drop_ended();
                     self.time += dt;
                     self.iter += 1;
@@ -277,7 +284,8 @@ impl Simulation {
         let height = self.asperity_height();
         // Newton starts from the free motion without gravity (the velocities of the last
         // step carried by the cell): an overdamped sphere's velocity barely changes in a step,
-        // while free fall over a large dt could carry it through its neighbour.
+        // while free fall over a large dt could carry it through its neighbour. To that the
+        // last step's change from its free motion is added, scaled to this dt (`Predictor`).
         let gravity_dt = self.newton.gravity * dt;
         let mut motion = free.clone();
         if gravity_dt != Vec3::zeros() {
@@ -290,6 +298,9 @@ impl Simulation {
                 }
             }
         }
+        let guess = motion.clone();
+        self.coupled_predictor
+            .extrapolate(&mut motion, dt, &blocked);
         let mut correction = f64::INFINITY;
         let mut residual = f64::INFINITY;
         let mut cg_total = 0u64;
@@ -349,6 +360,11 @@ impl Simulation {
                     newton: iteration,
                     cg: cg_total,
                     gap_change,
+                    change: motion
+                        .iter()
+                        .zip(&guess)
+                        .map(|(m, f)| (m.0 - f.0, m.1 - f.1))
+                        .collect(),
                 };
                 if tunnelled(saved_main, &self.store.interactions)
                     || tunnelled(&saved_fresh, &self.store.fresh)

@@ -27,7 +27,7 @@ mod storage;
 
 use crate::engine::cell::{int_mat_vec, inverse_flip, PeriodicCell};
 use crate::engine::collider::ContainerOrder;
-use crate::engine::coupled::{CoupledSettings, CoupledStats};
+use crate::engine::coupled::{CoupledSettings, CoupledStats, Predictor};
 use crate::engine::integrator::{Integrator, Newton};
 use crate::engine::interactions::Interaction;
 use crate::engine::kernel::Kernel;
@@ -120,6 +120,7 @@ pub struct Snapshot {
     integrator: Integrator,
     coupled: CoupledSettings,
     coupled_stats: CoupledStats,
+    coupled_predictor: Predictor,
     dt: f64,
     iter: u64,
     time: f64,
@@ -160,6 +161,7 @@ impl Snapshot {
         self.dt = dt;
         self.coupled = coupled;
         self.coupled_stats = CoupledStats::default();
+        self.coupled_predictor = Predictor::default();
         self.skin = skin(self.particles.min_radius());
         self
     }
@@ -209,6 +211,8 @@ pub struct Simulation {
     pub coupled: CoupledSettings,
     /// What the coupled integrator did so far.
     pub coupled_stats: CoupledStats,
+    /// The coupled integrator's first guess for the next step, from the last.
+    pub(crate) coupled_predictor: Predictor,
     /// Per body, the 6×6 self-coupling block of this step (implicit integrator only).
     self_blocks: Vec<SelfBlock>,
     /// Per interaction (sorted storage, then fresh), this step's viscous coefficients and
@@ -286,6 +290,7 @@ impl Simulation {
             integrator,
             coupled,
             coupled_stats: CoupledStats::default(),
+            coupled_predictor: Predictor::default(),
             dt,
             iter: 0,
             time: 0.0,
@@ -336,6 +341,7 @@ impl Simulation {
             integrator: self.integrator,
             coupled: self.coupled,
             coupled_stats: self.coupled_stats,
+            coupled_predictor: self.coupled_predictor.clone(),
             dt: self.dt,
             iter: self.iter,
             time: self.time,
@@ -370,6 +376,7 @@ impl Simulation {
             integrator: s.integrator,
             coupled: s.coupled,
             coupled_stats: s.coupled_stats,
+            coupled_predictor: s.coupled_predictor,
             self_blocks: Vec::new(),
             couplings: Default::default(),
             dt: s.dt,
