@@ -3,7 +3,8 @@
 """The YADE cross-check's table (campaigns/paper_coarse/yade_crosscheck/run.sh): for each state
 point, the replica means of eta_tau, eta_p, mu and Z from YADE's leapfrog and from rheodem's
 coupled step (the same seeds, the same derived inputs, the same cut protocol), each with its
-standard error from the scatter of its replicas, s / sqrt(R), and their difference in combined
+standard error (the larger of the replicas' scatter s / sqrt(R) and their own block errors over
+sqrt(R): replica_mean), and their difference in combined
 standard errors; beside them the campaign's own strain-10 point (its summary.json, mean and
 error). Prints Markdown on stdout.
 usage: compare.py [RESULTS_DIR]  (default: results/ beside this file)
@@ -22,14 +23,21 @@ CAMP = os.path.dirname(HERE)
 KEYS = [("eta_tau", "η_τ"), ("eta_p", "η_p"), ("mu", "μ"), ("z", "Z")]
 
 
-def replica_mean(values):
-    """Mean and standard error s/sqrt(R) of the replicas' means (no error below two)."""
+def replica_mean(values, block_sems):
+    """Mean of the replicas' means and its standard error: the larger of the scatter's
+    s/sqrt(R) and the runs' own errors, sqrt(mean(block_sem^2)/R) (each run's block-averaged
+    standard error of its window mean). With two or three seeds the scatter alone is a poor
+    estimate: at phi = 0.60 two YADE runs whose own errors were 1.0 and 1.3 differed by 0.35
+    in eta_p, an s/sqrt(R) of 0.18. No error below two replicas."""
     if not values:
         return None, None
     m = statistics.fmean(values)
     if len(values) < 2:
         return m, None
-    return m, statistics.stdev(values) / math.sqrt(len(values))
+    r = len(values)
+    scatter = statistics.stdev(values) / math.sqrt(r)
+    own = math.sqrt(statistics.fmean([b * b for b in block_sems]) / r) if block_sems else 0.0
+    return m, max(scatter, own)
 
 
 def fmt(m, e):
@@ -63,8 +71,9 @@ def main():
         runs.setdefault(point, {}).setdefault(m.group(4), {})[int(m.group(3))] = result
     print("# YADE cross-check: YADE's leapfrog against rheodem's coupled step\n")
     print("Written by `compare.py` from `results/` (`run.sh`). Each side: the mean over its seeds ±")
-    print("the standard error from their scatter (s/√R); Δ/σ: coupled minus YADE over the combined")
-    print("standard error. Campaign: the committed strain-10 point (coupled, seeds 1–3).\n")
+    print("its standard error, the larger of their scatter's s/√R and the runs' own block-averaged")
+    print("errors over √R (two or three seeds alone underestimate it); Δ/σ: coupled minus YADE over")
+    print("the combined standard error. Campaign: the committed strain-10 point (coupled, seeds 1–3).\n")
     if not runs:
         print("No run has finished yet.")
         return
@@ -76,7 +85,9 @@ def main():
             cols, stats = [], []
             for engine in ["yade", "coupled"]:
                 seeds = sorted(sides.get(engine, {}))
-                m, e = replica_mean([sides[engine][s][key]["mean"] for s in seeds])
+                values = [sides[engine][s][key]["mean"] for s in seeds]
+                sems = [sides[engine][s][key].get("block_sem") for s in seeds]
+                m, e = replica_mean(values, [b for b in sems if b is not None])
                 stats.append((m, e))
                 cols.append(f"{fmt(m, e)} ({','.join(map(str, seeds)) or 'none'})")
             (m1, e1), (m2, e2) = stats
