@@ -21,7 +21,7 @@ use crate::error::Error;
 /// records; 7: the coupled integrator's settings and counters; 8: the bodies' blocked degrees
 /// of freedom and the integrator's gravity; 9: whether the scene is periodic; 10: the per-body
 /// materials; 11: the bodies' inertia computed as yade.utils.sphere does; 12: the coupled integrator's force_tol).
-const CHECKPOINT_FORMAT: u32 = 13;
+const CHECKPOINT_FORMAT: u32 = 14;
 
 /// The first line of every checkpoint: the layout and the rheodem that wrote it.
 fn checkpoint_header() -> String {

@@ -236,8 +236,9 @@ impl CoupledStats {
 /// Newton's first guess beyond the free motion: the change the last accepted step made to each
 /// body's velocity and spin (from that step's free motion without gravity, where its Newton
 /// started before this guess was added), scaled by the ratio of
-/// the dts, as if the pair forces changed the velocities at the same rate again. An overdamped
-/// suspension's velocities follow its slowly changing force balance, and the first correction
+/// the dts and by a weight w in [0, 1], as if the pair forces changed the velocities at the same
+/// rate again. An overdamped suspension's velocities follow its slowly changing force balance,
+/// and the first correction
 /// from the free motion alone was 0.5–2 asperity heights at φ = 0.66, γ̇* = 10⁻⁷ (N = 250,
 /// St = 7·10⁻⁴), so that Newton needed three iterations before its corrections fell below
 /// `newton_tol`. Measured on the bench's prepared states: Newton's iterations a step
@@ -245,6 +246,13 @@ impl CoupledStats {
 /// at φ = 0.60, 10⁻⁹; no change at γ̇* ≥ 10⁻⁵, where one iteration already suffices. Only the
 /// first guess changes: the converged step is the same solution of eq. (1). Kept in
 /// checkpoints (the next step's guess depends on it, and resume is bitwise).
+///
+/// Where the steps are a good part of the inertial and contact times (γ̇* = 10⁻³ at the bench's
+/// St: dt = 0.5, a few t_contact) successive changes are not alike, and the full extrapolation
+/// doubled Newton's iterations there (1.08 → 2.01 a step at φ = 0.60). The weight is therefore
+/// learnt from the run: after each step, the least-squares factor by which the prediction
+/// (the previous change, scaled to the dt) matched the change that came, clamped to [0, 1]
+/// (spins counted times their body's radius, as velocities).
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Predictor {
     /// Per body, the last accepted step's change to (velocity, spin) from its free motion
@@ -252,6 +260,8 @@ pub struct Predictor {
     pub change: Vec<(Vec3, Vec3)>,
     /// That step's dt \[s\].
     pub dt: f64,
+    /// How much of the extrapolation the next guess takes [-].
+    pub weight: f64,
 }
 
 impl Predictor {
@@ -263,7 +273,10 @@ impl Predictor {
         if self.change.len() != motion.len() || self.dt.is_nan() || self.dt <= 0. {
             return;
         }
-        let ratio = dt / self.dt;
+        let ratio = self.weight * dt / self.dt;
+        if ratio == 0. {
+            return;
+        }
         for (b, (m, (dv, dw))) in motion.iter_mut().zip(&self.change).enumerate() {
             for k in 0..3 {
                 let held = |k: usize| blocked.get(b).is_some_and(|d| d[k]);
@@ -275,6 +288,28 @@ impl Predictor {
                 }
             }
         }
+    }
+
+    /// After an accepted step of `dt` that changed the velocities and spins by `change` (from
+    /// its free motion without gravity), for bodies of `radius`: learn the weight (how well
+    /// the previous change, scaled to `dt`, predicted this one) and keep this change.
+    pub fn record(&mut self, change: Vec<(Vec3, Vec3)>, dt: f64, radius: &[f64]) {
+        let (mut along, mut norm) = (0.0, 0.0);
+        if self.change.len() == change.len() && self.dt > 0. {
+            let ratio = dt / self.dt;
+            for (((pv, pw), (cv, cw)), &a) in self.change.iter().zip(&change).zip(radius) {
+                let (pv, pw) = (pv * ratio, pw * (ratio * a));
+                along += pv.dot(cv) + pw.dot(&(cw * a));
+                norm += pv.norm_squared() + pw.norm_squared();
+            }
+        }
+        self.weight = if norm > 0. && along.is_finite() {
+            (along / norm).clamp(0., 1.)
+        } else {
+            0.
+        };
+        self.change = change;
+        self.dt = dt;
     }
 }
 
@@ -424,6 +459,7 @@ mod tests {
                 (Vec3::new(-1., 0., 1.), Vec3::new(0., 2., 0.)),
             ],
             dt: 2.0,
+            weight: 1.0,
         };
         let start = vec![(Vec3::new(10., 10., 10.), Vec3::zeros()); 2];
         let mut m = start.clone();
@@ -441,6 +477,29 @@ mod tests {
         let mut three = vec![start[0]; 3];
         p.extrapolate(&mut three, 1.0, &[]);
         assert_eq!(three, vec![start[0]; 3]);
+        let mut half = start.clone();
+        Predictor { weight: 0.5, ..p }.extrapolate(&mut half, 2.0, &[]);
+        assert_eq!(half, m);
+    }
+
+    /// The weight is the least-squares factor of the prediction against the change that came,
+    /// within [0, 1]; zero after a first step.
+    #[test]
+    fn predictor_learns_its_weight() {
+        let radius = [2.0];
+        let mut p = Predictor::default();
+        let change = |s: f64| vec![(Vec3::new(s, 0., 0.), Vec3::new(0., 0., s))];
+        p.record(change(1.0), 1.0, &radius);
+        assert_eq!(p.weight, 0.0);
+        // Half the change over twice the dt: the prediction was four times too large.
+        p.record(change(0.5), 2.0, &radius);
+        assert_eq!((p.weight, p.dt), (0.25, 2.0));
+        p.record(change(0.5), 2.0, &radius);
+        assert_eq!(p.weight, 1.0);
+        p.record(change(2.0), 2.0, &radius);
+        assert_eq!(p.weight, 1.0, "clamped");
+        p.record(change(-2.0), 2.0, &radius);
+        assert_eq!(p.weight, 0.0, "clamped");
     }
 
     /// The default law and a pair of unit spheres of the default material in a fluid of unit

@@ -7,7 +7,7 @@
 
 use crate::engine::cell::PeriodicCell;
 use crate::engine::coupled::system::{PairJacobian, System, WeakPairs};
-use crate::engine::coupled::{next_dt, pair_jacobian, Kink, Predictor};
+use crate::engine::coupled::{next_dt, pair_jacobian, Kink};
 use crate::engine::integrator::Newton;
 use crate::engine::interactions::Interaction;
 use crate::engine::neighbors::NeighborList;
@@ -82,7 +82,7 @@ struct Accepted {
     cg: u64,
     gap_change: f64,
     /// Per body, how far the step moved its velocity and spin from the free motion without
-    /// gravity ([`Predictor`]).
+    /// gravity ([`crate::engine::coupled::Predictor`]).
     change: Vec<(Vec3, Vec3)>,
 }
 
@@ -112,10 +112,8 @@ impl Simulation {
                 Ok(done) => {
                     self.coupled_stats
                         .accept(dt, done.newton, done.cg, done.gap_change);
-                    self.coupled_predictor = Predictor {
-                        change: done.change,
-                        dt,
-                    };
+                    self.coupled_predictor
+                        .record(done.change, dt, &self.particles.radius);
                     self.drop_ended();
                     self.time += dt;
                     self.iter += 1;
