@@ -101,9 +101,17 @@ else
 fi
 phi_c=0.6404
 phi_c_source="paper's"
+# The fit's phi_c only once it is determined (jackknife error below 0.01): on part of the
+# points the fit converges with phi_c uncertain by 0.06-0.2, and a line drawn there
+# would read as a result.
 if [ -f "$out/scaling.json" ]; then
-  phi_c=$(python3 -c "import json; print(f\"{json.load(open('$out/scaling.json'))['phi_c']:.4f}\")")
-  phi_c_source="scaling fit"
+  read -r fit_phi_c fit_err < <(python3 -c "import json; d = json.load(open('$out/scaling.json')); print(f\"{d['phi_c']:.4f} {d.get('phi_c_err', float('inf')):.2g}\")")
+  if python3 -c "import sys; sys.exit(0 if float('$fit_err') < 0.01 else 1)"; then
+    phi_c=$fit_phi_c
+    phi_c_source="scaling fit"
+  else
+    phi_c_source="paper's"
+  fi
 fi
 draw fig1_viscosity "$bin" plot viscosity "$fc" -o "$out/fig1_viscosity" --format png --phi-c "$phi_c" --phi-c-source "$phi_c_source" || true
 draw fig2_friction "$bin" plot friction "$fc" -o "$out/fig2_friction" --format png --phi-c "$phi_c" --phi-c-source "$phi_c_source" || true

@@ -107,8 +107,8 @@ impl PairJacobian {
 
 /// What a body's pairs add to its diagonal block of K, as the few sums the block is made of.
 /// A pair's block on its body 1 (s = −1, r = r₁) or 2 (s = 1, r = r₂) is Bₛᵀ C Bₛ, Bₛ the
-/// columns of B for that body, (w, Ω) = (s v + r [n]× ω, s ω); since [n]× n = 0,
-/// [n]× C_t = c_s [n]× and [n]×ᵀ C_t [n]× = c_s P (P = I − nnᵀ, C_t = c_n nnᵀ + c_s P), its
+/// columns of B for that body, (w, Ω) = (s v + r \[n\]× ω, s ω); since \[n\]× n = 0,
+/// \[n\]× C_t = c_s \[n\]× and \[n\]×ᵀ C_t \[n\]× = c_s P (P = I − nnᵀ, C_t = c_n nnᵀ + c_s P), its
 /// blocks are
 ///
 /// ```text
