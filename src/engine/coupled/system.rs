@@ -568,17 +568,7 @@ mod tests {
         ];
         let none = WeakPairs::none(3);
         let sys = System::assemble(&masses, 0.1, &pairs, &none);
-        let n = sys.dim();
-        let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
-        let mut y = vec![0.0; n];
-        for c in 0..n {
-            let mut e = vec![0.0; n];
-            e[c] = 1.0;
-            sys.apply_to(&e, &mut y);
-            for r in 0..n {
-                a[(r, c)] = y[r];
-            }
-        }
+        let a = matrix(&sys);
         assert!((&a - a.transpose()).amax() < 1e-12);
         assert!(a.clone().symmetric_eigenvalues().min() > 0.0);
         for b in 0..3 {
