@@ -72,6 +72,11 @@ for ref in reference/pair/*.yade.csv; do
 done
 [ $drift = 0 ] && echo "live YADE reproduces every committed pair reference bit for bit"
 
+echo "== live YADE: run.py's stderr counting survives YADE logging under the interpreter lock"
+python3 ci/yade_guard.py --timeout 120 --max-lines 10000 --stdout "$live/stderr_pump_check.out" -- \
+  yade -n -x ci/stderr_pump_check.py >/dev/null 2>&1 || { cat "$live/stderr_pump_check.out"; echo "stderr_pump_check failed (a hang shows as exit 124)"; exit 1; }
+grep "^stderr_pump_check:" "$live/stderr_pump_check.out"
+
 echo "== live YADE: the two smallest many-body scenes, an aperiodic one and one with three materials"
 small=(pair_boundary_shear chain3_shear open2_sediment_smooth r64_phi062_materials3_shear_compress)
 ci/regen_small.sh "$live/small" "${small[@]/#/reference/small/}"

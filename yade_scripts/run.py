@@ -27,7 +27,6 @@ import json
 import math
 import os
 import sys
-import threading
 import time
 import tomllib
 
@@ -35,7 +34,6 @@ HERE = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] e
 sys.path.insert(0, os.path.join(HERE, "..", "ci"))
 sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True  # no ci/__pycache__ left in the work tree by every run
-from yade_guard import normalise  # noqa: E402  (the guard's own warning normalisation)
 
 
 stderr_counter = None
@@ -53,52 +51,48 @@ def die(msg, code=2):
 
 # --------------------------------------------------------------------------- stderr counting
 class StderrCounter:
-    """Redirect fd 2 through a pipe; count warning-like lines; forward everything unchanged."""
+    """Redirect fd 2 through a pipe into yade_scripts/stderr_pump.py, which counts warning-like
+    lines and forwards everything unchanged to the stderr YADE had.
 
-    PATTERN = ("WARN", "ERROR", "FATAL", "Traceback", "Error")
+    The pump is a separate process, not a thread of YADE's: YADE logs while the Python thread
+    that called it holds the interpreter lock (the stress calls in `record`, which log an error
+    in aperiodic scenes), so a pump thread could not empty a full pipe and both waited for
+    ever. That hung a CI run; ci/stderr_pump_check.py reproduces it.
+    """
+
     SENTINEL = b"\x00run.py-stderr-drained\x00\n"
 
     def __init__(self):
-        import collections
+        import subprocess
 
-        self.counts = collections.Counter()
+        self.counts = {}
         self.lines = 0
-        self.orig = os.dup(2)
+        # yade_scripts/, as HERE (YADE sets __file__ to its own launcher)
+        here = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] else __file__))
+        pump = os.path.join(here, "stderr_pump.py")
+        python = sys.executable if sys.executable and "python" in os.path.basename(sys.executable) else "python3"
         r, w = os.pipe()
+        self.proc = subprocess.Popen([python, pump], stdin=r, stdout=subprocess.PIPE, close_fds=True)
+        os.close(r)
         os.dup2(w, 2)
         os.close(w)
-        self.r = r
-        self.done = threading.Event()
-        self.t = threading.Thread(target=self._pump, daemon=True)
-        self.t.start()
-
-    def _pump(self):
-        buf = b""
-        while True:
-            chunk = os.read(self.r, 65536)
-            if not chunk:
-                break
-            buf += chunk
-            while b"\n" in buf:
-                line, buf = buf.split(b"\n", 1)
-                if line + b"\n" == self.SENTINEL:
-                    self.done.set()
-                    continue
-                self.lines += 1
-                text = line.decode("utf-8", "replace")
-                if any(p in text for p in self.PATTERN):
-                    self.counts[normalise(text)] += 1
-                os.write(self.orig, line + b"\n")
 
     def drain(self, timeout=10.0):
         """Wait until everything written to fd 2 so far has been counted and forwarded."""
+        import select
+
         sys.stderr.flush()
-        self.done.clear()
         os.write(2, self.SENTINEL)
-        self.done.wait(timeout)
+        ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
+        if ready:
+            reply = self.proc.stdout.readline()
+            if reply:
+                got = json.loads(reply)
+                self.lines = got["stderr_lines"]
+                self.counts = got["by_message"]
 
     def summary(self):
-        return {"stderr_lines": self.lines, "total": sum(self.counts.values()), "by_message": dict(self.counts.most_common())}
+        return {"stderr_lines": self.lines, "total": sum(self.counts.values()), "by_message": dict(self.counts)}
 
 
 # --------------------------------------------------------------------------- scene reading
