@@ -83,25 +83,34 @@ where
                 .map(|pt| Circle::new(scaled(pt), 4, col.filled())),
         )?;
     }
-    // f(x) only where it was fitted: an exp-polynomial diverges outside.
+    // f(x) only where it was fitted (an exp-polynomial diverges outside), and only where it lies
+    // inside the axes: each stretch inside is its own line, so that a dip below the axis is a
+    // gap, not a line drawn along the bottom.
     let (f0, f1) = f_range.map_or((xr.start, xr.end), |(a, b)| {
         (a.max(xr.start), b.min(xr.end))
     });
     let curve: Vec<(f64, f64)> = (0..=300)
         .map(|k| f0 + (f1 - f0) * k as f64 / 300.0)
         .map(|x| (x, p.f(q, x)))
-        .filter(|v| v.1 > yr.start && v.1 < yr.end)
         .collect();
-    chart.draw_series(LineSeries::new(curve, BLACK.stroke_width(2)))?;
+    let stretches = stretches_inside(&curve, &yr);
+    for stretch in &stretches {
+        chart.draw_series(LineSeries::new(stretch.clone(), BLACK.stroke_width(2)))?;
+    }
     chart.draw_series(DashedLineSeries::new(
         vec![(0.0, yr.start), (0.0, yr.end)],
         6,
         6,
         PHI_C_GREEN.stroke_width(2),
     ))?;
-    // Inset: the unscaled flow curves, 𝒫 against γ̇* per φ.
-    let (w, h) = area.dim_in_pixel();
-    let inset = area.margin(h as i32 * 52 / 100, 80, w as i32 * 58 / 100, 30);
+    // Inset: the unscaled flow curves, 𝒫 against γ̇* per φ, in the corner of the axes that
+    // covers the fewest data points and points of f(x).
+    let covered: Vec<(i32, i32)> = all
+        .iter()
+        .chain(stretches.iter().flatten())
+        .map(|v| chart.backend_coord(v))
+        .collect();
+    let inset = inset_area(area, chart.plotting_area().get_pixel_range(), &covered);
     inset.fill(&WHITE)?;
     let phis = distinct(c.points.iter().map(|p| p.phi));
     let gr = log_range(c.points.iter().map(|p| p.gdot_star));
@@ -147,6 +156,47 @@ where
         )?;
     }
     Ok(())
+}
+
+/// The inset's area: 42 % of the axes' width and 48 % of their height, in whichever corner of
+/// the axes (absolute pixel ranges `px`, `py`) holds the fewest of `covered` (absolute pixel positions of what is drawn there);
+/// ties go to the lower right, then the upper left, upper right, lower left.
+fn inset_area<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (px, py): (std::ops::Range<i32>, std::ops::Range<i32>),
+    covered: &[(i32, i32)],
+) -> DrawingArea<DB, Shift> {
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
+    let (base_x, base_y) = area.get_base_pixel();
+    // The axes' edges relative to `area`, kept a few pixels clear of the frame.
+    let (left, right) = (px.start - base_x + 4, px.end - base_x - 4);
+    let (top, bottom) = (py.start - base_y + 4, py.end - base_y - 4);
+    let iw = (right - left) * 42 / 100;
+    let ih = (bottom - top) * 48 / 100;
+    // (x0, y0) of each corner's box, relative to `area`, in the order of preference.
+    let corners = [
+        (right - iw, bottom - ih),
+        (left, top),
+        (right - iw, top),
+        (left, bottom - ih),
+    ];
+    let count = |&(x0, y0): &(i32, i32)| {
+        covered
+            .iter()
+            .filter(|&&(x, y)| {
+                let (x, y) = (x - base_x, y - base_y);
+                x >= x0 && x <= x0 + iw && y >= y0 && y <= y0 + ih
+            })
+            .count()
+    };
+    let (x0, y0) = corners
+        .iter()
+        .enumerate()
+        .min_by_key(|(k, c)| (count(c), *k))
+        .map(|(_, c)| *c)
+        .expect("four corners");
+    area.margin(y0, h - y0 - ih, x0, w - x0 - iw)
 }
 
 fn draw_collapse<DB: DrawingBackend>(
@@ -331,5 +381,29 @@ mod linear_label_tests {
         assert_eq!(super::linear_label(0.4), "0.4");
         assert_eq!(super::linear_label(0.05), "0.05");
         assert_eq!(super::linear_label(2.0), "2");
+    }
+}
+
+#[cfg(test)]
+mod inset_tests {
+    use super::*;
+
+    /// The inset leaves the lower right (its first choice) when data lie there, and takes the
+    /// upper left, the next choice, when both lower corners are full.
+    #[test]
+    fn the_inset_goes_where_nothing_is_drawn() {
+        let mut buf = vec![0u8; 400 * 300 * 3];
+        let area = BitMapBackend::with_buffer(&mut buf, (400, 300)).into_drawing_area();
+        let axes = (100..380, 20..260);
+        let empty = inset_area(&area, axes.clone(), &[]);
+        assert_eq!(
+            empty.get_base_pixel(),
+            (380 - 4 - 272 * 42 / 100, 260 - 4 - 232 * 48 / 100)
+        );
+        let lower = [(370, 250), (110, 250), (360, 240)];
+        let moved = inset_area(&area, axes.clone(), &lower);
+        assert_eq!(moved.get_base_pixel(), (104, 24));
+        let dims = moved.dim_in_pixel();
+        assert_eq!(dims, (272 * 42 / 100, 232 * 48 / 100));
     }
 }

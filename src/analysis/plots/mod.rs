@@ -127,6 +127,39 @@ fn lin_range(vals: impl Iterator<Item = f64>) -> Range<f64> {
     lo - pad..hi + pad
 }
 
+/// The stretches of a sampled curve that lie strictly inside the vertical range `yr`, each to be
+/// drawn as a line of its own: joining the samples left after dropping those outside would draw
+/// a straight line across every excursion (along the axis, for a curve dipping below it).
+fn stretches_inside(curve: &[(f64, f64)], yr: &Range<f64>) -> Vec<Vec<(f64, f64)>> {
+    curve
+        .split(|v| !(v.1 > yr.start && v.1 < yr.end))
+        .filter(|s| s.len() > 1)
+        .map(<[_]>::to_vec)
+        .collect()
+}
+
+#[cfg(test)]
+mod stretches_tests {
+    #[test]
+    fn a_dip_below_the_axis_splits_the_line() {
+        let curve = [
+            (0.0, 5.0),
+            (1.0, 4.0),
+            (2.0, 0.5),
+            (3.0, 0.2),
+            (4.0, 3.0),
+            (5.0, 6.0),
+            (6.0, 20.0),
+            (7.0, 2.0),
+        ];
+        let s = super::stretches_inside(&curve, &(1.0..10.0));
+        assert_eq!(
+            s,
+            vec![vec![(0.0, 5.0), (1.0, 4.0)], vec![(4.0, 3.0), (5.0, 6.0)]]
+        );
+    }
+}
+
 /// State points grouped by rate (ascending), each group sorted by φ.
 fn by_rate(c: &FlowCurves) -> Vec<(f64, Vec<FlowPoint>)> {
     distinct(c.points.iter().map(|p| p.gdot_star))

@@ -69,21 +69,16 @@ where
                 .map(|&(x, y)| Circle::new((x, y), 4, col.filled())),
         )?;
     }
-    let in_range = |v: &(f64, f64)| v.1 > yr.start && v.1 < yr.end;
     if models.chevremont {
         let che = Chevremont2019::new(phi_c);
-        let cc: Vec<_> = model_curve(&che, xr.start, model)
-            .into_iter()
-            .filter(in_range)
-            .collect();
-        chart.draw_series(LineSeries::new(cc, BLACK.stroke_width(3)))?;
+        for cc in stretches_inside(&model_curve(&che, xr.start, model), &yr) {
+            chart.draw_series(LineSeries::new(cc, BLACK.stroke_width(3)))?;
+        }
     }
     let bgp = Bgp2011::new(phi_c);
-    let cb: Vec<_> = model_curve(&bgp, xr.start, model)
-        .into_iter()
-        .filter(in_range)
-        .collect();
-    chart.draw_series(DashedLineSeries::new(cb, 10, 6, MODEL_BLUE.stroke_width(3)))?;
+    for cb in stretches_inside(&model_curve(&bgp, xr.start, model), &yr) {
+        chart.draw_series(DashedLineSeries::new(cb, 10, 6, MODEL_BLUE.stroke_width(3)))?;
+    }
     chart.draw_series(LineSeries::new(
         vec![(phi_c, yr.start), (phi_c, yr.end)],
         PHI_C_GREEN.stroke_width(3),

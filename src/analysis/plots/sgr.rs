@@ -228,12 +228,10 @@ where
         )?;
         for (i, (_, pts)) in groups.iter().enumerate() {
             let col = rate_color(i, n);
-            let line: Vec<(f64, f64)> = curves[i]
-                .iter()
-                .map(|r| (r.phi, pget(r)))
-                .filter(|v| v.1 > yr.start && v.1 < yr.end)
-                .collect();
-            chart.draw_series(LineSeries::new(line, col.stroke_width(2)))?;
+            let line: Vec<(f64, f64)> = curves[i].iter().map(|r| (r.phi, pget(r))).collect();
+            for stretch in stretches_inside(&line, &yr) {
+                chart.draw_series(LineSeries::new(stretch, col.stroke_width(2)))?;
+            }
             chart.draw_series(pts.iter().filter_map(|q| {
                 let (y, s) = get(q);
                 y_bar((q.phi, y), s, yr.start, col)
