@@ -2,13 +2,15 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 """Tabulate ci/integrators_rheology.sh's runs: OUTDIR/runs.csv and OUTDIR/summary.md.
 
-    ci/integrators_summary.py OUTDIR [--leapfrog RUNS_CSV]
+    ci/integrators_summary.py OUTDIR [--leapfrog RUNS_CSV] [--also RUNS_CSV]
 
 For each point and integrator the replicas (seeds) give a mean and a replica standard error
 (sample standard deviation / sqrt(n)); every integrator other than the leapfrog is compared with
 the leapfrog in units of the combined replica standard error sqrt(se_a^2 + se_b^2). With
 --leapfrog, the leapfrog rows come from that runs.csv (e.g. the committed
-reference/rheology/integrators/runs.csv) instead of OUTDIR. Single-run autocorrelation SEMs are listed too:
+reference/rheology/integrators/runs.csv) instead of OUTDIR. With --also, every row of that
+runs.csv whose point has no run in OUTDIR joins OUTDIR's (and OUTDIR/runs.csv): a committed
+reference set grows by new points without its old ones being run again. Single-run autocorrelation SEMs are listed too:
 they underestimate the scatter between replicas (docs/protocol.md, "Error bars"), which is why the
 comparison uses replicas.
 """
@@ -21,7 +23,19 @@ import sys
 QUANTITIES = ["eta_tau", "eta_p", "mu", "z"]
 
 
-def main(out, leapfrog_csv=None):
+def read_runs(path):
+    """The rows of a runs.csv written by this script, with its numbers as numbers."""
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            for k in ["phi", "dt", "wall_seconds"] + QUANTITIES + [q + "_sem" for q in QUANTITIES]:
+                r[k] = float(r[k])
+            r["seed"], r["steps"] = int(r["seed"]), int(r["steps"])
+            rows.append(r)
+    return rows
+
+
+def main(out, leapfrog_csv=None, also_csv=None):
     out = pathlib.Path(out)
     rows = []
     for s in sorted(out.glob("*/*_s*/summary.json")):
@@ -44,19 +58,16 @@ def main(out, leapfrog_csv=None):
         rows.append(r)
     if not rows:
         sys.exit(f"no summary.json under {out}")
+    if also_csv:
+        here = {r["point"] for r in rows}
+        rows += [r for r in read_runs(also_csv) if r["point"] not in here]
+        rows.sort(key=lambda r: (r["point"], r["integrator"], r["seed"]))
     with open(out / "runs.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
         w.writeheader()
         w.writerows(rows)
     if leapfrog_csv:
-        with open(leapfrog_csv) as f:
-            for r in csv.DictReader(f):
-                if r["integrator"] != "leapfrog":
-                    continue
-                for k in ["phi", "dt", "wall_seconds"] + QUANTITIES + [q + "_sem" for q in QUANTITIES]:
-                    r[k] = float(r[k])
-                r["seed"], r["steps"] = int(r["seed"]), int(r["steps"])
-                rows.append(r)
+        rows += [r for r in read_runs(leapfrog_csv) if r["integrator"] == "leapfrog"]
     others = sorted({r["integrator"] for r in rows} - {"leapfrog"})
     if not others:
         sys.exit("no integrator other than the leapfrog to compare")
@@ -118,9 +129,10 @@ def compare(out, rows, other, leapfrog_csv):
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    lf = None
-    if "--leapfrog" in args:
-        k = args.index("--leapfrog")
-        lf = args[k + 1]
-        del args[k:k + 2]
-    main(args[0] if args else "reference/rheology/integrators", lf)
+    opts = {}
+    for flag in ["--leapfrog", "--also"]:
+        if flag in args:
+            k = args.index(flag)
+            opts[flag] = args[k + 1]
+            del args[k:k + 2]
+    main(args[0] if args else "reference/rheology/integrators", opts.get("--leapfrog"), opts.get("--also"))

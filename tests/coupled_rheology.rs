@@ -23,12 +23,13 @@ fn coupled_flow_curve_points_agree_with_the_leapfrog_replicas() {
 }
 
 /// At the paper's St = 7·10⁻⁴ (`reference/rheology_paper_st/`: N = 250, φ = 0.60,
-/// γ̇* = 10⁻³ and 10⁻⁴, strain 3 averaged over the last 2), the coupled replicas against the
-/// committed leapfrog replicas (each 5–9 minutes of leapfrog; the coupled ones about 15 s
-/// each). The compression is the leapfrog's in both, so the runs start their shear from the
-/// same states: at 10⁻³ they stay close (0.01 combined replica standard errors apart), at 10⁻⁴
-/// they part (largest gap 1.98, η_p: the bar of 2 is met, only just; see the folder's
-/// README). 2 combined errors and 20 times fewer steps are required.
+/// γ̇* = 10⁻³, 10⁻⁴, 10⁻⁵ and 10⁻⁷, strain 3 averaged over the last 2), the coupled replicas
+/// against the committed leapfrog replicas (each 5–13 minutes of leapfrog; the coupled ones
+/// 12–26 s each). The compression is the leapfrog's in both, so the runs start their shear from
+/// the same states: at 10⁻³ they stay close (0.01 combined replica standard errors apart), at
+/// the lower rates they part (largest gap 1.98, η_p at 10⁻⁴: the bar of 2 is met, only
+/// just; 1.15 at most at 10⁻⁵ and 10⁻⁷; see the folder's README). 2 combined errors and 20
+/// times fewer steps are required.
 #[test]
 fn coupled_replicas_at_the_paper_st_agree_with_the_leapfrog_replicas() {
     integrators::agrees_with_the_leapfrog(integrators::PAPER_ST, "coupled", 2.0, 20.0);

@@ -1,5 +1,5 @@
 //! The slow integrator tests' shared part: the leapfrog replicas of a set of points (the four
-//! rheology reference points, `reference/rheology/integrators/runs.csv`, or the paper-St point,
+//! rheology reference points, `reference/rheology/integrators/runs.csv`, or the paper-St points,
 //! `reference/rheology_paper_st/runs.csv`), a point run by another integrator, and their
 //! comparison in combined replica standard errors (`tests/implicit_rheology.rs`,
 //! `tests/coupled_rheology.rs`).
@@ -37,12 +37,12 @@ pub const RHEOLOGY: PointSet = PointSet {
     points: 4,
 };
 
-/// The points at the paper's St = 7·10⁻⁴ (N = 250, φ = 0.60, γ̇* = 10⁻³ and 10⁻⁴).
+/// The points at the paper's St = 7·10⁻⁴ (N = 250, φ = 0.60, γ̇* = 10⁻³, 10⁻⁴, 10⁻⁵, 10⁻⁷).
 #[allow(dead_code)] // used by tests/coupled_rheology.rs only, not by implicit_rheology.rs
 pub const PAPER_ST: PointSet = PointSet {
     dir: "rheology_paper_st",
     runs: "runs.csv",
-    points: 2,
+    points: 4,
 };
 
 fn root(set: PointSet) -> PathBuf {
