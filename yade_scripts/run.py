@@ -60,13 +60,14 @@ class StderrCounter:
     ever. That hung a CI run; ci/stderr_pump_check.py reproduces it.
     """
 
-    SENTINEL = b"\x00run.py-stderr-drained\x00\n"
+    SENTINEL = b"\x00run.py-stderr-drained\x00"  # then the drain's number and a newline
 
     def __init__(self):
         import subprocess
 
         self.counts = {}
         self.lines = 0
+        self.drains = 0
         # yade_scripts/, as HERE (YADE sets __file__ to its own launcher)
         here = os.path.dirname(os.path.abspath(sys.argv[0] if sys.argv and sys.argv[0] else __file__))
         pump = os.path.join(here, "stderr_pump.py")
@@ -82,14 +83,21 @@ class StderrCounter:
         import select
 
         sys.stderr.flush()
-        os.write(2, self.SENTINEL)
-        ready, _, _ = select.select([self.proc.stdout], [], [], timeout)
-        if ready:
-            reply = self.proc.stdout.readline()
-            if reply:
-                got = json.loads(reply)
+        self.drains += 1
+        os.write(2, self.SENTINEL + str(self.drains).encode() + b"\n")
+        # Each sentinel is answered in turn: an answer to an earlier drain that timed out is
+        # read and passed over, so the counts kept are those of this drain's sentinel.
+        deadline = time.time() + timeout
+        while True:
+            ready, _, _ = select.select([self.proc.stdout], [], [], max(0.0, deadline - time.time()))
+            reply = self.proc.stdout.readline() if ready else b""
+            if not reply:
+                return
+            got = json.loads(reply)
+            if got["drain"] == self.drains:
                 self.lines = got["stderr_lines"]
                 self.counts = got["by_message"]
+                return
 
     def summary(self):
         return {"stderr_lines": self.lines, "total": sum(self.counts.values()), "by_message": dict(self.counts)}

@@ -6,8 +6,9 @@ Started by run.py (and rheology.py, through run.py's StderrCounter) with a plain
 YADE: its stdin is the pipe YADE's fd 2 now writes into, its stderr the stream fd 2 was before,
 its stdout a pipe back to the YADE process. Every line read is written unchanged to stderr, and
 lines that look like warnings (WARN, ERROR, FATAL, Traceback, Error) are counted under the
-guard's normalised message (ci/yade_guard.py's `normalise`). When the sentinel line arrives
-(StderrCounter.drain), the counts so far go back as one JSON line on stdout, so the YADE process
+guard's normalised message (ci/yade_guard.py's `normalise`). When a sentinel line arrives
+(StderrCounter.drain; it carries the drain's number), the counts so far go back as one JSON line
+on stdout with that number, so the YADE process
 knows every line written before the sentinel has been counted and forwarded. EOF on stdin (YADE
 exited) ends it.
 
@@ -40,11 +41,12 @@ def main():
         *complete, buf = buf.split(b"\n")
         out = []
         for line in complete:
-            if line == SENTINEL:
+            if line.startswith(SENTINEL):
                 if out:
                     os.write(2, b"".join(out))
                     out = []
-                reply = {"stderr_lines": lines, "by_message": dict(counts.most_common())}
+                number = int(line[len(SENTINEL):] or 0)
+                reply = {"drain": number, "stderr_lines": lines, "by_message": dict(counts.most_common())}
                 sys.stdout.write(json.dumps(reply) + "\n")
                 sys.stdout.flush()
                 continue
