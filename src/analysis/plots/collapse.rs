@@ -159,8 +159,9 @@ where
 }
 
 /// The inset's area: 42 % of the axes' width and 48 % of their height, in whichever corner of
-/// the axes (absolute pixel ranges `px`, `py`) holds the fewest of `covered` (absolute pixel positions of what is drawn there);
-/// ties go to the lower right, then the upper left, upper right, lower left.
+/// the axes (absolute pixel ranges `px`, `py`) holds the fewest of `covered` (absolute pixel
+/// positions of what is drawn there); ties go to the lower right, then the upper left, upper
+/// right, lower left.
 fn inset_area<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     (px, py): (std::ops::Range<i32>, std::ops::Range<i32>),
