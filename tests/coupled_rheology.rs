@@ -10,8 +10,8 @@
 //! μ and Z must lie within 2 combined replica standard errors of the leapfrog's, with at least 3
 //! times fewer steps. The runs that made `reference/rheology/integrators/coupled_runs.csv` are
 //! the same (`INTEGRATORS=coupled ci/integrators_rheology.sh DIR`). Slow (about 15 minutes on 2
-//! cores): `cargo test --release --test coupled_rheology -- --ignored`. A fifth point, at the
-//! paper's St, runs in the test command (under a minute).
+//! cores): `cargo test --release --test coupled_rheology -- --ignored`. Four points at the
+//! paper's St run in the test command (the second test, about 1.5 minutes on a quiet machine).
 
 #[path = "common/integrators.rs"]
 mod integrators;
