@@ -27,8 +27,10 @@
 //!   velocity, an overlap deeper than a radius;
 //! * a non-finite or non-positive gap of a live interaction, or a non-finite force;
 //! * runaway kinetic energy: a fluctuating velocity |v − Lx| or |ω − ω_L| r above
-//!   [`RUNAWAY_FACTOR`] γ̇ ℓ (ℓ the cell's smallest width), or the fluctuating kinetic energy
-//!   above [`KE_GROWTH`] times its value at the start of the run (when that is non-zero).
+//!   [`RUNAWAY_FACTOR`] γ̇ ℓ (ℓ the cell's smallest width; γ̇ replaced by the largest entry of
+//!   the cell's velocity gradient where that is larger, as in a protocol's compression), or
+//!   the fluctuating kinetic energy above [`KE_GROWTH`] times its value at the start of the
+//!   run (when that is non-zero).
 //!
 //! These are checked every [`CHECK_EVERY`] steps and at every sample.
 
@@ -307,13 +309,16 @@ pub fn unphysical(sim: &Simulation, gdot: f64, ke0: f64) -> Option<String> {
     let width = crate::engine::neighbors::perpendicular_widths(&sim.cell.h)
         .into_iter()
         .fold(f64::INFINITY, f64::min);
-    let limit = RUNAWAY_FACTOR * gdot * width;
+    // The imposed rate: the shear's, or the cell's own where it deforms faster (a protocol's
+    // compression at a low γ̇: its fluctuations follow the compression rate, not γ̇).
+    let rate = gdot.max(l.amax());
+    let limit = RUNAWAY_FACTOR * rate * width;
     for b in 0..p.len() {
         let v = (p.vel[b] - mat_vec(l, &p.pos[b])).norm();
         let w = (p.ang_vel[b] - spin).norm() * p.radius[b];
         if v > limit || w > limit {
             return Some(format!(
-                "runaway {} of body {b}: {:.3e} > {RUNAWAY_FACTOR} gdot * cell width = {limit:.3e}",
+                "runaway {} of body {b}: {:.3e} > {RUNAWAY_FACTOR} x the imposed rate {rate:.3e} x cell width = {limit:.3e}",
                 if w > v { "rotation" } else { "velocity" },
                 v.max(w)
             ));
