@@ -5,7 +5,9 @@
 # seeds 1, 2, 3, each run twice from the same derived inputs:
 #   * yade: Debian's yade on yade_scripts/rheology.py (YADE's leapfrog, under ci/yade_guard.py);
 #   * coupled: rheodem's coupled step, the integrator of the campaign (its compression is the
-#     leapfrog's, so both shears start from the same compressed state).
+#     leapfrog's, so both shears start from the same compressed state);
+#   * leapfrog (only with ENGINES naming it): rheodem's leapfrog, YADE's integrator, with the
+#     default sum_order = "sorted", to tell the integrator's difference from a realisation's.
 # Both with the protocol's strain cut to STRAIN (default 3, averaged over the last AVERAGE,
 # default 2): YADE's leapfrog takes ~3.2e5 steps per unit strain here at every rate (dt is set
 # by the roll lubrication time, and St is held fixed), so a strain-10 replica would be ~3e6
@@ -112,7 +114,7 @@ summary = json.loads(subprocess.run(
     ["python3", "ci/rheology_summary.py", f"{d}/out/timeseries.csv", "--derived", f"{d}/derived.toml", "--json"],
     check=True, capture_output=True, text=True).stdout)
 summary.pop("timeseries", None)
-summary["engine"] = version if engine == "yade" else f"rheodem {commit} (coupled)"
+summary["engine"] = version if engine == "yade" else f"rheodem {commit} ({engine})"
 summary["wall_seconds"] = float(wall)
 with open(f"{d}/out/run.json") as f:
     run = json.load(f)
