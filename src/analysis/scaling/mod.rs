@@ -347,6 +347,17 @@ fn solve(
             s.termination, s.iterations, s.chi2
         )));
     }
+    // A solver that stopped where it started, or on a χ² that is not a number, found no
+    // minimum: with the low-rate points of φ = 0.63 in, the starting guesses' f(x) overflowed
+    // at the data's far x (χ² ~ 10⁷⁴ to ∞), and the step and gradient tests, scaled by that
+    // χ², stopped every start after one iteration without moving it.
+    if !s.chi2.is_finite() || s.theta == start {
+        return Err(AnalysisError::NotConverged(format!(
+            "critical scaling: the fit did not move from its starting guess ({:?} after {} \
+             iteration(s), chi2 = {:e})",
+            s.termination, s.iterations, s.chi2
+        )));
+    }
     Ok(s)
 }
 
