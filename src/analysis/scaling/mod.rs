@@ -351,10 +351,14 @@ fn solve(
     // minimum: with the low-rate points of φ = 0.63 in, the starting guesses' f(x) overflowed
     // at the data's far x (χ² ~ 10⁷⁴ to ∞), and the step and gradient tests, scaled by that
     // χ², stopped every start after one iteration without moving it.
-    if !s.chi2.is_finite() || s.theta == start {
+    if s.theta == start || !s.chi2.is_finite() {
+        let what = if s.theta == start {
+            "the fit did not move from its starting guess"
+        } else {
+            "the fit ended on a chi2 that is not finite"
+        };
         return Err(AnalysisError::NotConverged(format!(
-            "critical scaling: the fit did not move from its starting guess ({:?} after {} \
-             iteration(s), chi2 = {:e})",
+            "critical scaling: {what} ({:?} after {} iteration(s), chi2 = {:e})",
             s.termination, s.iterations, s.chi2
         )));
     }
